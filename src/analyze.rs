@@ -1,42 +1,13 @@
 //! The `analyze` pipeline: packing → contacts → network → report.
 
-use crate::contact::{self, ContactNetwork, ContactParams};
+use crate::contact::{self, ContactNetwork};
 use crate::error::{Error, Result};
 use crate::loops::{self, faces::Faces, horton::Mcb, LoopsMode, McbMethod};
+pub use crate::params::AnalyzeParams;
 use crate::report::{InputInfo, Report};
 use crate::scene::{Boundary, Format, Packing};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
-
-/// Parameters of an analysis (serialised into every report).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct AnalyzeParams {
-    /// Contact detection and rattlers.
-    pub contacts: ContactParams,
-    /// Analyse a packing whose grains are not all connected to the walls (else an error).
-    pub allow_disconnected: bool,
-    /// Which loops to report.
-    pub loops: LoopsMode,
-    /// Which minimum-cycle-basis algorithm (when `loops` asks for it).
-    pub mcb_method: McbMethod,
-    /// Run the exact theorem checks (`theorems` section).
-    pub theorems: bool,
-    /// Solve for the forces (`forces` section): always when μ is known or the input has forces.
-    pub forces: bool,
-    /// Friction coefficient of the cone checks (else the file's μ).
-    pub mu: Option<f64>,
-    /// Bisect for the smallest μ at which the packing stands.
-    pub mu_min: bool,
-    /// Rolling friction μ_r of the cone check (model `rigid+moments`).
-    pub mu_roll: Option<f64>,
-    /// Bisect for the smallest μ_r at μ.
-    pub mu_roll_min: bool,
-    /// The linear solves.
-    pub solve: crate::solve::SolveParams,
-    /// The cone checks.
-    pub cone: crate::solve::cone::ConeParams,
-}
 
 /// Everything an analysis computed.
 #[derive(Clone, Debug)]

@@ -39,10 +39,13 @@
 pub mod analyze;
 pub mod contact;
 pub mod dem;
+pub mod draw;
 pub mod error;
 pub mod exact;
 pub mod ids;
 pub mod loops;
+pub mod names;
+pub mod params;
 pub mod report;
 pub mod rng;
 pub mod scene;

@@ -380,7 +380,7 @@ fn svg_of_loops_is_written() {
     // 17 drawn loops (the outer face is left out), coloured odd / through the wall.
     assert_eq!(svg.matches("<polygon").count(), 17);
     assert!(
-        svg.contains(hyperstat::report::svg::ODD) && svg.contains(hyperstat::report::svg::WALL)
+        svg.contains(hyperstat::draw::packing::ODD) && svg.contains(hyperstat::draw::packing::WALL)
     );
     std::fs::remove_file(&path).ok();
 }

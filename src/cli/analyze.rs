@@ -33,16 +33,16 @@ pub struct Args {
     #[arg(long, value_name = "PATH")]
     pub write_forces: Option<PathBuf>,
     /// Method of the tangential solve.
-    #[arg(long, value_enum, default_value_t = hyperstat::solve::Method::SparseLu)]
+    #[arg(long, value_parser = super::named::<hyperstat::solve::Method>(hyperstat::solve::Method::NAMES), default_value = "sparse-lu")]
     pub method: hyperstat::solve::Method,
     /// Analyse even when some grains are not connected to the walls.
     #[arg(long)]
     pub allow_disconnected: bool,
     /// Loops to report: faces, the minimum cycle basis (mcb), or both.
-    #[arg(long, value_enum, default_value_t = LoopsMode::Faces)]
+    #[arg(long, value_parser = super::named::<LoopsMode>(LoopsMode::NAMES), default_value = "faces")]
     pub loops: LoopsMode,
     /// Minimum-cycle-basis algorithm: horton, planar (Gomory–Hu of the dual), or check (both, compared).
-    #[arg(long, value_enum, default_value_t = McbMethod::Horton)]
+    #[arg(long, value_parser = super::named::<McbMethod>(McbMethod::NAMES), default_value = "horton")]
     pub mcb_method: McbMethod,
     /// Skip the exact theorem checks (rank of A₃, augmented system, single-loop determinants).
     #[arg(long)]
@@ -59,7 +59,7 @@ pub struct Args {
 #[derive(clap::Args, Clone)]
 pub struct InputArgs {
     /// Input format (default: from the extension, then the content).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::named::<Format>(Format::NAMES))]
     pub format: Option<Format>,
     /// Contact when the gap is below X times the mean radius.
     #[arg(long, value_name = "X", default_value_t = ContactParams::default().gap_tol)]
@@ -213,7 +213,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         })?;
     }
     if let Some(path) = &a.svg {
-        let svg = hyperstat::report::svg::loops_svg(
+        let svg = hyperstat::draw::packing::loops_svg(
             &analysis.packing,
             &analysis.network,
             &analysis.faces,
@@ -224,7 +224,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             source,
         })?;
     }
-    let text = analysis.report.to_text();
+    let text = analysis.report.to_string();
     match &a.json {
         Some(path) => {
             super::emit(path, &analysis.report.to_json())?;

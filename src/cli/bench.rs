@@ -6,9 +6,9 @@
 //! rational solution is the reference wherever it is computed.
 
 use hyperstat::contact::{self, ContactNetwork, ContactParams};
+use hyperstat::draw::chart::{loglog, Series, PALETTE};
 use hyperstat::exact::{ring, IntMatrix};
 use hyperstat::loops::{faces::faces, Loop};
-use hyperstat::report::chart::{loglog, Series, PALETTE};
 use hyperstat::scene::{generate, Packing};
 use hyperstat::solve::linear::{self, System};
 use hyperstat::solve::{cone, forces, Method, Solution, SolveParams, SolveStatus};

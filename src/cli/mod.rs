@@ -47,6 +47,17 @@ enum Command {
     Reproduce(reproduce::Args),
 }
 
+/// A clap parser for one of the library's named enums (its names listed in `--help`).
+pub fn named<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: serde::de::DeserializeOwned + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser as _;
+    // Every listed name parses (tested in `hyperstat::names`).
+    clap::builder::PossibleValuesParser::new(names)
+        .map(|s| hyperstat::names::from_name::<T>(&s).expect("a listed name parses"))
+}
+
 /// Parse the command line, run the command, map errors to exit code 2.
 pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {

@@ -3,8 +3,8 @@
 use hyperstat::analyze::{analyze, AnalyzeParams};
 use hyperstat::dem::params::{LADDER, PRESETS};
 use hyperstat::dem::sweep::{self, SweepParams};
+use hyperstat::draw::chart::{chart, Series, PALETTE};
 use hyperstat::loops::Loop;
-use hyperstat::report::chart::{chart, Series, PALETTE};
 use hyperstat::stability::moments::alpha_beta;
 use hyperstat::stats::{gibbs_fit, power_law};
 use std::fmt::Write as _;

@@ -348,9 +348,7 @@ pub fn euler(net: &ContactNetwork, faces: &[Loop]) -> (EulerCheck, ZgCheck) {
 }
 
 /// Which loops `analyze` reports.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LoopsMode {
     /// The faces (elementary loops); no minimum cycle basis.
@@ -363,9 +361,7 @@ pub enum LoopsMode {
 }
 
 /// Which minimum-cycle-basis algorithm.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum McbMethod {
     /// Horton's algorithm, as the source paper used (windowed: no candidate longer than needed
@@ -377,6 +373,16 @@ pub enum McbMethod {
     Planar,
     /// Both, and check that they agree (the multiset of lengths is unique).
     Check,
+}
+
+impl LoopsMode {
+    /// The names accepted in files and on the command line.
+    pub const NAMES: &'static [&'static str] = &["faces", "mcb", "both"];
+}
+
+impl McbMethod {
+    /// The names accepted in files and on the command line.
+    pub const NAMES: &'static [&'static str] = &["horton", "planar", "check"];
 }
 
 /// A cycle of the basis that is not a face.

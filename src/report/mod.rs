@@ -5,14 +5,10 @@
 //! `wall_contacts`, `rattlers`, `z_mean`, `components`. Later sections are added beside them,
 //! never renamed.
 
-use crate::analyze::AnalyzeParams;
 use crate::contact::ContactNetwork;
+use crate::params::AnalyzeParams;
 use crate::scene::{Format, Packing};
 use serde::Serialize;
-use std::fmt::Write as _;
-
-pub mod chart;
-pub mod svg;
 
 /// Version of the report's layout.
 pub const REPORT_VERSION: u32 = 1;
@@ -162,13 +158,14 @@ impl Report {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("report serialises")
     }
+}
 
-    /// The readable summary.
-    pub fn to_text(&self) -> String {
-        let mut s = String::new();
+/// The readable summary (`hyperstat analyze` prints it).
+impl std::fmt::Display for Report {
+    fn fmt(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let i = &self.input;
-        let _ = writeln!(s, "hyperstat {} — {}", self.tool.version, i.file);
-        let _ = writeln!(
+        writeln!(s, "hyperstat {} — {}", self.tool.version, i.file)?;
+        writeln!(
             s,
             "  input       {} grains, format {}, contacts from {}{}",
             i.grains_in_file,
@@ -176,39 +173,39 @@ impl Report {
                 .map_or("?".into(), |f| format!("{f:?}").to_lowercase()),
             i.contacts_source,
             if i.has_forces { " (with forces)" } else { "" }
-        );
+        )?;
         if let Some(w) = i.width {
-            let _ = writeln!(
+            writeln!(
                 s,
                 "  box         width {:.4} mm, fill height {:.4} mm",
                 w * 1e3,
                 i.fill_height * 1e3
-            );
+            )?;
         }
         let c = &self.params.contacts;
-        let _ = writeln!(
+        writeln!(
             s,
             "  params      gap-tol {} r̄, max-overlap {} r, rattler-min {}",
             c.gap_tol, c.max_overlap, c.rattler_min
-        );
-        let _ = writeln!(s, "network");
-        let _ = writeln!(
+        )?;
+        writeln!(s, "network")?;
+        writeln!(
             s,
             "  grains g    {} (after removing {} rattlers)",
             self.grains, self.rattlers
-        );
-        let _ = writeln!(
+        )?;
+        writeln!(
             s,
             "  contacts k  {} ({} grain–grain, {} grain–wall)",
             self.contacts, self.grain_contacts, self.wall_contacts
-        );
-        let _ = writeln!(s, "  ⟨Z⟩ = 2k/g  {:.4}", self.z_mean);
-        let _ = writeln!(
+        )?;
+        writeln!(s, "  ⟨Z⟩ = 2k/g  {:.4}", self.z_mean)?;
+        writeln!(
             s,
             "  mean degree {:.4}  ((2 k_gg + k_gw)/g)",
             self.mean_degree
-        );
-        let _ = writeln!(
+        )?;
+        writeln!(
             s,
             "  components  {}{}",
             self.components,
@@ -220,29 +217,29 @@ impl Report {
                     self.component_detail.off_wall.len()
                 )
             }
-        );
+        )?;
         if let Some(l) = &self.loops {
-            let _ = writeln!(s, "loops ({})", l.source);
-            let _ = writeln!(
+            writeln!(s, "loops ({})", l.source)?;
+            writeln!(
                 s,
                 "  λ faces     {} ({} loops: {} odd, {} even, {} through the wall; {} degenerate, {} bridges)",
                 l.faces, l.stats.count, l.stats.odd, l.stats.even, l.stats.through_wall, l.degenerate, l.bridges
-            );
+            )?;
             let hist: Vec<String> = l
                 .stats
                 .histogram
                 .iter()
                 .map(|(g, n)| format!("{g}:{n}"))
                 .collect();
-            let _ = writeln!(s, "  G histogram {}", hist.join(" "));
-            let _ = writeln!(
+            writeln!(s, "  G histogram {}", hist.join(" "))?;
+            writeln!(
                 s,
                 "  ⟨G⟩         {:.4} (the wall counted as a body; {:.4} grains only)",
                 l.stats.mean_grains, l.stats.mean_grains_excluding_wall
-            );
+            )?;
         }
         if let Some(e) = &self.euler {
-            let _ = writeln!(
+            writeln!(
                 s,
                 "  Euler       k = g + λ − ε: {} = {} + {} − {}  {}",
                 e.k,
@@ -250,10 +247,10 @@ impl Report {
                 e.lambda,
                 e.epsilon,
                 if e.holds { "holds" } else { "FAILS" }
-            );
+            )?;
         }
         if let Some(z) = &self.z_g {
-            let _ = writeln!(
+            writeln!(
                 s,
                 "  Z–G         1/⟨Z⟩ + 1/⟨G⟩ = {:.6} = 1/2 + ε/2k = {:.6}  {} (Σ G = {}; large-g form 2⟨G⟩/(⟨G⟩−2) = {:.4}, with grains only {:.4})",
                 z.lhs,
@@ -262,7 +259,7 @@ impl Report {
                 z.sum_walk_lengths,
                 z.z_from_g_large_g,
                 z.z_from_g_grains_only
-            );
+            )?;
         }
         if let Some(m) = &self.mcb {
             let hist: Vec<String> = m
@@ -271,61 +268,61 @@ impl Report {
                 .iter()
                 .map(|(g, n)| format!("{g}:{n}"))
                 .collect();
-            let _ = writeln!(s, "minimum cycle basis ({:?})", m.method);
-            let _ = writeln!(
+            writeln!(s, "minimum cycle basis ({:?})", m.method)?;
+            writeln!(
                 s,
                 "  cycles      {} of dimension {}{}",
                 m.stats.count,
                 m.dimension,
                 if m.complete { "" } else { "  INCOMPLETE" }
-            );
-            let _ = writeln!(s, "  histogram   {}", hist.join(" "));
-            let _ = writeln!(
+            )?;
+            writeln!(s, "  histogram   {}", hist.join(" "))?;
+            writeln!(
                 s,
                 "  total       {} ({} shorter than the best face basis, {}); {} cycles are not faces, {} of them through the wall",
                 m.stats.total_length, m.shorter_than_faces_by, m.faces_basis_total, m.not_faces, m.not_faces_through_wall
-            );
+            )?;
             if let Some(a) = m.agree {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  Horton = planar: {}",
                     if a { "agree" } else { "DISAGREE" }
-                );
+                )?;
             }
             let t: Vec<String> = m
                 .time_ms
                 .iter()
                 .map(|(k, v)| format!("{k} {v:.2} ms"))
                 .collect();
-            let _ = writeln!(s, "  time        {}", t.join(", "));
+            writeln!(s, "  time        {}", t.join(", "))?;
         }
         if let Some(t) = &self.theorems {
-            let _ = writeln!(s, "theorems (exact)");
-            let _ = writeln!(
+            writeln!(s, "theorems (exact)")?;
+            writeln!(
                 s,
                 "  rank A₃     {} of g = {}  {}",
                 t.a3_rank.rank,
                 t.a3_rank.expected,
                 if t.a3_rank.holds { "holds" } else { "FAILS" }
-            );
+            )?;
             let sl = &t.single_loop_det;
-            let _ = writeln!(
+            writeln!(
                 s,
                 "  one loop    det = 2 (odd) / 0 with the alternating null vector (even): {} loops checked ({} odd, {} even), {} failures; {} through the wall skipped",
                 sl.checked, sl.odd, sl.even, sl.failures, sl.through_wall_skipped
-            );
+            )?;
             if let Some(sd) = t
                 .safe_drops
                 .as_ref()
                 .filter(|sd| sd.rank_with_all_loops < t.augmented_rank.cols)
             {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  safe drops  none: rank [A₃; all {} face loops] = {} < k = {} ({} relations), every drop is singular",
                     sd.of, sd.rank_with_all_loops, t.augmented_rank.cols, sd.relations
-                );
+                )?;
             } else if let Some(sd) = &t.safe_drops {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  safe drops  {} of {} face loops{}",
                     sd.count,
@@ -343,10 +340,10 @@ impl Report {
                             }
                         )
                     }
-                );
+                )?;
             }
             if let Some(d) = &t.dropped {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  dropped     loop {} (G = {}{})",
                     d.index,
@@ -356,9 +353,9 @@ impl Report {
                     } else {
                         ""
                     }
-                );
+                )?;
             }
-            let _ = writeln!(
+            writeln!(
                 s,
                 "  augmented   [A₃; {} {} rows]: {} × {}, rank {}  {}",
                 t.loop_rows,
@@ -371,33 +368,33 @@ impl Report {
                 } else {
                     "SINGULAR"
                 }
-            );
+            )?;
             if let Some(nv) = &t.null_vector {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  null vector {} contacts, grains {:?}, loops {:?}{}",
                     nv.contacts.len(),
                     nv.grains,
                     nv.loops,
                     if nv.exact { " (exact)" } else { " (modulo p)" }
-                );
+                )?;
             }
             let tm: Vec<String> = t
                 .time_ms
                 .iter()
                 .map(|(k, v)| format!("{k} {v:.2} ms"))
                 .collect();
-            let _ = writeln!(s, "  time        {}", tm.join(", "));
+            writeln!(s, "  time        {}", tm.join(", "))?;
         }
         if let Some(f) = &self.forces {
             let t = &f.tangential;
             let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2e}"));
-            let _ = writeln!(
+            writeln!(
                 s,
                 "forces (model: {}; h = 2k − 3g = {}, with moments 3k − 3g = {})",
                 f.model, f.counts.hyperstaticity_rigid, f.counts.hyperstaticity_with_moments
-            );
-            let _ = writeln!(
+            )?;
+            writeln!(
                 s,
                 "  f_t         {} from loop sums ({:?}): {:?}, residual {}, condition {}, {:.2} ms{}",
                 f.method,
@@ -407,9 +404,9 @@ impl Report {
                 opt(f.condition),
                 t.solution.time_s * 1e3,
                 t.vs_input.map_or(String::new(), |d| format!(", vs input f_t {d:.2e}"))
-            );
+            )?;
             if let Some(n) = &f.normal {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  f_n         {} of A₁ f_n = w − A₂ f_t: {:?}, residual {}, {} tensile, {:.2} ms",
                     n.kind,
@@ -417,10 +414,10 @@ impl Report {
                     opt(n.residual),
                     n.tensile,
                     n.time_s * 1e3
-                );
+                )?;
             }
             for c in f.cone.iter().chain(f.cone_rigid.iter()) {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  cone [{}{}] μ = {}  {:?} (Clarabel {}), max mobilization {}, {} at the cone's edge, {:.0} ms",
                     c.model,
@@ -431,19 +428,19 @@ impl Report {
                     opt(c.max_mobilization),
                     c.at_cone_edge.map_or("-".into(), |n| n.to_string()),
                     c.time_s * 1e3
-                );
+                )?;
             }
             if let Some(c) = &f.cone_fixed_ft {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  cone, f_t fixed by the loop solve: {:?} (Clarabel {}), max mobilization {}",
                     c.feasible,
                     c.status,
                     opt(c.max_mobilization)
-                );
+                )?;
             }
             if let Some(m) = &f.mu_min {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  μ_min       {} (infeasible below {}, tolerance {}, {} solves, {:.2} s){}",
                     m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
@@ -453,10 +450,10 @@ impl Report {
                     m.solves,
                     m.time_s,
                     m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
-                );
+                )?;
             }
             if let Some(m) = &f.mu_roll_min {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  μ_r,min     {} at μ = {} (infeasible below {}, {} solves){}",
                     m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
@@ -465,25 +462,25 @@ impl Report {
                         .map_or("-".into(), |v| format!("{v:.4e}")),
                     m.solves,
                     m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
-                );
+                )?;
             }
             if let Some(i) = &f.input_in_cone {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "  input forces in the cone: max mobilization {:.4}, {} violations",
                     i.max_mobilization, i.violations
-                );
+                )?;
             }
         }
         if let Some(l) = &self.loop_sums {
             for ls in std::iter::once(&l.from_ft).chain(l.corrected.iter()) {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "loop sums ({:>9}) ⟨α⟩odd {:.3e} N, ⟨α⟩even {:.3e} N, ⟨β⟩even {:.3e} N, ⟨|β|⟩even {:.3e} N ({} odd, {} even loops)",
                     ls.from, ls.alpha_odd, ls.alpha_even, ls.beta_even, ls.abs_beta_even, ls.odd_loops, ls.even_loops
-                );
+                )?;
             }
         }
-        s
+        Ok(())
     }
 }

@@ -230,7 +230,7 @@ impl Packing {
 }
 
 /// The input formats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     /// Native JSON (`"format": "hyperstat-packing"`).
@@ -239,6 +239,11 @@ pub enum Format {
     Lammps,
     /// Columns x y r (CSV or whitespace), box from a `# box` header line or from flags.
     Text,
+}
+
+impl Format {
+    /// The names accepted in files and on the command line.
+    pub const NAMES: &'static [&'static str] = &["json", "lammps", "text"];
 }
 
 /// Options for reading a file (the parts a format may not carry itself).

@@ -15,7 +15,7 @@ pub mod report;
 use serde::{Deserialize, Serialize};
 
 /// A linear-system method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// faer's sparse LU (the default).
@@ -29,6 +29,9 @@ pub enum Method {
 }
 
 impl Method {
+    /// The names accepted on the command line (and written in reports).
+    pub const NAMES: &'static [&'static str] = &["sparse-lu", "dense-lu", "dense-qr", "exact"];
+
     /// The name used in reports.
     pub fn name(self) -> &'static str {
         match self {

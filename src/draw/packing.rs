@@ -163,9 +163,4 @@ pub fn loops_svg(
     out
 }
 
-/// Escape text for XML.
-pub fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+use super::xml_escape;

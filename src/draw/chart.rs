@@ -82,7 +82,7 @@ pub fn chart(
         s,
         r#"<text x="{}" y="24" font-size="15" text-anchor="middle">{}</text>"#,
         (l + w - r) / 2.0,
-        super::svg::xml_escape(title)
+        super::xml_escape(title)
     );
     let ticks = |a: f64, b: f64, log: bool| -> Vec<f64> {
         if log {
@@ -130,14 +130,14 @@ pub fn chart(
         r#"<text x="{}" y="{}" font-size="13" text-anchor="middle">{}</text>"#,
         (l + w - r) / 2.0,
         h - 14.0,
-        super::svg::xml_escape(xlabel)
+        super::xml_escape(xlabel)
     );
     let _ = writeln!(
         s,
         r#"<text x="18" y="{}" font-size="13" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
         (t + h - b) / 2.0,
         (t + h - b) / 2.0,
-        super::svg::xml_escape(ylabel)
+        super::xml_escape(ylabel)
     );
     for (k, se) in series.iter().enumerate() {
         let p: Vec<(f64, f64)> = se
@@ -175,7 +175,7 @@ pub fn chart(
             se.colour,
             w - r + 28.0,
             ly + 4.0,
-            super::svg::xml_escape(&se.name)
+            super::xml_escape(&se.name)
         );
     }
     s.push_str("</svg>\n");

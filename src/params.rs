@@ -1,0 +1,35 @@
+//! Parameters of an analysis: a leaf module, so that the report (which records them) and the
+//! pipeline (which reads them) do not import each other.
+
+use crate::contact::ContactParams;
+use crate::loops::{LoopsMode, McbMethod};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of an analysis (serialised into every report).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AnalyzeParams {
+    /// Contact detection and rattlers.
+    pub contacts: ContactParams,
+    /// Analyse a packing whose grains are not all connected to the walls (else an error).
+    pub allow_disconnected: bool,
+    /// Which loops to report.
+    pub loops: LoopsMode,
+    /// Which minimum-cycle-basis algorithm (when `loops` asks for it).
+    pub mcb_method: McbMethod,
+    /// Run the exact theorem checks (`theorems` section).
+    pub theorems: bool,
+    /// Solve for the forces (`forces` section): always when μ is known or the input has forces.
+    pub forces: bool,
+    /// Friction coefficient of the cone checks (else the file's μ).
+    pub mu: Option<f64>,
+    /// Bisect for the smallest μ at which the packing stands.
+    pub mu_min: bool,
+    /// Rolling friction μ_r of the cone check (model `rigid+moments`).
+    pub mu_roll: Option<f64>,
+    /// Bisect for the smallest μ_r at μ.
+    pub mu_roll_min: bool,
+    /// The linear solves.
+    pub solve: crate::solve::SolveParams,
+    /// The cone checks.
+    pub cone: crate::solve::cone::ConeParams,
+}
