@@ -68,6 +68,7 @@ pub fn analyze(
     format: Option<Format>,
     params: &AnalyzeParams,
 ) -> Result<Analysis> {
+    params.validate()?;
     let listed = packing.contacts.is_some();
     let contacts = if listed {
         contact::from_listed(&packing, &params.contacts)?

@@ -33,6 +33,17 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The file is not a text file, is empty, a directory, or too large.
+    #[error("{file}: {reason}")]
+    NotText { file: Source, reason: String },
+    /// A number is outside the range this build computes with (see `scene::validate`).
+    #[error("{file}: {what}: {value:e} is outside the supported range {range}")]
+    OutOfRange {
+        file: Source,
+        what: String,
+        value: f64,
+        range: &'static str,
+    },
     /// The JSON is not valid or does not have the packing's shape.
     #[error("{file}:{line}:{column}: invalid JSON: {message}")]
     Json {
@@ -127,6 +138,16 @@ pub enum Error {
         ratio: f64,
         limit: f64,
     },
+    /// The coordinates are too large to resolve the gap tolerance.
+    #[error(
+        "{file}: coordinates up to {max:.3e} m cannot resolve gaps of {tol:.3e} m (--gap-tol times the mean radius): their rounding is {rounding:.1e} m; move the packing near the origin or raise --gap-tol"
+    )]
+    Resolution {
+        file: Source,
+        max: f64,
+        tol: f64,
+        rounding: f64,
+    },
     /// The packing has no grains.
     #[error("{file}: the packing is empty: no grains")]
     Empty { file: Source },
@@ -162,6 +183,9 @@ pub enum Error {
     /// A feature the file asks for is not supported yet.
     #[error("{file}: {what} is not supported yet")]
     Unsupported { file: Source, what: String },
+    /// A checkpoint that cannot be resumed from.
+    #[error("{file}: inconsistent checkpoint: {reason}")]
+    BadCheckpoint { file: Source, reason: String },
     /// A parameter is out of range.
     #[error("parameter `{name}`: {reason}")]
     BadParam { name: &'static str, reason: String },
@@ -169,3 +193,40 @@ pub enum Error {
 
 /// Result with the library's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `Ok` when `v` is finite and in `[lo, hi]`; else a [`Error::BadParam`] naming the parameter
+/// as on the command line.
+pub fn in_range(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::BadParam {
+            name,
+            reason: format!("must be finite and in [{lo:e}, {hi:e}], got {v}"),
+        })
+    }
+}
+
+/// `Ok` when `v` is finite and `lo < v <= hi`.
+pub fn in_range_open(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::BadParam {
+            name,
+            reason: format!("must be finite and in ({lo:e}, {hi:e}], got {v}"),
+        })
+    }
+}
+
+/// `Ok` when `ok`, else a [`Error::BadParam`] with `reason`.
+pub fn require(ok: bool, name: &'static str, reason: impl FnOnce() -> String) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::BadParam {
+            name,
+            reason: reason(),
+        })
+    }
+}

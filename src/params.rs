@@ -33,3 +33,24 @@ pub struct AnalyzeParams {
     /// The cone checks.
     pub cone: crate::solve::cone::ConeParams,
 }
+
+impl AnalyzeParams {
+    /// Check every parameter (the library's entry points call this, so a library caller gets
+    /// the same errors as the command line).
+    pub fn validate(&self) -> crate::error::Result<()> {
+        self.contacts.validate()?;
+        if let Some(mu) = self.mu {
+            crate::error::in_range("mu", mu, 0.0, 1e12)?;
+        }
+        if let Some(mr) = self.mu_roll {
+            crate::error::in_range("mu-roll", mr, 0.0, 1e12)?;
+        }
+        crate::error::require(
+            !self.mu_roll_min || self.mu.is_some(),
+            "mu-roll-min",
+            || "needs --mu (the bisection of μ_r runs at a given μ)".into(),
+        )?;
+        self.solve.validate()?;
+        self.cone.validate()
+    }
+}

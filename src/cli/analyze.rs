@@ -125,11 +125,8 @@ pub fn load(
 ) -> anyhow::Result<(scene::Packing, Option<Format>)> {
     Ok(match file {
         Some(path) => {
-            let head = std::fs::read(path)
-                .map(|b| String::from_utf8_lossy(&b[..b.len().min(4096)]).into_owned())
-                .unwrap_or_default();
-            let f = format.or_else(|| scene::detect_format(path, &head));
-            (scene::load(path, format, opts)?, f)
+            let (p, f) = scene::load(path, format, opts)?;
+            (p, Some(f))
         }
         None => (
             scene::parse(
@@ -149,7 +146,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         mu: a.mu,
         ..read_options(&a.input)
     };
-    let (packing, format) = load(a.file.as_ref(), a.input.format, &opts)?;
     let params = AnalyzeParams {
         contacts: contact_params(&a.input),
         allow_disconnected: a.allow_disconnected,
@@ -167,24 +163,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         },
         cone: Default::default(),
     };
-    if let Some(mr) = a.mu_roll {
-        if !(mr.is_finite() && mr >= 0.0) {
-            return Err(hyperstat::Error::BadParam {
-                name: "mu-roll",
-                reason: format!("must be finite and >= 0, got {mr}"),
-            }
-            .into());
-        }
-    }
-    if let Some(mu) = a.mu {
-        if !(mu.is_finite() && mu > 0.0) {
-            return Err(hyperstat::Error::BadParam {
-                name: "mu",
-                reason: format!("must be finite and > 0, got {mu}"),
-            }
-            .into());
-        }
-    }
+    params.validate()?;
+    let (packing, format) = load(a.file.as_ref(), a.input.format, &opts)?;
     let analysis = analyze(packing, format, &params)?;
     if let Some(path) = &a.write_forces {
         let cone = analysis
@@ -230,13 +210,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             super::emit(path, &analysis.report.to_json())?;
             if !a.quiet {
                 if path.as_os_str() == "-" {
-                    eprint!("{text}");
+                    note!("{}", text.trim_end());
                 } else {
-                    print!("{text}");
+                    out!("{text}");
                 }
             }
         }
-        None => print!("{text}"),
+        None => out!("{text}"),
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -161,7 +161,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 ));
             }
         }
-        eprintln!(
+        note!(
             "bench: {n} grains ({} unknowns) done, {:.1} s so far",
             sys.n,
             t_all.elapsed().as_secs_f64()
@@ -228,8 +228,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     write(&a.out.join("failures.csv"), &fcsv)?;
     write(&a.out.join("failures.md"), &md)?;
-    println!("{md}");
-    println!(
+    outln!("{md}");
+    outln!(
         "wrote {}/speed_accuracy.csv, speed_accuracy.svg, failures.csv, failures.md in {:.1} s",
         a.out.display(),
         t_all.elapsed().as_secs_f64()

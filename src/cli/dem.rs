@@ -41,13 +41,7 @@ pub struct SettleArgs {
 }
 
 fn params(test: u32, mu: f64) -> anyhow::Result<DemParams> {
-    if !(mu.is_finite() && mu > 0.0) {
-        return Err(hyperstat::Error::BadParam {
-            name: "mu",
-            reason: format!("must be finite and > 0, got {mu}"),
-        }
-        .into());
-    }
+    hyperstat::error::in_range("mu", mu, 0.0, 1e12)?;
     DemParams::preset(test, mu).ok_or_else(|| {
         hyperstat::Error::BadParam {
             name: "test",
@@ -62,9 +56,14 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     let mut p = params(a.test, a.mu)?;
     p.mu_roll = a.mu_roll.unwrap_or(a.mu);
     p.e_tol = a.e_tol;
+    p.validate()?;
+    hyperstat::dem::check_threads(a.threads)?;
+    if a.file.is_none() {
+        hyperstat::dem::check_grains(a.n)?;
+    }
     let mut state: State = match &a.file {
         Some(f) => {
-            let pk = hyperstat::scene::load(f, None, &Default::default())?;
+            let (pk, _) = hyperstat::scene::load(f, None, &Default::default())?;
             State::from_packing(&pk, p).ok_or_else(|| {
                 anyhow::anyhow!("{}: a periodic cell cannot be settled", f.display())
             })?
@@ -83,7 +82,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     let mut last = std::time::Instant::now();
     let r = settle(&mut state, a.max_steps, 20_000, |s| {
         if last.elapsed().as_secs_f64() > 2.0 {
-            eprintln!(
+            note!(
                 "  step {} ({:.2e} particle-steps/s), E* = {:.3e}",
                 s.step,
                 s.step as f64 * s.len() as f64 / t0.elapsed().as_secs_f64(),
@@ -92,7 +91,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
             last = std::time::Instant::now();
         }
     });
-    let (z, g, ratt, k) = sweep::coordination(&state);
+    let (z, g, ratt, k) = sweep::coordination(&state)?;
     let meta = serde_json::json!({
         "generator": "hyperstat settle",
         "seed": a.seed,
@@ -111,7 +110,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
             source,
         }
     })?;
-    println!(
+    outln!(
         "{} after {} steps ({:.1} s, {:.3e} particle-steps/s): ⟨Z⟩ = {z:.4} over {g} grains, {k} contacts, {ratt} rattlers, fill height {:.3} mm → {}",
         if r.settled { "settled" } else { "NOT settled (max steps)" },
         r.steps,
@@ -180,10 +179,10 @@ pub fn run_sweep(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from(format!("out/test-{:02}", a.test)));
-    eprintln!("sweep: test {} ({} disks, {} stages) in {}; each stage settles until ⟨E*⟩ < {:e} or {} steps", a.test, sp.n, sp.ladder.len(), dir.display(), sp.e_tol, sp.max_steps);
+    note!("sweep: test {} ({} disks, {} stages) in {}; each stage settles until ⟨E*⟩ < {:e} or {} steps", a.test, sp.n, sp.ladder.len(), dir.display(), sp.e_tol, sp.max_steps);
     let t0 = std::time::Instant::now();
-    let records = sweep::sweep(&dir, &sp, a.resume, |m| eprintln!("{m}"))?;
-    println!(
+    let records = sweep::sweep(&dir, &sp, a.resume, |m| note!("{m}"))?;
+    outln!(
         "sweep test {}: {} stages in {:.1} s; summary in {}",
         a.test,
         records.len(),

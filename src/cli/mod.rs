@@ -2,6 +2,26 @@
 //!
 //! Exit codes: 0 success; 1 a check failed (`verify`); 2 bad input or usage.
 
+/// Print to stdout like `print!`, but a write error is returned (`?`), never a panic: a closed
+/// pipe ends the program quietly (exit 0), a full disk is a one-line error (exit 2).
+macro_rules! out {
+    ($($t:tt)*) => { $crate::cli::write_stdout(format_args!($($t)*))? };
+}
+
+/// `out!` with a newline.
+macro_rules! outln {
+    () => { $crate::cli::write_stdout(format_args!("\n"))? };
+    ($($t:tt)*) => { $crate::cli::write_stdout(format_args!("{}\n", format_args!($($t)*)))? };
+}
+
+/// Progress and notes on stderr; a stderr that cannot be written is ignored (never a panic).
+macro_rules! note {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 mod analyze;
 mod bench;
 mod dem;
@@ -90,10 +110,23 @@ pub fn run() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("hyperstat: error: {e:#}");
+            note!("hyperstat: error: {e:#}");
             ExitCode::from(2)
         }
     }
+}
+
+/// Write formatted text to stdout (see `out!`).
+pub fn write_stdout(args: std::fmt::Arguments) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut o = std::io::stdout().lock();
+    o.write_fmt(args)
+        .and_then(|_| o.flush())
+        .map_err(|source| hyperstat::Error::Write {
+            file: "stdout".into(),
+            source,
+        })?;
+    Ok(())
 }
 
 /// Write text to a path, or to stdout for `-`.

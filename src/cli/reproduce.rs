@@ -41,7 +41,7 @@ struct Stage {
 }
 
 fn read_stage(dir: &Path, rec: &sweep::StageRecord, test: u32) -> anyhow::Result<Stage> {
-    let p = hyperstat::scene::load(&dir.join(&rec.file), None, &Default::default())?;
+    let (p, _) = hyperstat::scene::load(&dir.join(&rec.file), None, &Default::default())?;
     let n = p.len();
     let a = analyze(
         p,
@@ -129,7 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     } else {
         3.0 * 222.0 + 45.0 * kn_factor
     };
-    eprintln!("reproduce: tests 1–3 over the {}-value ladder ({n_mu} disks) and tests 1–{kn_tests} at μ = 10 ({n_kn} disks); expected about {:.0} min", LADDER.len(), est / 60.0);
+    note!("reproduce: tests 1–3 over the {}-value ladder ({n_mu} disks) and tests 1–{kn_tests} at μ = 10 ({n_kn} disks); expected about {:.0} min", LADDER.len(), est / 60.0);
     let mut stages: Vec<Stage> = Vec::new();
     for test in 1..=3u32 {
         let dir = a.out.join(format!("mu-ladder/test-{test:02}"));
@@ -140,11 +140,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             max_steps: if a.quick { 1_000_000 } else { 3_000_000 },
             ..SweepParams::seed_protocol(test)
         };
-        let recs = sweep::sweep(&dir, &sp, true, |m| eprintln!("  test {test}: {m}"))?;
+        let recs = sweep::sweep(&dir, &sp, true, |m| note!("  test {test}: {m}"))?;
         for r in &recs {
             stages.push(read_stage(&dir, r, test)?);
         }
-        eprintln!(
+        note!(
             "reproduce: test {test} ladder done ({:.0} s)",
             t0.elapsed().as_secs_f64()
         );
@@ -160,7 +160,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             max_steps: 20_000_000,
             ..SweepParams::seed_protocol(test)
         };
-        let recs = sweep::sweep(&dir, &sp, true, |m| eprintln!("  kn test {test}: {m}"))?;
+        let recs = sweep::sweep(&dir, &sp, true, |m| note!("  kn test {test}: {m}"))?;
         let st = read_stage(&dir, recs.last().expect("two stages"), test)?;
         kn_rows.push((
             test,
@@ -168,7 +168,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             st.z,
             st.rattler_fraction,
         ));
-        eprintln!(
+        note!(
             "reproduce: kⁿ test {test} done ({:.0} s)",
             t0.elapsed().as_secs_f64()
         );
@@ -585,8 +585,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
     }
     write(&out.join("report.md"), &md)?;
-    println!("{}", md.split("\n## ").next().unwrap_or(""));
-    println!(
+    outln!("{}", md.split("\n## ").next().unwrap_or(""));
+    outln!(
         "wrote {}/report.md and 7 figures in {:.0} s",
         out.display(),
         t0.elapsed().as_secs_f64()

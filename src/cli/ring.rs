@@ -172,10 +172,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             });
             super::emit(path, &serde_json::to_string_pretty(&doc)?)?;
             if path.as_os_str() != "-" {
-                print!("{s}");
+                out!("{s}");
             }
         }
-        None => print!("{s}"),
+        None => out!("{s}"),
     }
     Ok(ExitCode::SUCCESS)
 }

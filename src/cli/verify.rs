@@ -110,7 +110,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 }
             }
             let verdict = if fails.is_empty() { "PASS" } else { "FAIL" };
-            println!(
+            outln!(
                 "{verdict} {name} [{set}]: Euler {}, Z–G, rank A₃ = {}, {} single loops, {} ring identities, augmented {} × {} rank {} ({}){}",
                 if e.holds { "holds" } else { "fails" },
                 t.a3_rank.rank,

@@ -1,10 +1,5 @@
-//! Contact detection with a cell list.
-//!
-//! Grains are binned by counting sort into square cells of side 2 r_max + tol; each grain looks
-//! at the 3 × 3 cells around its own for partners of higher index, so the output comes out in
-//! canonical order (by grain, then partner, then walls) with no global sort. Time O(n + k),
-//! memory O(n + cells); the box's bounding rectangle of the grains sets the number of cells.
-//! Reference: M. P. Allen and D. J. Tildesley, *Computer Simulation of Liquids*, 2nd ed., §5.3.2.
+//! Contact detection: near pairs from the cell lists of [`super::cells`], gaps and overlaps
+//! checked, wall contacts from the box; or the contacts a file lists.
 
 use super::ContactParams;
 use crate::error::{Error, Result};
@@ -69,7 +64,32 @@ fn wall_contacts(
     Ok(())
 }
 
-/// All contacts of a packing from its geometry: pairs and walls with gap < `gap_tol` r̄.
+/// The coordinates must resolve the gap tolerance: their rounding (a few ulps of the largest
+/// coordinate) must stay below 1 % of it, or contacts would be decided by rounding.
+fn check_resolution(p: &Packing, tol: f64) -> Result<()> {
+    if tol <= 0.0 {
+        return Ok(());
+    }
+    let max = p
+        .disks
+        .iter()
+        .map(|d| d.x.abs().max(d.y.abs()) + d.r)
+        .fold(0.0f64, f64::max);
+    let rounding = 4.0 * f64::EPSILON * max;
+    if rounding > 0.01 * tol {
+        return Err(Error::Resolution {
+            file: p.source.clone(),
+            max,
+            tol,
+            rounding,
+        });
+    }
+    Ok(())
+}
+
+/// All contacts of a packing from its geometry: pairs and walls with gap < `gap_tol` r̄, in
+/// canonical order (by grain, then partner, then walls). The pairs come from
+/// [`super::cells::near_pairs`]. O(n + k) for a packing without large overlaps.
 pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
     params.validate()?;
     let b = *p.walls().ok_or_else(|| Error::Unsupported {
@@ -78,83 +98,22 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
     })?;
     let n = p.disks.len();
     let tol = params.gap_tol * p.mean_radius();
-    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-    let h = 2.0 * r_max + tol;
-    let (x0, y0) = (
-        p.disks.iter().map(|d| d.x).fold(f64::INFINITY, f64::min),
-        p.disks.iter().map(|d| d.y).fold(f64::INFINITY, f64::min),
-    );
-    let (x1, y1) = (
-        p.disks
-            .iter()
-            .map(|d| d.x)
-            .fold(f64::NEG_INFINITY, f64::max),
-        p.disks
-            .iter()
-            .map(|d| d.y)
-            .fold(f64::NEG_INFINITY, f64::max),
-    );
-    let nx = (((x1 - x0) / h).floor() as usize + 1).max(1);
-    let ny = (((y1 - y0) / h).floor() as usize + 1).max(1);
-    let cell_of = |x: f64, y: f64| -> (usize, usize) {
-        (
-            (((x - x0) / h) as usize).min(nx - 1),
-            (((y - y0) / h) as usize).min(ny - 1),
-        )
-    };
-    // Counting sort of grains into cells.
-    let mut start = vec![0u32; nx * ny + 1];
-    let cells: Vec<u32> = p
-        .disks
-        .iter()
-        .map(|d| {
-            let (cx, cy) = cell_of(d.x, d.y);
-            (cy * nx + cx) as u32
-        })
-        .collect();
-    for &c in &cells {
-        start[c as usize + 1] += 1;
-    }
-    for k in 0..nx * ny {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut items = vec![0u32; n];
-    for (i, &c) in cells.iter().enumerate() {
-        items[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
-    let mut out = Vec::with_capacity(3 * n);
-    let mut near: Vec<(u32, f64)> = Vec::with_capacity(16);
-    #[allow(clippy::needless_range_loop)] // i is also the grain id compared with j
+    check_resolution(p, tol)?;
+    let x: Vec<[f64; 2]> = p.disks.iter().map(|d| [d.x, d.y]).collect();
+    let r: Vec<f64> = p.disks.iter().map(|d| d.r).collect();
+    let pairs = super::cells::near_pairs(&x, &r, tol, [None, None]);
+    let mut out = Vec::with_capacity(pairs.len() + n / 4);
+    let mut k = 0;
     for i in 0..n {
         let di = &p.disks[i];
-        let c = cells[i] as usize;
-        let (cx, cy) = (c % nx, c / nx);
-        near.clear();
-        for yy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            for xx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                let cell = yy * nx + xx;
-                for &j in &items[start[cell] as usize..start[cell + 1] as usize] {
-                    if j as usize <= i {
-                        continue;
-                    }
-                    let dj = &p.disks[j as usize];
-                    let (dx, dy) = (dj.x - di.x, dj.y - di.y);
-                    let reach = di.r + dj.r + tol;
-                    let d2 = dx * dx + dy * dy;
-                    if d2 < reach * reach {
-                        let gap = d2.sqrt() - di.r - dj.r;
-                        if gap < tol {
-                            near.push((j, gap));
-                        }
-                    }
-                }
-            }
-        }
-        near.sort_unstable_by_key(|&(j, _)| j);
-        for &(j, gap) in &near {
+        while k < pairs.len() && pairs[k].0 as usize == i {
+            let j = pairs[k].1;
+            k += 1;
             let dj = &p.disks[j as usize];
+            let gap = ((dj.x - di.x).powi(2) + (dj.y - di.y).powi(2)).sqrt() - di.r - dj.r;
+            if gap >= tol {
+                continue;
+            }
             let small = di.r.min(dj.r);
             if -gap > params.max_overlap * small {
                 return Err(overlap_error(

@@ -6,6 +6,7 @@
 //! sphere" in Euler's relation). Edges are contacts; a grain touching two walls has two parallel
 //! edges to the wall vertex, and they are kept.
 
+pub mod cells;
 mod detect;
 mod network;
 
@@ -44,19 +45,10 @@ impl Default for ContactParams {
 
 impl ContactParams {
     /// Check the ranges.
+    /// `gap_tol` in [0, 1] (a gap of a whole mean radius is no contact), `max_overlap` in
+    /// (0, 1).
     pub fn validate(&self) -> crate::error::Result<()> {
-        if !(self.gap_tol.is_finite() && self.gap_tol >= 0.0) {
-            return Err(crate::error::Error::BadParam {
-                name: "gap-tol",
-                reason: format!("must be finite and >= 0, got {}", self.gap_tol),
-            });
-        }
-        if !(self.max_overlap.is_finite() && self.max_overlap > 0.0 && self.max_overlap < 1.0) {
-            return Err(crate::error::Error::BadParam {
-                name: "max-overlap",
-                reason: format!("must be in (0, 1), got {}", self.max_overlap),
-            });
-        }
-        Ok(())
+        crate::error::in_range("gap-tol", self.gap_tol, 0.0, 1.0)?;
+        crate::error::in_range_open("max-overlap", self.max_overlap, 0.0, 0.999)
     }
 }

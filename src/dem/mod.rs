@@ -69,6 +69,26 @@ fn one() -> usize {
     1
 }
 
+/// The most grains a DEM scene may have (memory: about 300 bytes per grain).
+pub const MAX_GRAINS: usize = 10_000_000;
+
+/// The most threads the force computation may use.
+pub const MAX_THREADS: usize = 256;
+
+/// `Ok` when `n` disks make a scene: at least 2, at most [`MAX_GRAINS`].
+pub fn check_grains(n: usize) -> crate::error::Result<()> {
+    crate::error::require((2..=MAX_GRAINS).contains(&n), "n", || {
+        format!("a scene needs 2 to {MAX_GRAINS} disks, got {n}")
+    })
+}
+
+/// `Ok` when `t` threads are allowed: 1 to [`MAX_THREADS`].
+pub fn check_threads(t: usize) -> crate::error::Result<()> {
+    crate::error::require((1..=MAX_THREADS).contains(&t), "threads", || {
+        format!("must be 1 to {MAX_THREADS}, got {t}")
+    })
+}
+
 /// The seed's initial scene: `n` disks of radius U[r_lo, r_hi] on a loose lattice, at rest:
 /// columns at least 2.2 r_hi apart (30 columns, pitch W/30, in the 10 mm box), x jitter
 /// ±W/800, rows 2.13 r_hi apart (0.32 mm) from y = 0.2 mm (the LAMMPS peer's lattice).
@@ -140,6 +160,74 @@ impl State {
         ))
     }
 
+    /// Whether a state (read from a checkpoint) is consistent: every per-grain vector has one
+    /// entry per grain, values are finite, radii positive, pairs sorted with i < j < n.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let n = self.r.len();
+        let lens = [
+            ("ids", self.ids.len()),
+            ("x", self.x.len()),
+            ("v", self.v.len()),
+            ("w", self.w.len()),
+            ("f", self.f.len()),
+            ("tq", self.tq.len()),
+            ("walls", self.walls.len()),
+            ("x_build", self.x_build.len()),
+        ];
+        for (name, len) in lens {
+            if len != n {
+                return Err(format!("`{name}` has {len} entries for {n} grains"));
+            }
+        }
+        self.params
+            .validate()
+            .map_err(|e| format!("`params`: {e}"))?;
+        if !(self.width.is_finite() && self.width > 0.0) {
+            return Err(format!("`width` = {}", self.width));
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let flat = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
+        if !(finite(&self.r) && self.r.iter().all(|&r| r > 0.0)) {
+            return Err("`r`: a radius is not finite and positive".into());
+        }
+        if !(flat(&self.x) && flat(&self.v) && flat(&self.f) && flat(&self.x_build)) {
+            return Err("a position, velocity or force is not finite".into());
+        }
+        if !(finite(&self.w) && finite(&self.tq)) {
+            return Err("a spin or torque is not finite".into());
+        }
+        let mut prev: Option<(u32, u32)> = None;
+        for p in &self.pairs {
+            if !(p.i < p.j && (p.j as usize) < n && prev.is_none_or(|q| q < (p.i, p.j))) {
+                return Err(format!(
+                    "`pairs`: pair ({}, {}) out of order or range",
+                    p.i, p.j
+                ));
+            }
+            if !(p.h.xi_t.is_finite()
+                && p.h.xi_r.is_finite()
+                && p.last.iter().all(|v| v.is_finite()))
+            {
+                return Err(format!(
+                    "`pairs`: pair ({}, {}) has a non-finite history",
+                    p.i, p.j
+                ));
+            }
+            prev = Some((p.i, p.j));
+        }
+        let window = (self.params.e_window / self.params.sample.max(1)) as usize;
+        if self.e_samples.len() > window || !self.e_samples.iter().all(|e| e.is_finite()) {
+            return Err("`e_samples`: more samples than the window, or not finite".into());
+        }
+        if self.step > self.total_steps {
+            return Err(format!(
+                "`step` {} > `total_steps` {}",
+                self.step, self.total_steps
+            ));
+        }
+        check_threads(self.threads).map_err(|e| e.to_string())
+    }
+
     /// Number of grains.
     pub fn len(&self) -> usize {
         self.r.len()
@@ -154,84 +242,27 @@ impl State {
         self.params.density * std::f64::consts::PI * self.r[i] * self.r[i]
     }
 
-    /// Rebuild the neighbour list (cell list), keeping the histories of pairs still listed.
+    /// Rebuild the neighbour list (the cell lists of [`crate::contact::cells`]: pairs closer than
+    /// r_i + r_j + skin), keeping the histories of pairs still listed.
     pub fn rebuild(&mut self) {
-        let n = self.len();
-        let skin = self.params.skin;
-        let rmax = self.r.iter().fold(0.0f64, |a, &b| a.max(b));
-        let h = 2.0 * rmax + skin;
-        // Bounding box of the grains and the box (floor at y = 0, walls at 0 and W).
-        let (mut xmin, mut xmax, mut ymin, mut ymax) =
-            (0.0f64, self.width, 0.0f64, f64::NEG_INFINITY);
-        for p in &self.x {
-            xmin = xmin.min(p[0]);
-            xmax = xmax.max(p[0]);
-            ymin = ymin.min(p[1]);
-            ymax = ymax.max(p[1]);
-        }
-        let nx = (((xmax - xmin) / h) as usize + 1).max(1);
-        let ny = (((ymax - ymin) / h) as usize + 1).max(1);
-        let cell = |p: [f64; 2]| -> usize {
-            let cx = (((p[0] - xmin) / h) as usize).min(nx - 1);
-            let cy = (((p[1] - ymin) / h) as usize).min(ny - 1);
-            cy * nx + cx
-        };
-        let mut start = vec![0u32; nx * ny + 1];
-        let cells: Vec<usize> = self.x.iter().map(|&p| cell(p)).collect();
-        for &c in &cells {
-            start[c + 1] += 1;
-        }
-        for k in 0..nx * ny {
-            start[k + 1] += start[k];
-        }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            items[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
+        let near =
+            crate::contact::cells::near_pairs(&self.x, &self.r, self.params.skin, [None, None]);
         let old = std::mem::take(&mut self.pairs);
         let mut oi = 0usize;
-        let mut near: Vec<u32> = Vec::with_capacity(16);
-        let mut pairs = Vec::with_capacity(old.len().max(3 * n));
-        #[allow(clippy::needless_range_loop)] // i is also the pair's first index
-        for i in 0..n {
-            let c = cells[i];
-            let (cx, cy) = (c % nx, c / nx);
-            near.clear();
-            for yy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                for xx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                    let k = yy * nx + xx;
-                    for &j in &items[start[k] as usize..start[k + 1] as usize] {
-                        if (j as usize) <= i {
-                            continue;
-                        }
-                        let (dx, dy) = (
-                            self.x[j as usize][0] - self.x[i][0],
-                            self.x[j as usize][1] - self.x[i][1],
-                        );
-                        let reach = self.r[i] + self.r[j as usize] + skin;
-                        if dx * dx + dy * dy < reach * reach {
-                            near.push(j);
-                        }
-                    }
-                }
+        let mut pairs = Vec::with_capacity(near.len());
+        for (i, j) in near {
+            // Carry the history of a pair that was listed before (both lists sorted).
+            while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
+                oi += 1;
             }
-            near.sort_unstable();
-            for &j in &near {
-                // Carry the history of a pair that was listed before (both lists sorted).
-                while oi < old.len() && (old[oi].i, old[oi].j) < (i as u32, j) {
-                    oi += 1;
-                }
-                let mut p = Pair {
-                    i: i as u32,
+            if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
+                pairs.push(old[oi]);
+            } else {
+                pairs.push(Pair {
+                    i,
                     j,
                     ..Default::default()
-                };
-                if oi < old.len() && (old[oi].i, old[oi].j) == (i as u32, j) {
-                    p = old[oi];
-                }
-                pairs.push(p);
+                });
             }
         }
         self.pairs = pairs;
@@ -432,6 +463,7 @@ impl State {
             density: Some(self.params.density),
             contacts: Some(contacts),
             walls_listed: true,
+            contacts_file: None,
             meta,
         }
     }

@@ -98,6 +98,44 @@ impl DemParams {
         })
     }
 
+    /// Check every parameter: stiffnesses, density, lengths, factors and tolerances finite and
+    /// positive (μ, μ_r, the tilt and the damping may be 0), windows consistent.
+    pub fn validate(&self) -> crate::error::Result<()> {
+        use crate::error::{in_range, in_range_open, require};
+        require((1..=15).contains(&self.test), "test", || {
+            format!("stiffness presets are 1 to 15, got {}", self.test)
+        })?;
+        for (name, v) in [("kn", self.kn), ("kt", self.kt), ("kr", self.kr)] {
+            in_range_open(name, v, 0.0, 1e30)?;
+        }
+        in_range("mu", self.mu, 0.0, 1e12)?;
+        in_range("mu-roll", self.mu_roll, 0.0, 1e12)?;
+        in_range_open("density", self.density, 0.0, 1e30)?;
+        in_range_open("r-min", self.r_min, 1e-100, 1e100)?;
+        in_range("zeta", self.zeta, 0.0, 1e3)?;
+        in_range_open("dt-factor", self.dt_factor, 0.0, 1.0)?;
+        in_range("gravity", self.gravity, 0.0, 1e30)?;
+        in_range(
+            "tilt",
+            self.tilt,
+            -std::f64::consts::FRAC_PI_2,
+            std::f64::consts::FRAC_PI_2,
+        )?;
+        in_range_open("e-tol", self.e_tol, 0.0, 1e6)?;
+        in_range_open("skin", self.skin, 0.0, 1e100)?;
+        require(
+            self.sample > 0 && self.e_window >= self.sample,
+            "e-window",
+            || {
+                format!(
+                    "the E* window ({} steps) must hold at least one sample (every {} steps)",
+                    self.e_window, self.sample
+                )
+            },
+        )?;
+        Ok(())
+    }
+
     /// m_min = ρ π R_min² (kg).
     pub fn m_min(&self) -> f64 {
         self.density * std::f64::consts::PI * self.r_min * self.r_min

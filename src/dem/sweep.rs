@@ -46,6 +46,32 @@ pub struct SweepParams {
 }
 
 impl SweepParams {
+    /// Check every parameter (a library caller gets the same errors as the command line).
+    pub fn validate(&self) -> Result<()> {
+        use crate::error::{in_range, in_range_open, require};
+        require((1..=15).contains(&self.test), "test", || {
+            format!("stiffness presets are 1 to 15, got {}", self.test)
+        })?;
+        super::check_grains(self.n)?;
+        require(!self.ladder.is_empty(), "stages", || {
+            "the μ ladder is empty".into()
+        })?;
+        for &mu in &self.ladder {
+            in_range("mu", mu, 0.0, 1e12)?;
+        }
+        in_range_open("r-lo", self.r_lo, 1e-100, 1e100)?;
+        in_range("r-hi", self.r_hi, self.r_lo, 1e100)?;
+        in_range("width", self.width, 2.2 * self.r_hi, 1e100)?;
+        require(self.max_steps > 0, "max-steps", || {
+            "must be at least 1".into()
+        })?;
+        require(self.checkpoint_every > 0, "checkpoint-every", || {
+            "must be at least 1".into()
+        })?;
+        super::check_threads(self.threads)?;
+        in_range_open("e-tol", self.e_tol, 0.0, 1e6)
+    }
+
     /// The seed's protocol for stiffness preset `test`: 1681 disks, 10 mm box, the 20-value ladder.
     pub fn seed_protocol(test: u32) -> SweepParams {
         SweepParams {
@@ -94,6 +120,42 @@ struct Checkpoint {
     stage_time: f64,
 }
 
+impl Checkpoint {
+    /// Whether a checkpoint read back is consistent (valid JSON can still be nonsense).
+    fn validate(&self) -> std::result::Result<(), String> {
+        self.params
+            .validate()
+            .map_err(|e| format!("field `params`: {e}"))?;
+        let n = self.params.ladder.len();
+        if self.stage > n {
+            return Err(format!(
+                "field `stage`: {} but the ladder has {n} stages",
+                self.stage
+            ));
+        }
+        if self.records.len() != self.stage {
+            return Err(format!(
+                "field `records`: {} records for {} finished stages",
+                self.records.len(),
+                self.stage
+            ));
+        }
+        if self.state.len() != self.params.n {
+            return Err(format!(
+                "field `state`: {} grains, but the sweep has {}",
+                self.state.len(),
+                self.params.n
+            ));
+        }
+        if !(self.stage_time.is_finite() && self.stage_time >= 0.0) {
+            return Err(format!("field `stage_time`: {}", self.stage_time));
+        }
+        self.state
+            .validate()
+            .map_err(|e| format!("field `state`: {e}"))
+    }
+}
+
 fn write_atomic(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, text)
@@ -104,18 +166,16 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
         })
 }
 
-/// ⟨Z⟩ and rattlers of a DEM state's contact list (contacts are the overlapping pairs).
-pub fn coordination(state: &State) -> (f64, usize, usize, usize) {
+/// ⟨Z⟩, grains, rattlers and contacts of a DEM state's contact list (contacts are the
+/// overlapping pairs). ⟨Z⟩ is NaN when every grain is a rattler (g = 0). An error when an
+/// overlap exceeds the analysis' limit (a DEM run that blew up).
+pub fn coordination(state: &State) -> Result<(f64, usize, usize, usize)> {
     let mut p = state.to_packing(serde_json::Value::Null);
     p.source = "<dem>".into();
     let params = ContactParams::default();
-    match crate::contact::from_listed(&p, &params) {
-        Ok(c) => {
-            let net = ContactNetwork::build(&p, &c, &params);
-            (net.z_mean(), net.g, net.rattlers.len(), net.k())
-        }
-        Err(_) => (f64::NAN, 0, 0, 0),
-    }
+    let c = crate::contact::from_listed(&p, &params)?;
+    let net = ContactNetwork::build(&p, &c, &params);
+    Ok((net.z_mean(), net.g, net.rattlers.len(), net.k()))
 }
 
 fn stage_file(stage: usize, mu: f64) -> String {
@@ -152,6 +212,7 @@ pub fn sweep(
     resume: bool,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<StageRecord>> {
+    sp.validate()?;
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         file: dir.display().to_string(),
         source,
@@ -167,6 +228,10 @@ pub fn sweep(
             line: e.line(),
             column: e.column(),
             message: e.to_string(),
+        })?;
+        cp.validate().map_err(|reason| Error::BadCheckpoint {
+            file: cp_path.display().to_string(),
+            reason,
         })?;
         if cp.params.test != sp.test || cp.params.n != sp.n || cp.params.seed != sp.seed {
             return Err(Error::BadParam {
@@ -236,12 +301,12 @@ pub fn sweep(
                 }
                 let el = last_tick.elapsed().as_secs_f64();
                 last_tick = std::time::Instant::now();
-                eprintln!(
+                progress(&format!(
                     "  stage {stage} μ = {mu:e}: step {} ({:.0} steps/s), E* = {:.3e}, checkpoint written",
                     s.step,
                     every as f64 / el.max(1e-9),
                     s.e_star()
-                );
+                ));
             });
             budget = budget.saturating_sub(cp.state.step - start_step);
             r
@@ -264,7 +329,7 @@ pub fn sweep(
             progress(&format!("warning: checkpoint not written: {e}"));
         }
         let time_s = before + result.wall_time_s;
-        let (z, g, ratt, k) = coordination(&cp.state);
+        let (z, g, ratt, k) = coordination(&cp.state)?;
         let file = stage_file(stage, mu);
         let meta = serde_json::json!({
             "generator": "hyperstat dem",

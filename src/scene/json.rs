@@ -78,11 +78,42 @@ struct RawGrain {
     mass: Option<f64>,
 }
 
-#[derive(Serialize, Deserialize)]
+/// The other body of a listed contact: a grain id or a wall name.
+#[derive(Serialize)]
 #[serde(untagged)]
 enum RawOther {
     Grain(i64),
     Wall(String),
+}
+
+/// Written by hand (not `untagged`) so that a bad value gets a message a user can act on.
+impl<'de> Deserialize<'de> for RawOther {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = RawOther;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a grain id (an integer) or a wall name (left, right, bottom, top)")
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<RawOther, E> {
+                Ok(RawOther::Grain(v))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<RawOther, E> {
+                i64::try_from(v)
+                    .map(RawOther::Grain)
+                    .map_err(|_| E::custom(format!("grain id {v} is too large")))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<RawOther, E> {
+                Err(E::custom(format!(
+                    "{v} is not a grain id (an integer) or a wall name"
+                )))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<RawOther, E> {
+                Ok(RawOther::Wall(v.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -212,6 +243,7 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         mu_roll: raw.mu_roll,
         density: raw.density,
         walls_listed: contacts.is_some(),
+        contacts_file: None,
         contacts,
         meta: raw.meta,
     })

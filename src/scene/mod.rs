@@ -182,6 +182,8 @@ pub struct Packing {
     /// Whether the listed contacts include the wall contacts (a LAMMPS `dump local` has only
     /// grain–grain pairs; the wall contacts then come from geometry).
     pub walls_listed: bool,
+    /// The file the contact list came from, when it is not `source` (a LAMMPS `dump local`).
+    pub contacts_file: Option<Source>,
     /// Free-form metadata carried through (generator, seed, DEM parameters).
     pub meta: serde_json::Value,
 }
@@ -203,6 +205,11 @@ impl Packing {
             Boundary::Box(b) => Some(b),
             Boundary::Periodic { .. } => None,
         }
+    }
+
+    /// The file that errors about listed contacts name.
+    pub fn contacts_source(&self) -> &Source {
+        self.contacts_file.as_ref().unwrap_or(&self.source)
     }
 
     /// Mean radius (m).
@@ -257,8 +264,15 @@ pub struct ReadOptions {
     pub mu: Option<f64>,
 }
 
-/// Guess the format from the extension, then from the content.
-pub fn detect_format(path: &Path, head: &str) -> Option<Format> {
+/// The largest input file read whole (bytes): 4 GiB. A 10⁶-grain JSON packing is about 80 MB.
+pub const MAX_INPUT_BYTES: u64 = 4 << 30;
+
+/// How much of a file is looked at before the rest is read: binary data (a NUL byte, invalid
+/// UTF-8) is rejected here, so `/dev/zero` or a binary file costs one small read.
+const SNIFF_BYTES: usize = 64 << 10;
+
+/// Guess the format from the extension, then from the content (its first content line).
+pub fn detect_format(path: &Path, content: &str) -> Option<Format> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -269,7 +283,9 @@ pub fn detect_format(path: &Path, head: &str) -> Option<Format> {
         Some("csv") | Some("xyr") | Some("tsv") => return Some(Format::Text),
         _ => {}
     }
-    let t = head.trim_start();
+    // Only the leading whitespace and the first content line are looked at (no slicing at a
+    // byte offset, which could split a character).
+    let t = content.trim_start();
     if t.starts_with('{') {
         Some(Format::Json)
     } else if t.starts_with("ITEM:") {
@@ -290,34 +306,110 @@ pub fn detect_format(path: &Path, head: &str) -> Option<Format> {
     }
 }
 
-/// Read a packing from a file, detecting its format unless `format` is given.
-pub fn load(path: &Path, format: Option<Format>, opts: &ReadOptions) -> Result<Packing> {
+/// Read a whole text file once (a FIFO, `/dev/stdin` or `<(...)` works: it is never reopened),
+/// at most [`MAX_INPUT_BYTES`]; binary content is rejected after the first 64 KiB.
+pub fn read_text(path: &Path) -> Result<String> {
+    use std::io::Read as _;
     let file = crate::error::source_of(path);
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let io = |source| Error::Io {
         file: file.clone(),
         source,
-    })?;
-    let content = String::from_utf8(bytes).map_err(|e| Error::UnknownFormat {
-        file: file.clone(),
+    };
+    let mut f = std::fs::File::open(path).map_err(io)?;
+    if f.metadata().map_err(io)?.is_dir() {
+        return Err(Error::NotText {
+            file,
+            reason: "it is a directory".into(),
+        });
+    }
+    let mut buf = Vec::new();
+    (&mut f)
+        .take(SNIFF_BYTES as u64)
+        .read_to_end(&mut buf)
+        .map_err(io)?;
+    let binary = |buf: &[u8]| -> Option<String> {
+        if let Some(k) = buf.iter().position(|&b| b == 0) {
+            return Some(format!("a NUL byte at byte {k}"));
+        }
+        match std::str::from_utf8(buf) {
+            // An incomplete character at the end of the first chunk is not an error yet.
+            Err(e) if e.error_len().is_some() => {
+                Some(format!("invalid UTF-8 at byte {}", e.valid_up_to()))
+            }
+            _ => None,
+        }
+    };
+    if let Some(reason) = binary(&buf) {
+        return Err(Error::NotText {
+            file,
+            reason: format!("not a text file ({reason})"),
+        });
+    }
+    if buf.len() == SNIFF_BYTES {
+        (&mut f)
+            .take(MAX_INPUT_BYTES + 1 - SNIFF_BYTES as u64)
+            .read_to_end(&mut buf)
+            .map_err(io)?;
+        if buf.len() as u64 > MAX_INPUT_BYTES {
+            return Err(Error::NotText {
+                file,
+                reason: format!(
+                    "larger than the {} GiB this build reads",
+                    MAX_INPUT_BYTES >> 30
+                ),
+            });
+        }
+    }
+    if let Some(k) = buf.iter().position(|&b| b == 0) {
+        return Err(Error::NotText {
+            file,
+            reason: format!("not a text file (a NUL byte at byte {k})"),
+        });
+    }
+    String::from_utf8(buf).map_err(|e| Error::NotText {
+        file,
         reason: format!(
             "not a text file (invalid UTF-8 at byte {})",
             e.utf8_error().valid_up_to()
         ),
-    })?;
+    })
+}
+
+/// Read a packing from a file, detecting its format unless `format` is given. Returns the
+/// packing and the format it was read as. The file is read once.
+pub fn load(path: &Path, format: Option<Format>, opts: &ReadOptions) -> Result<(Packing, Format)> {
+    let file = crate::error::source_of(path);
+    let content = read_text(path)?;
+    if content.trim().is_empty() {
+        return Err(Error::NotText {
+            file,
+            reason: "the file is empty".into(),
+        });
+    }
     let format = match format {
         Some(f) => f,
-        None => detect_format(path, &content[..content.len().min(4096)]).ok_or_else(|| {
-            Error::UnknownFormat {
-                file: file.clone(),
-                reason: "not JSON, not a LAMMPS dump, not columns x y r; use --format".into(),
-            }
+        None => detect_format(path, &content).ok_or_else(|| Error::UnknownFormat {
+            file: file.clone(),
+            reason: "not JSON, not a LAMMPS dump, not columns x y r; use --format".into(),
         })?,
     };
-    parse(&file, &content, format, opts)
+    Ok((parse(&file, &content, format, opts)?, format))
 }
 
 /// Parse a packing from text in a known format. `file` names it in errors.
 pub fn parse(file: &str, content: &str, format: Format, opts: &ReadOptions) -> Result<Packing> {
+    if opts.lammps_local.is_some() && format != Format::Lammps {
+        return Err(Error::BadParam {
+            name: "lammps-local",
+            reason: format!(
+                "a `dump local` contact list goes with a LAMMPS dump, but {file} is read as {}",
+                crate::names::name_of(&format)
+            ),
+        });
+    }
+    if let Some(b) = &opts.boxed {
+        validate::check_box("--box", b)?;
+    }
     let mut p = match format {
         Format::Json => json::parse(file, content)?,
         Format::Lammps => lammps::parse(file, content, opts)?,

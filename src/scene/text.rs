@@ -37,7 +37,11 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         }
         if let Some(c) = line.strip_prefix('#') {
             let c = c.trim();
-            if let Some(rest) = c.strip_prefix("box") {
+            // `# box ...` sets the box; `# boxed ...` or `# boxes` is an ordinary comment.
+            let box_line = c
+                .strip_prefix("box")
+                .filter(|rest| rest.is_empty() || rest.starts_with(char::is_whitespace));
+            if let Some(rest) = box_line {
                 let p = split(rest);
                 if p.len() != 4 {
                     return Err(Error::BadLine {
@@ -90,7 +94,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         let cx = find(&["x"]).ok_or_else(|| missing("x"))?;
         let cy = find(&["y"]).ok_or_else(|| missing("y"))?;
         let cr = find(&["r", "radius", "diameter", "d"]).ok_or_else(|| missing("r"))?;
-        if parts.len() < c.len() {
+        if parts.len() != c.len() {
             return Err(Error::BadLine {
                 file: file.into(),
                 line: ln,
@@ -138,6 +142,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         density: None,
         contacts: None,
         walls_listed: false,
+        contacts_file: None,
         meta: serde_json::Value::Null,
     })
 }

@@ -1,6 +1,14 @@
 //! Validation of a parsed packing: the checks every reader shares.
+//!
+//! # Supported magnitudes
+//! Lengths (radii, coordinates, box bounds) must lie within [`LENGTH_RANGE`] in magnitude
+//! (coordinates may also be 0), so that squared distances, areas and masses (ρ π r²) neither
+//! overflow nor underflow in f64: (10¹⁰⁰)² = 10²⁰⁰ and (10⁻¹⁰⁰)² = 10⁻²⁰⁰ are far from the f64
+//! limits of 10^±308. Masses, densities and the weights m g must be finite, positive and normal.
+//! Whether the coordinates resolve contacts to the gap tolerance is checked by contact detection
+//! (it depends on `--gap-tol`).
 
-use super::{Boundary, Packing, Wall};
+use super::{Body, Boundary, BoxWalls, Packing, Wall};
 use crate::error::{Error, Result};
 use std::collections::HashMap;
 
@@ -8,13 +16,58 @@ use std::collections::HashMap;
 /// whatever the overlap limit of contact detection (which checks the finer limit).
 pub const HARD_WALL_PENETRATION: f64 = 0.5;
 
-/// Check a packing: at least one grain; finite centres; radii and masses > 0; unique ids; a
-/// valid box; every grain inside it; listed contacts between distinct bodies.
+/// Smallest and largest magnitude of a length (m).
+pub const LENGTH_RANGE: (f64, f64) = (1e-100, 1e100);
+const LENGTH_RANGE_TEXT: &str = "1e-100 to 1e100 m";
+
+fn length_ok(v: f64, zero_ok: bool) -> bool {
+    let a = v.abs();
+    (zero_ok && a == 0.0) || (LENGTH_RANGE.0..=LENGTH_RANGE.1).contains(&a)
+}
+
+/// Check a box (from a file, or `--box`: `file` names where it came from).
+pub fn check_box(file: &str, b: &BoxWalls) -> Result<()> {
+    let top = b.ymax.unwrap_or(f64::INFINITY);
+    let finite = b.xmin.is_finite() && b.xmax.is_finite() && b.ymin.is_finite() && !top.is_nan();
+    if !finite || b.xmax <= b.xmin || top <= b.ymin {
+        return Err(Error::BadBox {
+            file: file.into(),
+            reason: format!(
+                "the box must have finite xmin < xmax and ymin < ymax, got x [{}, {}], y [{}, {}]",
+                b.xmin, b.xmax, b.ymin, top
+            ),
+        });
+    }
+    for (field, v) in [("xmin", b.xmin), ("xmax", b.xmax), ("ymin", b.ymin)]
+        .into_iter()
+        .chain(b.ymax.map(|t| ("ymax", t)))
+    {
+        if !length_ok(v, true) {
+            return Err(Error::OutOfRange {
+                file: file.into(),
+                what: format!("field `boundary.{field}`"),
+                value: v,
+                range: LENGTH_RANGE_TEXT,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Check a packing: at least one grain; finite centres; radii and masses > 0 and within the
+/// supported range; unique ids; a valid box; every grain inside it; μ, μ_r ≥ 0; finite gravity;
+/// listed contacts between distinct bodies with finite forces.
 pub fn validate(p: &Packing) -> Result<()> {
     let file = &p.source;
     if p.disks.is_empty() {
         return Err(Error::Empty { file: file.clone() });
     }
+    let range = |what: String, value: f64| Error::OutOfRange {
+        file: file.clone(),
+        what,
+        value,
+        range: LENGTH_RANGE_TEXT,
+    };
     for d in &p.disks {
         for (field, value) in [("x", d.x), ("y", d.y), ("r", d.r)] {
             if !value.is_finite() {
@@ -33,8 +86,13 @@ pub fn validate(p: &Packing) -> Result<()> {
                 value: d.r,
             });
         }
+        for (field, value, zero_ok) in [("x", d.x, true), ("y", d.y, true), ("r", d.r, false)] {
+            if !length_ok(value, zero_ok) {
+                return Err(range(format!("grain {}: field `{field}`", d.id), value));
+            }
+        }
         if let Some(m) = d.mass {
-            if !(m.is_finite() && m > 0.0) {
+            if !(m.is_finite() && m >= f64::MIN_POSITIVE) {
                 return Err(Error::BadMass {
                     file: file.clone(),
                     field: format!("grains[id={}].mass", d.id),
@@ -49,6 +107,41 @@ pub fn validate(p: &Packing) -> Result<()> {
                 file: file.clone(),
                 field: "density".into(),
                 value: rho,
+            });
+        }
+    }
+    for (field, v) in [("mu", p.mu), ("mu_roll", p.mu_roll)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::BadParam {
+                    name: if field == "mu" { "mu" } else { "mu-roll" },
+                    reason: format!("{file}: field `{field}` must be finite and >= 0, got {v}"),
+                });
+            }
+        }
+    }
+    for (k, g) in p.gravity.iter().enumerate() {
+        if !g.is_finite() || g.abs() > 1e100 {
+            return Err(Error::BadParam {
+                name: "gravity",
+                reason: format!(
+                    "{file}: field `gravity[{k}]` must be finite (|g| <= 1e100), got {g}"
+                ),
+            });
+        }
+    }
+    // Masses and weights computed from the density must be normal numbers.
+    for (k, d) in p.disks.iter().enumerate() {
+        let m = p.mass(crate::ids::GrainId::from(k));
+        let w = m * p.gravity[0].abs().max(p.gravity[1].abs());
+        if !(m.is_finite() && m >= f64::MIN_POSITIVE && w.is_finite()) {
+            return Err(Error::BadMass {
+                file: file.clone(),
+                field: format!(
+                    "grains[id={}].mass (from the density and r = {:e})",
+                    d.id, d.r
+                ),
+                value: m,
             });
         }
     }
@@ -69,18 +162,7 @@ pub fn validate(p: &Packing) -> Result<()> {
             })
         }
         Boundary::Box(b) => {
-            let top = b.ymax.unwrap_or(f64::INFINITY);
-            let finite =
-                b.xmin.is_finite() && b.xmax.is_finite() && b.ymin.is_finite() && !top.is_nan();
-            if !finite || b.xmax <= b.xmin || top <= b.ymin {
-                return Err(Error::BadBox {
-                    file: file.clone(),
-                    reason: format!(
-                        "the box must have finite xmin < xmax and ymin < ymax, got x [{}, {}], y [{}, {}]",
-                        b.xmin, b.xmax, b.ymin, top
-                    ),
-                });
-            }
+            check_box(file, b)?;
             for d in &p.disks {
                 for w in Wall::ALL {
                     let Some(gap) = b.gap(d, w) else { continue };
@@ -101,18 +183,19 @@ pub fn validate(p: &Packing) -> Result<()> {
         }
     }
     if let Some(cs) = &p.contacts {
+        let cfile = p.contacts_source();
         for (index, c) in cs.iter().enumerate() {
-            if c.j == super::Body::Grain(c.i) {
+            if c.j == Body::Grain(c.i) {
                 return Err(Error::BadContact {
-                    file: file.clone(),
+                    file: cfile.clone(),
                     index,
                     reason: format!("grain {} is in contact with itself", p.disks[c.i.idx()].id),
                 });
             }
-            if let (super::Body::Wall(Wall::Top), Boundary::Box(b)) = (c.j, &p.boundary) {
+            if let (Body::Wall(Wall::Top), Boundary::Box(b)) = (c.j, &p.boundary) {
                 if b.ymax.is_none() {
                     return Err(Error::BadContact {
-                        file: file.clone(),
+                        file: cfile.clone(),
                         index,
                         reason: "contact with the top wall, but the box has no lid (ymax)".into(),
                     });
@@ -120,12 +203,13 @@ pub fn validate(p: &Packing) -> Result<()> {
             }
             if let Some(f) = c.force {
                 for (field, v) in [("fn", f.f_n), ("ft", f.f_t), ("m", f.moment)] {
-                    if !v.is_finite() {
-                        return Err(Error::NonFinite {
-                            file: file.clone(),
-                            grain: p.disks[c.i.idx()].id,
-                            field,
-                            value: v,
+                    if !v.is_finite() || v.abs() > 1e200 {
+                        return Err(Error::BadContact {
+                            file: cfile.clone(),
+                            index,
+                            reason: format!(
+                                "field `{field}` must be finite (|value| <= 1e200), got {v}"
+                            ),
                         });
                     }
                 }

@@ -60,6 +60,18 @@ impl Default for ConeParams {
     }
 }
 
+impl ConeParams {
+    /// Check the ranges.
+    pub fn validate(&self) -> crate::error::Result<()> {
+        use crate::error::{in_range, in_range_open};
+        in_range_open("cone-tol", self.tol, 0.0, 1e-2)?;
+        in_range_open("cone-time-limit", self.time_limit, 0.0, 1e6)?;
+        in_range_open("mu-rel-tol", self.mu_rel_tol, 0.0, 1.0)?;
+        in_range_open("mu-min-floor", self.mu_min_floor, 0.0, 1.0)?;
+        in_range("mu-max", self.mu_max, 1.0, 1e12)
+    }
+}
+
 /// The outcome of one cone check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConeResult {

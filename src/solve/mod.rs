@@ -86,6 +86,15 @@ impl Default for SolveParams {
     }
 }
 
+impl SolveParams {
+    /// Check the ranges.
+    pub fn validate(&self) -> crate::error::Result<()> {
+        crate::error::in_range_open("residual-tol", self.residual_tol, 0.0, 1.0)?;
+        crate::error::in_range("cond-max", self.cond_max, 1.0, f64::MAX)?;
+        Ok(())
+    }
+}
+
 /// The result of one linear solve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solution {

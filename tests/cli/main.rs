@@ -3,6 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod adversarial;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -292,7 +294,7 @@ fn schema_rejects_bad_shapes() {
 #[test]
 fn json_round_trip_is_exact() {
     use hyperstat::scene;
-    let p = scene::load(
+    let (p, _) = scene::load(
         &root().join("fixtures/dense-1681.json"),
         None,
         &Default::default(),
@@ -310,7 +312,7 @@ fn json_round_trip_is_exact() {
 fn dense_fixture_is_reproduced_by_its_generator() {
     use hyperstat::scene::{self, generate};
     let p = generate::deposition(&generate::DepositionParams::default());
-    let f = scene::load(
+    let (f, _) = scene::load(
         &root().join("fixtures/dense-1681.json"),
         None,
         &Default::default(),
