@@ -1,22 +1,38 @@
-//! Particle-steps per second of the DEM on the seed's scene (1681 disks, test 1, μ = 10⁶).
-//! `cargo run --release --example dem_speed -- [steps]`
+//! Particle-steps per second of the DEM, with T threads: the seed's drop (test 1, μ = 10⁶) of N
+//! disks from the lattice (`drop`), or a dense rolling-deposition packing of N disks resettling
+//! (`dense`, the regime of the μ ladder).
+//! `cargo run --release --example dem_speed -- [steps] [threads] [disks] [drop|dense]` (defaults
+//! 50 000 steps, 1 thread, 1681 disks, drop).
 
-use hyperstat::dem::{initial, params::DemParams, settle};
+use hyperstat::dem::{initial, params::DemParams, settle, State};
+use hyperstat::scene::generate;
 
 fn main() {
-    let steps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(50_000);
+    let arg = |k: usize, d: u64| -> u64 {
+        std::env::args()
+            .nth(k)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (steps, threads, n) = (arg(1, 50_000), arg(2, 1) as usize, arg(3, 1681) as usize);
     let p = DemParams::preset(1, 1e6).unwrap();
-    let mut s = initial(1681, 0.01, 1e-4, 1.5e-4, 12345, p);
+    let mode = std::env::args().nth(4).unwrap_or_else(|| "drop".into());
+    let width = 0.01 * (n as f64 / 1681.0).sqrt();
+    let mut s = if mode == "dense" {
+        let pk = generate::deposition(&generate::DepositionParams::square(n, 3));
+        State::from_packing(&pk, p).expect("a box")
+    } else {
+        initial(n, width, 1e-4, 1.5e-4, 12345, p)
+    };
+    s.threads = threads;
     let r = settle(&mut s, steps, 0, |_| {});
     println!(
-        "{} steps of 1681 disks: {:.3} s, {:.3e} particle-steps/s, E* = {:.3e}, pairs listed {}",
+        "{mode}: {} steps of {n} disks, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s, E* = {:.3e}, pairs listed {}, hash {:#x}",
         r.steps,
         r.wall_time_s,
         r.particle_steps_per_s,
         r.e_star_mean,
-        s.pairs.len()
+        s.pairs.len(),
+        s.hash()
     );
 }

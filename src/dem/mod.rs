@@ -17,6 +17,7 @@
 pub mod force;
 pub mod params;
 pub mod sweep;
+pub mod team;
 
 use crate::rng::Rng;
 use crate::scene::{Body, Boundary, BoxWalls, ContactForce, Disk, ListedContact, Packing, Wall};
@@ -60,9 +61,45 @@ pub struct State {
     pub e_samples: VecDeque<f64>,
     /// Whether forces are current (computed for the current positions).
     pub forces_ready: bool,
-    /// Threads for the pair forces (1: none). Results are the same bits for any count.
+    /// Threads for the force computation (1: none). Results are the same bits for any count.
     #[serde(default = "one")]
     pub threads: usize,
+    /// Derived buffers (not saved: rebuilt from the pairs after a checkpoint is read).
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+/// What one pair contributes, computed independently of every other pair.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairOut {
+    /// Force on i (j gets the opposite).
+    f: [f64; 2],
+    /// Torque on i and on j.
+    t: [f64; 2],
+    touching: bool,
+}
+
+/// Buffers derived from the pair list: the per-pair outputs, and for each grain g its pairs in
+/// pair order: first those where g is the second grain j (they have i < g, so they come first
+/// in the canonical order; a CSR list), then those where g is i (one contiguous range of the
+/// sorted pairs). Never compared or saved.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    valid: bool,
+    pair_out: Vec<PairOut>,
+    /// Pairs with p.i == g are `i_start[g]..i_start[g + 1]`.
+    i_start: Vec<u32>,
+    /// Pairs with p.j == g are `j_pairs[j_start[g]..j_start[g + 1]]`, increasing.
+    j_start: Vec<u32>,
+    j_pairs: Vec<u32>,
+    /// Bit k set when team member k computed pair forces since the last [`State::take_workers`].
+    workers: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 fn one() -> usize {
@@ -140,6 +177,7 @@ impl State {
             e_samples: VecDeque::new(),
             forces_ready: false,
             threads: 1,
+            scratch: Scratch::default(),
         }
     }
 
@@ -267,77 +305,179 @@ impl State {
         }
         self.pairs = pairs;
         self.x_build.clone_from(&self.x);
+        self.scratch.valid = false;
     }
 
-    /// Compute forces and torques for the current positions and velocities, updating histories.
+    /// Rebuild the derived buffers for the current pairs (see [`Scratch`]).
+    fn refresh_scratch(&mut self) {
+        let n = self.len();
+        let sc = &mut self.scratch;
+        sc.pair_out.resize(self.pairs.len(), PairOut::default());
+        sc.i_start.clear();
+        sc.i_start.resize(n + 1, 0);
+        sc.j_start.clear();
+        sc.j_start.resize(n + 1, 0);
+        for p in &self.pairs {
+            sc.i_start[p.i as usize + 1] += 1;
+            sc.j_start[p.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            sc.i_start[k + 1] += sc.i_start[k];
+            sc.j_start[k + 1] += sc.j_start[k];
+        }
+        let mut fill = sc.j_start.clone();
+        sc.j_pairs.clear();
+        sc.j_pairs.resize(self.pairs.len(), 0);
+        for (k, p) in self.pairs.iter().enumerate() {
+            sc.j_pairs[fill[p.j as usize] as usize] = k as u32;
+            fill[p.j as usize] += 1;
+        }
+        sc.valid = true;
+    }
+
+    /// The team members that computed pair forces since the last call (bit k for member k;
+    /// member 0 is the calling thread, so a bit above 0 proves another thread did work; 0 when
+    /// the serial path ran).
+    pub fn take_workers(&self) -> u64 {
+        self.scratch
+            .workers
+            .swap(0, std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Compute forces and torques for the current positions and velocities, updating histories:
+    /// serially, or in parallel when `threads > 1` (the same bits either way).
     pub fn compute_forces(&mut self, law: &Law) {
+        if self.threads > 1 {
+            self.compute_forces_parallel(law, false);
+        } else {
+            self.compute_forces_serial(law);
+        }
+        self.forces_ready = true;
+    }
+
+    /// The serial scatter: gravity, then every pair in canonical order adds to both its grains,
+    /// then every grain's walls.
+    fn compute_forces_serial(&mut self, law: &Law) {
         let n = self.len();
         let g = self.params.gravity;
         let (gs, gc) = self.params.tilt.sin_cos();
+        let density = self.params.density;
+        let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
+        let (f, tq) = (&mut self.f, &mut self.tq);
         for i in 0..n {
-            self.f[i] = [self.mass(i) * g * gs, -self.mass(i) * g * gc];
-            self.tq[i] = 0.0;
+            let m = density * std::f64::consts::PI * r[i] * r[i];
+            f[i] = [m * g * gs, -m * g * gc];
+            tq[i] = 0.0;
         }
         for p in self.pairs.iter_mut() {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let (dx, dy) = (self.x[j][0] - self.x[i][0], self.x[j][1] - self.x[i][1]);
-            let sum = self.r[i] + self.r[j];
-            let d2 = dx * dx + dy * dy;
-            if d2 >= sum * sum {
-                p.h = History::default();
-                p.touching = false;
-                continue;
+            let o = pair_force(law, p, x, v, w, r);
+            if o.touching {
+                let (i, j) = (p.i as usize, p.j as usize);
+                f[i][0] += o.f[0];
+                f[i][1] += o.f[1];
+                f[j][0] -= o.f[0];
+                f[j][1] -= o.f[1];
+                tq[i] += o.t[0];
+                tq[j] += o.t[1];
             }
-            let d = d2.sqrt();
-            let nn = [dx / d, dy / d];
-            let si = Side {
-                v: self.v[i],
-                w: self.w[i],
-                r: self.r[i],
-            };
-            let sj = Side {
-                v: self.v[j],
-                w: self.w[j],
-                r: self.r[j],
-            };
-            let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
-            p.last = [pf.f_n, pf.f_t, pf.m];
-            p.touching = true;
-            self.f[i][0] += pf.f[0];
-            self.f[i][1] += pf.f[1];
-            self.f[j][0] -= pf.f[0];
-            self.f[j][1] -= pf.f[1];
-            self.tq[i] += self.r[i] * pf.f_t + pf.m;
-            self.tq[j] += self.r[j] * pf.f_t - pf.m;
         }
-        for i in 0..n {
-            let (x, y, r) = (self.x[i][0], self.x[i][1], self.r[i]);
-            let gaps = [
-                (x - r, [-1.0, 0.0]),
-                (self.width - x - r, [1.0, 0.0]),
-                (y - r, [0.0, -1.0]),
-            ];
-            for (k, (gap, nn)) in gaps.into_iter().enumerate() {
-                let slot = &mut self.walls[i][k];
-                if gap >= 0.0 {
-                    slot.0 = History::default();
-                    slot.2 = false;
-                    continue;
+        for (i, slots) in self.walls.iter_mut().enumerate() {
+            wall_forces(law, i, slots, x, v, w, r, self.width, &mut f[i], &mut tq[i]);
+        }
+    }
+
+    /// The parallel version (with a [`team::Team`] of `threads`): every pair's force (the pairs
+    /// shared out in contiguous parts), then every grain's sum (grains shared out) — gravity,
+    /// its pairs gathered in canonical pair order, its walls in wall order — and, with `kick`,
+    /// the second half-kick of velocity Verlet. Each grain's sum is the same sequence of
+    /// additions as in the serial scatter, so the result is the same bits for any number of
+    /// threads (tested against the serial path).
+    fn compute_forces_parallel(&mut self, law: &Law, kick: bool) {
+        use std::sync::atomic::Ordering;
+        if !self.scratch.valid {
+            self.refresh_scratch();
+        }
+        let t = self.threads;
+        let team = team::team(t);
+        let g = self.params.gravity;
+        let (gs, gc) = self.params.tilt.sin_cos();
+        let (width, density, dt) = (self.width, self.params.density, law.dt);
+        let n = self.r.len();
+        let npairs = self.pairs.len();
+        let sc = &mut self.scratch;
+        let workers = &sc.workers;
+        {
+            let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
+            let pairs = team::parts(&mut self.pairs, t);
+            let outs = team::parts(&mut sc.pair_out, t);
+            team.run(&|k| {
+                if k > 0 {
+                    workers.fetch_or(1 << (k % 64), Ordering::Relaxed);
                 }
-                let si = Side {
-                    v: self.v[i],
-                    w: self.w[i],
-                    r,
-                };
-                let pf = contact(law, -gap, nn, si, None, &mut slot.0);
-                slot.1 = [pf.f_n, pf.f_t, pf.m];
-                slot.2 = true;
-                self.f[i][0] += pf.f[0];
-                self.f[i][1] += pf.f[1];
-                self.tq[i] += r * pf.f_t + pf.m;
-            }
+                let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
+                let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
+                for (p, o) in ps.iter_mut().zip(os.iter_mut()) {
+                    *o = pair_force(law, p, x, v, w, r);
+                }
+            });
         }
-        self.forces_ready = true;
+        debug_assert_eq!(npairs, sc.pair_out.len());
+        let (pair_out, i_start, j_start, j_pairs) =
+            (&sc.pair_out, &sc.i_start, &sc.j_start, &sc.j_pairs);
+        let (x, r) = (&self.x, &self.r);
+        let fs = team::parts(&mut self.f, t);
+        let tqs = team::parts(&mut self.tq, t);
+        let walls = team::parts(&mut self.walls, t);
+        let vs = team::parts(&mut self.v, t);
+        let ws = team::parts(&mut self.w, t);
+        team.run(&|k| {
+            let first = team::share(n, k, t).start;
+            let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
+            let mut tq = tqs[k].lock().unwrap_or_else(|e| e.into_inner());
+            let mut wall = walls[k].lock().unwrap_or_else(|e| e.into_inner());
+            let mut v = vs[k].lock().unwrap_or_else(|e| e.into_inner());
+            let mut w = ws[k].lock().unwrap_or_else(|e| e.into_inner());
+            for q in 0..f.len() {
+                let i = first + q;
+                let m = density * std::f64::consts::PI * r[i] * r[i];
+                let mut acc = [m * g * gs, -m * g * gc];
+                let mut t = 0.0;
+                for &pk in &j_pairs[j_start[i] as usize..j_start[i + 1] as usize] {
+                    let o = &pair_out[pk as usize];
+                    if o.touching {
+                        acc[0] -= o.f[0];
+                        acc[1] -= o.f[1];
+                        t += o.t[1];
+                    }
+                }
+                for o in &pair_out[i_start[i] as usize..i_start[i + 1] as usize] {
+                    if o.touching {
+                        acc[0] += o.f[0];
+                        acc[1] += o.f[1];
+                        t += o.t[0];
+                    }
+                }
+                wall_forces_at(
+                    law,
+                    x[i],
+                    r[i],
+                    v[q],
+                    w[q],
+                    &mut wall[q],
+                    width,
+                    &mut acc,
+                    &mut t,
+                );
+                f[q] = acc;
+                tq[q] = t;
+                if kick {
+                    let inv_i = 2.0 / (m * r[i] * r[i]);
+                    v[q][0] += 0.5 * dt * acc[0] / m;
+                    v[q][1] += 0.5 * dt * acc[1] / m;
+                    w[q] += 0.5 * dt * t * inv_i;
+                }
+            }
+        });
     }
 
     /// Kinetic energy (translation + rotation).
@@ -366,33 +506,82 @@ impl State {
             self.rebuild();
             self.compute_forces(law);
         }
-        let n = self.len();
-        let mut max_d2 = 0.0f64;
-        for i in 0..n {
-            let m = self.mass(i);
-            let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
-            self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
-            self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
-            self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
-            self.x[i][0] += dt * self.v[i][0];
-            self.x[i][1] += dt * self.v[i][1];
-            let (dx, dy) = (
-                self.x[i][0] - self.x_build[i][0],
-                self.x[i][1] - self.x_build[i][1],
-            );
-            max_d2 = max_d2.max(dx * dx + dy * dy);
-        }
+        let threads = self.threads.max(1);
+        let density = self.params.density;
+        let n = self.r.len();
+        // First half kick and drift; the largest displacement since the last rebuild.
+        let drift = |first: usize,
+                     x: &mut [[f64; 2]],
+                     v: &mut [[f64; 2]],
+                     w: &mut [f64],
+                     f: &[[f64; 2]],
+                     tq: &[f64],
+                     r: &[f64],
+                     xb: &[[f64; 2]]| {
+            let mut max_d2 = 0.0f64;
+            for (k, ((xi, vi), wi)) in x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).enumerate()
+            {
+                let i = first + k;
+                let m = density * std::f64::consts::PI * r[i] * r[i];
+                let inv_i = 2.0 / (m * r[i] * r[i]);
+                let b = xb[i];
+                vi[0] += 0.5 * dt * f[i][0] / m;
+                vi[1] += 0.5 * dt * f[i][1] / m;
+                *wi += 0.5 * dt * tq[i] * inv_i;
+                xi[0] += dt * vi[0];
+                xi[1] += dt * vi[1];
+                let (dx, dy) = (xi[0] - b[0], xi[1] - b[1]);
+                max_d2 = max_d2.max(dx * dx + dy * dy);
+            }
+            max_d2
+        };
+        let max_d2 = if threads > 1 {
+            use std::sync::atomic::{AtomicU64, Ordering};
+            // The largest of the members' maxima (non-negative floats order as their bits).
+            let most = AtomicU64::new(0);
+            let (f, tq, r, xb) = (&self.f, &self.tq, &self.r, &self.x_build);
+            let xs = team::parts(&mut self.x, threads);
+            let vs = team::parts(&mut self.v, threads);
+            let ws = team::parts(&mut self.w, threads);
+            team::team(threads).run(&|k| {
+                let first = team::share(n, k, threads).start;
+                let mut x = xs[k].lock().unwrap_or_else(|e| e.into_inner());
+                let mut v = vs[k].lock().unwrap_or_else(|e| e.into_inner());
+                let mut w = ws[k].lock().unwrap_or_else(|e| e.into_inner());
+                let d = drift(first, &mut x, &mut v, &mut w, f, tq, r, xb);
+                most.fetch_max(d.to_bits(), Ordering::Relaxed);
+            });
+            f64::from_bits(most.into_inner())
+        } else {
+            drift(
+                0,
+                &mut self.x,
+                &mut self.v,
+                &mut self.w,
+                &self.f,
+                &self.tq,
+                &self.r,
+                &self.x_build,
+            )
+        };
         let half = 0.5 * self.params.skin;
         if max_d2 > half * half {
             self.rebuild();
         }
-        self.compute_forces(law);
-        for i in 0..n {
-            let m = self.mass(i);
-            let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
-            self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
-            self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
-            self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
+        if threads > 1 {
+            // Forces and the second half-kick in one pass.
+            self.compute_forces_parallel(law, true);
+            self.forces_ready = true;
+        } else {
+            self.compute_forces(law);
+            let (v, w, f, tq, r) = (&mut self.v, &mut self.w, &self.f, &self.tq, &self.r);
+            for (i, (vi, wi)) in v.iter_mut().zip(w.iter_mut()).enumerate() {
+                let m = density * std::f64::consts::PI * r[i] * r[i];
+                let inv_i = 2.0 / (m * r[i] * r[i]);
+                vi[0] += 0.5 * dt * f[i][0] / m;
+                vi[1] += 0.5 * dt * f[i][1] / m;
+                *wi += 0.5 * dt * tq[i] * inv_i;
+            }
         }
         self.step += 1;
         self.total_steps += 1;
@@ -485,6 +674,102 @@ impl State {
             eat(self.w[i]);
         }
         h
+    }
+}
+
+/// The force of one pair on its grain i, updating the pair's history (see [`force`]).
+#[inline(always)]
+fn pair_force(
+    law: &Law,
+    p: &mut Pair,
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+) -> PairOut {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let (dx, dy) = (x[j][0] - x[i][0], x[j][1] - x[i][1]);
+    let sum = r[i] + r[j];
+    let d2 = dx * dx + dy * dy;
+    if d2 >= sum * sum {
+        p.h = History::default();
+        p.touching = false;
+        return PairOut::default();
+    }
+    let d = d2.sqrt();
+    let nn = [dx / d, dy / d];
+    let si = Side {
+        v: v[i],
+        w: w[i],
+        r: r[i],
+    };
+    let sj = Side {
+        v: v[j],
+        w: w[j],
+        r: r[j],
+    };
+    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
+    p.last = [pf.f_n, pf.f_t, pf.m];
+    p.touching = true;
+    PairOut {
+        f: pf.f,
+        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
+        touching: true,
+    }
+}
+
+/// Add the wall forces of grain i (left wall at x = 0, right at x = width, floor at y = 0) to
+/// `f` and `t`, in wall order, updating its wall histories.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn wall_forces(
+    law: &Law,
+    i: usize,
+    slots: &mut [(History, [f64; 3], bool); 3],
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+    width: f64,
+    f: &mut [f64; 2],
+    t: &mut f64,
+) {
+    wall_forces_at(law, x[i], r[i], v[i], w[i], slots, width, f, t);
+}
+
+/// [`wall_forces`] for one grain at `x` with radius `r`, velocity `v` and spin `w`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn wall_forces_at(
+    law: &Law,
+    x: [f64; 2],
+    ri: f64,
+    v: [f64; 2],
+    w: f64,
+    slots: &mut [(History, [f64; 3], bool); 3],
+    width: f64,
+    f: &mut [f64; 2],
+    t: &mut f64,
+) {
+    let gaps = [
+        (x[0] - ri, [-1.0, 0.0]),
+        (width - x[0] - ri, [1.0, 0.0]),
+        (x[1] - ri, [0.0, -1.0]),
+    ];
+    for (slot, (gap, nn)) in slots.iter_mut().zip(gaps) {
+        if gap >= 0.0 {
+            if slot.2 {
+                *slot = (History::default(), [0.0; 3], false);
+            }
+            continue;
+        }
+        let si = Side { v, w, r: ri };
+        let pf = contact(law, -gap, nn, si, None, &mut slot.0);
+        slot.1 = [pf.f_n, pf.f_t, pf.m];
+        slot.2 = true;
+        f[0] += pf.f[0];
+        f[1] += pf.f[1];
+        *t += ri * pf.f_t + pf.m;
     }
 }
 

@@ -174,25 +174,35 @@ fn settled_packing_is_analysable_and_its_forces_lie_in_the_cone() {
     }
 }
 
-/// Threads change nothing: the same bits with 1 and 2 threads (on a scene big enough to use them).
+/// Threads change nothing: the parallel path (pairs and grains shared out to a team) gives the
+/// same bits as the serial scatter, with 2 and 3 threads; and it really ran on another thread
+/// (a worker's bit is set), while the serial run used none.
 #[test]
-fn threads_give_the_same_bits() {
+fn threads_give_the_same_bits_and_the_threaded_path_runs() {
     let p = params(0.1, 0.5);
+    let pk = crate::scene::generate::deposition(&crate::scene::generate::DepositionParams::square(
+        2000, 3,
+    ));
     let run = |threads: usize| {
-        // A dense deposition: more than 20 000 touching pairs, so the threaded path runs.
-        let pk = crate::scene::generate::deposition(
-            &crate::scene::generate::DepositionParams::square(12_000, 3),
-        );
         let mut s = State::from_packing(&pk, p).unwrap();
         s.threads = threads;
         let law = Law::of(&s.params);
-        for _ in 0..400 {
+        for _ in 0..300 {
             s.step(&law);
         }
-        assert!(s.pairs.len() > 20_000 && s.pairs.iter().filter(|p| p.touching).count() > 1000);
-        s.hash()
+        assert!(s.pairs.iter().filter(|p| p.touching).count() > 2000);
+        (s.hash(), s.take_workers())
     };
-    assert_eq!(run(1), run(2));
+    let (serial, none) = run(1);
+    assert_eq!(none, 0, "the serial path used a team");
+    for t in [2, 3] {
+        let (h, workers) = run(t);
+        assert_eq!(h, serial, "{t} threads changed the bits");
+        assert!(
+            workers & !1 != 0,
+            "no worker thread computed pairs with {t} threads"
+        );
+    }
 }
 
 /// A sweep stopped mid-stage and resumed from its checkpoint ends with the same packings as an
