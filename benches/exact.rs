@@ -1,4 +1,5 @@
-//! Exact rank of the augmented torque system modulo 2⁶¹ − 1 (`cargo bench --bench exact`).
+//! Exact rank of the augmented torque system modulo 2⁶¹ − 1 (`cargo bench --bench exact`), with
+//! the loop rows and the safe drop of `stability::rows`.
 //! Target: under 50 ms for 5000 grains (FLINT's dense exact rank takes about 18 s there).
 
 mod common;
@@ -6,8 +7,8 @@ mod common;
 use divan::Bencher;
 use hyperstat::contact::{self, ContactNetwork, ContactParams};
 use hyperstat::exact::modp::{Field, P61};
-use hyperstat::exact::sparse::nested_dissection;
-use hyperstat::loops::{faces::faces, Loop};
+use hyperstat::loops::faces::faces;
+use hyperstat::stability::rows::{LoopChoice, LoopRows};
 use hyperstat::stability::{self, theorems};
 
 fn main() {
@@ -27,27 +28,11 @@ fn case(n: usize) -> Case {
     let params = ContactParams::default();
     let net = ContactNetwork::build(p, &contact::detect(p, &params).unwrap(), &params);
     let f = faces(p, &net);
-    let loops: Vec<&Loop> = f.cycles.iter().flatten().collect();
-    // Drop the longest loop (the outer face).
-    let longest = (0..loops.len()).max_by_key(|&i| loops[i].len()).unwrap();
-    let rows: Vec<&Loop> = loops
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| *i != longest)
-        .map(|(_, l)| *l)
-        .collect();
-    let m = stability::augmented(&net, &rows);
-    let normals = stability::normals(p, &net);
-    let pts: Vec<[f64; 2]> = net
-        .contacts
-        .iter()
-        .zip(&normals)
-        .map(|(c, nn)| {
-            let d = &p.disks[net.grain[c.a as usize].idx()];
-            [d.x + d.r * nn[0], d.y + d.r * nn[1]]
-        })
-        .collect();
-    let order = nested_dissection(&pts, 3e-4);
+    let m = {
+        let rows = LoopRows::build(p, &net, &f, LoopChoice::Faces(None));
+        stability::augmented(&net, &rows.row_loops())
+    };
+    let order = theorems::column_order(p, &net);
     Case {
         m,
         order,
@@ -61,7 +46,6 @@ fn case(n: usize) -> Case {
 fn augmented_rank_mod_p(bencher: Bencher, n: usize) {
     let c = case(n);
     bencher.bench(|| {
-        // (At 20 000 grains dropping the longest face is singular by one: the check reports it.)
         let e = c.m.echelon(Field::new(P61), Some(&c.order));
         (e.rank(), e.fill)
     });
@@ -70,5 +54,8 @@ fn augmented_rank_mod_p(bencher: Bencher, n: usize) {
 #[divan::bench(args = [1_681, 5_000, 20_000], sample_count = 3, sample_size = 1)]
 fn all_theorem_checks(bencher: Bencher, n: usize) {
     let c = case(n);
-    bencher.bench(|| theorems::theorems(c.p, &c.net, &c.f, theorems::LoopSet::Faces(None)));
+    bencher.bench(|| {
+        let rows = LoopRows::build(c.p, &c.net, &c.f, LoopChoice::Faces(None));
+        theorems::theorems(c.p, &c.net, &c.f, &rows)
+    });
 }

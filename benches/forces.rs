@@ -8,6 +8,7 @@ use hyperstat::analyze::{analyze, AnalyzeParams};
 use hyperstat::loops::Loop;
 use hyperstat::solve::{cone, forces, SolveParams};
 use hyperstat::stability;
+use hyperstat::stability::rows::{LoopChoice, LoopRows};
 
 fn main() {
     divan::main();
@@ -15,32 +16,15 @@ fn main() {
 
 fn setup() -> (hyperstat::analyze::Analysis, Vec<usize>) {
     let p = common::deposition(1681).clone();
-    let a = analyze(
-        p,
-        None,
-        &AnalyzeParams {
-            theorems: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let drop = a
-        .report
-        .theorems
-        .as_ref()
-        .unwrap()
-        .dropped
-        .as_ref()
-        .unwrap()
-        .index;
-    let n = a.faces.cycles.iter().flatten().count();
-    (a, (0..n).filter(|&i| i != drop).collect())
+    let a = analyze(p, None, &AnalyzeParams::default()).unwrap();
+    let keep = LoopRows::build(&a.packing, &a.network, &a.faces, LoopChoice::Faces(None)).rows;
+    (a, keep)
 }
 
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn tangential_sparse_lu_1681(bencher: Bencher) {
     let (a, keep) = setup();
-    let loops: Vec<&Loop> = a.faces.cycles.iter().flatten().collect();
+    let loops: Vec<&Loop> = a.faces.loops().into_iter().map(|(_, l)| l).collect();
     let rows: Vec<&Loop> = keep.iter().map(|&i| loops[i]).collect();
     bencher
         .bench(|| forces::tangential(&a.packing, &a.network, &rows, None, &SolveParams::default()));

@@ -142,45 +142,34 @@ pub fn analyze(
         report.mcb = Some(mr);
         mcb = Some(m);
     }
-    if params.theorems {
-        use crate::stability::theorems::{theorems, LoopSet};
-        let set = match (&mcb, params.loops) {
-            (Some(m), LoopsMode::Mcb) => LoopSet::Given(&m.cycles),
-            _ => LoopSet::Faces(None),
-        };
-        report.theorems = Some(theorems(&packing, &network, &faces, set));
-    }
     let mu = params.mu.or(packing.mu);
     let has_forces = network.contacts.iter().any(|c| c.force.is_some());
-    if params.forces || mu.is_some() || has_forces {
-        let loops: Vec<&loops::Loop> = faces.cycles.iter().flatten().collect();
-        let rows: Vec<&loops::Loop> = match (&mcb, params.loops) {
-            (Some(m), LoopsMode::Mcb) => m.cycles.iter().collect(),
-            _ => {
-                let drop = report
-                    .theorems
-                    .as_ref()
-                    .and_then(|t| t.dropped.as_ref().map(|d| d.index))
-                    .or_else(|| (0..loops.len()).max_by_key(|&i| loops[i].len()));
-                loops
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| Some(*i) != drop)
-                    .map(|(_, l)| *l)
-                    .collect()
-            }
+    let want_forces = params.forces || mu.is_some() || has_forces;
+    if params.theorems || want_forces {
+        use crate::stability::rows::{LoopChoice, LoopRows};
+        let choice = match (&mcb, params.loops) {
+            (Some(m), LoopsMode::Mcb) => LoopChoice::Basis(&m.cycles),
+            _ => LoopChoice::Faces(None),
         };
-        let fp = crate::solve::report::ForcesParams {
-            mu,
-            mu_min: params.mu_min,
-            mu_roll: params.mu_roll,
-            mu_roll_min: params.mu_roll_min,
-            solve: params.solve,
-            cone: params.cone,
-        };
-        report.forces = Some(crate::solve::report::forces_report(
-            &packing, &network, &rows, None, &fp,
-        ));
+        let rows = LoopRows::build(&packing, &network, &faces, choice);
+        if params.theorems {
+            report.theorems = Some(crate::stability::theorems::theorems(
+                &packing, &network, &faces, &rows,
+            ));
+        }
+        if want_forces {
+            let fp = crate::solve::report::ForcesParams {
+                mu,
+                mu_min: params.mu_min,
+                mu_roll: params.mu_roll,
+                mu_roll_min: params.mu_roll_min,
+                solve: params.solve,
+                cone: params.cone,
+            };
+            report.forces = Some(crate::solve::report::forces_report(
+                &packing, &network, &rows, None, &fp,
+            ));
+        }
     }
     if has_forces {
         use crate::stability::moments;

@@ -42,6 +42,8 @@ pub mod dem;
 pub mod draw;
 pub mod error;
 pub mod exact;
+#[doc(hidden)]
+pub mod harness;
 pub mod ids;
 pub mod loops;
 pub mod names;

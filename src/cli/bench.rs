@@ -12,7 +12,7 @@ use hyperstat::loops::{faces::faces, Loop};
 use hyperstat::scene::{generate, Packing};
 use hyperstat::solve::linear::{self, System};
 use hyperstat::solve::{cone, forces, Method, Solution, SolveParams, SolveStatus};
-use hyperstat::stability::{self, theorems};
+use hyperstat::stability::{self, rows::LoopChoice, rows::LoopRows};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -50,15 +50,7 @@ fn network(p: &Packing) -> ContactNetwork {
 /// The augmented system of a packing with a safe drop and random loop sums.
 fn system(p: &Packing, net: &ContactNetwork, seed: u64, spread: f64) -> System {
     let f = faces(p, net);
-    let t = theorems::theorems(p, net, &f, theorems::LoopSet::Faces(None));
-    let loops: Vec<&Loop> = f.cycles.iter().flatten().collect();
-    let drop = t.dropped.map(|d| d.index);
-    let rows: Vec<&Loop> = loops
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| Some(*i) != drop)
-        .map(|(_, l)| *l)
-        .collect();
+    let rows = LoopRows::build(p, net, &f, LoopChoice::Faces(None)).row_loops();
     let mut sys = forces::tangential_system(p, net, &rows, forces::LoopSums::Zero, None);
     let mut rng = hyperstat::rng::Rng::new(seed);
     for v in sys.b.iter_mut().skip(net.g) {

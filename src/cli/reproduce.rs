@@ -4,7 +4,6 @@ use hyperstat::analyze::{analyze, AnalyzeParams};
 use hyperstat::dem::params::{LADDER, PRESETS};
 use hyperstat::dem::sweep::{self, SweepParams};
 use hyperstat::draw::chart::{chart, Series, PALETTE};
-use hyperstat::loops::Loop;
 use hyperstat::stability::moments::alpha_beta;
 use hyperstat::stats::{gibbs_fit, power_law};
 use std::fmt::Write as _;
@@ -57,11 +56,14 @@ fn read_stage(dir: &Path, rec: &sweep::StageRecord, test: u32) -> anyhow::Result
         .iter()
         .map(|c| c.force.map_or(0.0, |f| f.f_t))
         .collect();
-    let loops: Vec<&Loop> = a.faces.cycles.iter().flatten().collect();
     let (mut odd, mut even_a, mut even_b) = (Vec::new(), Vec::new(), Vec::new());
     // The outer face along the free surface is not a pore: left out of the loop statistics.
-    let longest = loops.iter().map(|l| l.len()).max().unwrap_or(0);
-    for l in loops.iter().filter(|l| l.len() < longest) {
+    for (_, l) in a
+        .faces
+        .loops()
+        .into_iter()
+        .filter(|(f, _)| Some(*f) != a.faces.outer)
+    {
         let (al, be) = alpha_beta(l, &ft);
         match be {
             None => odd.push(al.abs()),

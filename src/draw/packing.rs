@@ -35,7 +35,8 @@ fn wall_point(p: &Packing, net: &ContactNetwork, c: usize) -> (f64, f64, Wall) {
     }
 }
 
-/// Draw the packing, its contacts and its loops (the outer face, the longest, is left out).
+/// Draw the packing, its contacts and its loops (the outer face along the free surface, named
+/// by [`crate::loops::faces::Faces::outer`], is left out).
 pub fn loops_svg(
     p: &Packing,
     net: &ContactNetwork,
@@ -62,15 +63,9 @@ pub fn loops_svg(
         h_px + 50.0
     );
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let longest = faces
-        .faces
-        .iter()
-        .enumerate()
-        .max_by_key(|(_, l)| l.len())
-        .map(|(i, _)| i);
     let wall = net.wall();
     for (fi, cycles) in faces.cycles.iter().enumerate() {
-        if Some(fi) == longest {
+        if Some(fi) == faces.outer {
             continue;
         }
         for l in cycles {

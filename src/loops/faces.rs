@@ -29,6 +29,29 @@ pub struct Faces {
     /// The loops of each face ([`Loop::cycles`]): one simple cycle, or several (degenerate
     /// faces), or none (a walk around a tree).
     pub cycles: Vec<Vec<Loop>>,
+    /// The outer face: the face along the free surface of an open box (see [`outer_face`]);
+    /// `None` when no contact-free stretch of the boundary is open (the lid is touched) or no
+    /// grain touches a wall.
+    pub outer: Option<usize>,
+}
+
+impl Faces {
+    /// Every loop of every face, in face order, with the face it belongs to.
+    pub fn loops(&self) -> Vec<(usize, &Loop)> {
+        self.cycles
+            .iter()
+            .enumerate()
+            .flat_map(|(f, c)| c.iter().map(move |l| (f, l)))
+            .collect()
+    }
+
+    /// Whether loop `l` (an index into [`Faces::loops`]) belongs to the outer face.
+    pub fn outer_loops(&self) -> Vec<bool> {
+        self.loops()
+            .iter()
+            .map(|(f, _)| Some(*f) == self.outer)
+            .collect()
+    }
 }
 
 /// Position of a wall contact along the box boundary, counter-clockwise from the lower-left
@@ -44,6 +67,45 @@ fn boundary_position(p: &Packing, net: &ContactNetwork, c: ContactId, height: f6
         Wall::Top => w + h + (b.xmax - d.x),
         Wall::Left => 2.0 * w + h + (b.ymin + h - d.y),
     }
+}
+
+/// The outer face, named from the topology: the face whose walk passes through the wall vertex
+/// across the open top of the box. Along the boundary (counter-clockwise from the lower-left
+/// corner: floor, right wall, lid, left wall) the wall vertex's contacts divide it into
+/// stretches; the stretch that contains the middle of the top side is the free surface when no
+/// contact touches the lid, and the face traced through it — arriving at the wall along the
+/// last contact before it, leaving along the first after it — is the outer face. When a grain
+/// touches the lid there is no free surface and no outer face (every face is a pore).
+/// `rot_wall` is the wall vertex's rotation (its half-edges, by decreasing boundary position).
+fn outer_face(
+    net: &ContactNetwork,
+    rot_wall: &[u32],
+    position: &dyn Fn(ContactId) -> f64,
+    top_middle: f64,
+    face_of: &[u32],
+) -> Option<usize> {
+    if rot_wall.is_empty()
+        || rot_wall
+            .iter()
+            .any(|&h| net.contacts[net.half[h as usize].1.idx()].wall == Some(Wall::Top))
+    {
+        return None;
+    }
+    // The first contact after the middle of the top side (cyclically: the smallest position
+    // above it, else the smallest of all); the face leaving the wall along it is the outer one.
+    let after = rot_wall
+        .iter()
+        .copied()
+        .filter(|&h| position(net.half[h as usize].1) > top_middle)
+        .min_by(|&a, &b| {
+            position(net.half[a as usize].1).total_cmp(&position(net.half[b as usize].1))
+        })
+        .or_else(|| {
+            rot_wall.iter().copied().min_by(|&a, &b| {
+                position(net.half[a as usize].1).total_cmp(&position(net.half[b as usize].1))
+            })
+        })?;
+    Some(face_of[after as usize] as usize)
 }
 
 /// The faces of the physical embedding. O(k log d).
@@ -159,9 +221,20 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
         })
     };
     let cycles = out.iter().map(|f| f.cycles(&centre)).collect();
+    let wall_lo = net.offsets[wall as usize] as usize;
+    let wall_hi = net.offsets[wall as usize + 1] as usize;
+    let position = |c: ContactId| boundary_position(p, net, c, height);
+    let outer = outer_face(
+        net,
+        &rot[wall_lo..wall_hi],
+        &position,
+        b.width() + height + 0.5 * b.width(),
+        &face_of,
+    );
     Faces {
         faces: out,
         sides,
         cycles,
+        outer,
     }
 }

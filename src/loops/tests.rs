@@ -296,3 +296,50 @@ fn corner_loop_has_length_two() {
     assert!(horton(&net).cycles.iter().any(|l| l.len() == 2));
     assert!(planar_mcb(&net, &f).cycles.iter().any(|l| l.len() == 2));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    /// The outer face of an open box holds the topmost grain (it is on the free surface), passes
+    /// through the wall vertex, and is the longest face of a deposition packing.
+    #[test]
+    fn outer_face_holds_the_topmost_grain(n in 3usize..600, seed in 0u64..5000) {
+        let p = generate::deposition(&generate::DepositionParams::square(n, seed));
+        let net = network(&p, 2);
+        prop_assume!(net.g > 0 && net.components.count == 1);
+        let f = faces(&p, &net);
+        let o = f.outer.expect("an open box has an outer face");
+        let top = (0..net.g as u32)
+            .max_by(|&a, &b| {
+                let (da, db) = (&p.disks[net.grain[a as usize].idx()], &p.disks[net.grain[b as usize].idx()]);
+                (da.y + da.r).total_cmp(&(db.y + db.r))
+            })
+            .unwrap();
+        prop_assert!(f.faces[o].vertices.contains(&top), "topmost grain not on the outer face");
+        prop_assert!(f.faces[o].wall_visits(net.wall()) > 0);
+        let longest = f.faces.iter().map(Loop::len).max().unwrap();
+        prop_assert_eq!(f.faces[o].len(), longest);
+    }
+}
+
+/// A grain touching the lid closes the box: no free surface, no outer face.
+#[test]
+fn a_touched_lid_leaves_no_outer_face() {
+    let mut p = generate::triangle();
+    let top = p.disks.iter().map(|d| d.y + d.r).fold(0.0, f64::max);
+    let set_lid = |p: &mut Packing, y: f64| {
+        if let crate::scene::Boundary::Box(b) = &mut p.boundary {
+            b.ymax = Some(y);
+        }
+    };
+    set_lid(&mut p, top);
+    let net = network(&p, 2);
+    let f = faces(&p, &net);
+    assert!(net
+        .contacts
+        .iter()
+        .any(|c| c.wall == Some(crate::scene::Wall::Top)));
+    assert_eq!(f.outer, None);
+    set_lid(&mut p, top * 2.0);
+    let net = network(&p, 2);
+    assert!(faces(&p, &net).outer.is_some());
+}

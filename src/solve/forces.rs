@@ -37,6 +37,11 @@ pub struct Tangential {
     pub loop_sums: LoopSums,
     /// Loop rows used (the dropped loop left out).
     pub loop_rows: usize,
+    /// The dropped loop (face rows), as in `theorems.dropped`: present with `--no-theorems`
+    /// too.
+    pub dropped: Option<crate::stability::rows::Dropped>,
+    /// Whether the drop is proven safe (`proven`), or why not.
+    pub drop_safety: Option<crate::stability::rows::DropSafety>,
     /// max |f_t − f_t(input)| / max |f_t(input)| for input with forces.
     pub vs_input: Option<f64>,
     /// Torque imbalance of the input's f_t alone, max_i |Σ_c f_t| / max |f_t|: nonzero when the
@@ -171,6 +176,8 @@ pub fn tangential(
         solution,
         loop_sums: sums,
         loop_rows: rows.len(),
+        dropped: None,
+        drop_safety: None,
         vs_input,
         input_torque_imbalance: imbalance,
         moments_included: moments.is_some_and(|m| m > 0.0),

@@ -4,9 +4,9 @@ use super::cone::{self, ConeParams, ConeResult, Feasibility, MuMin};
 use super::forces::{self, Normal, Tangential};
 use super::SolveParams;
 use crate::contact::ContactNetwork;
-use crate::loops::Loop;
 use crate::scene::Packing;
 use crate::stability;
+use crate::stability::rows::LoopRows;
 use serde::Serialize;
 
 /// Whether the input's own forces lie in the friction cone.
@@ -78,15 +78,19 @@ pub struct ForcesParams {
 pub fn forces_report(
     p: &Packing,
     net: &ContactNetwork,
-    rows: &[&Loop],
+    loop_rows: &LoopRows,
     order: Option<Vec<u32>>,
     fp: &ForcesParams,
 ) -> ForcesReport {
+    let rows = loop_rows.row_loops();
+    let rows = &rows[..];
     let (mu, want_mu_min, sp, cp) = (fp.mu, fp.mu_min, &fp.solve, &fp.cone);
     let mr = fp.mu_roll.filter(|&m| m > 0.0);
     let (mut cone_rigid, mut mrm) = (None, None);
     let sys = stability::assemble(p, net);
-    let tangential = forces::tangential(p, net, rows, order, sp);
+    let mut tangential = forces::tangential(p, net, rows, order, sp);
+    tangential.dropped = loop_rows.dropped.clone();
+    tangential.drop_safety = Some(loop_rows.safety);
     let normal = tangential
         .solution
         .x

@@ -25,6 +25,7 @@
 //! is even: β = f_1 − f_2 of its two wall contacts.
 
 pub mod moments;
+pub mod rows;
 pub mod theorems;
 
 use crate::contact::ContactNetwork;

@@ -1,16 +1,13 @@
 //! The theorem checks of `hyperstat verify` and the `theorems` section of the report.
 //!
 //! All checks are exact: ranks are computed modulo the primes 2⁶¹ − 1 and 2⁶⁴ − 59 (full rank
-//! modulo a prime proves full rank over ℚ), null vectors are reconstructed over ℚ and checked
-//! with big integers, determinants are Bareiss determinants with big integers.
-//!
-//! The relation between the face rows: the loops of the faces give L rows (L = λ when no face
-//! is degenerate). M = [A₃/r; face rows] is (g + L) × k. When rank M = k, the left null space of
-//! M is one vector (x, y): Σ x_i A₃ᵢ + Σ y_f F_f = 0. Dropping face f leaves k rows of rank k (a
-//! nonsingular augmented matrix) exactly when y_f ≠ 0: these are the *safe drops*. y is computed
-//! as the null vector of Mᵀ modulo p; y_f ≢ 0 (mod p) proves y_f ≠ 0.
+//! modulo a prime proves full rank over ℚ; a certificate names the prime that proved it), null
+//! vectors are reconstructed over ℚ and checked with big integers, determinants are Bareiss
+//! determinants with big integers. The loop rows and the safe drops come from
+//! [`super::rows`].
 
-use super::{augmented, incidence, loop_row};
+use super::rows::{DropSafety, Dropped, LoopRows, SafeDrops};
+use super::{augmented, incidence};
 use crate::contact::ContactNetwork;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::exact_null_vector;
@@ -32,34 +29,10 @@ pub struct RankCheck {
     pub rank: usize,
     pub expected: usize,
     pub holds: bool,
-    /// How the rank is certified.
+    /// How the rank is certified, naming the primes.
     pub certificate: String,
-}
-
-/// Safe faces to drop from the augmented system.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SafeDrops {
-    /// Number of loops whose coefficient in the relation is nonzero.
-    pub count: usize,
-    /// Number of face loops.
-    pub of: usize,
-    /// Indices (into the face loops) whose coefficient is zero: dropping them is singular.
-    pub unsafe_loops: Vec<usize>,
-    /// Whether the zero coefficients were confirmed exactly (a rational relation checked with
-    /// big integers) rather than only modulo two primes.
-    pub zeros_exact: bool,
-    /// Rank of M = [A₃; all face loops]. Below k, no single drop gives a nonsingular system.
-    pub rank_with_all_loops: usize,
-    /// Number of independent relations, g + L − rank M (1 in the generic case).
-    pub relations: usize,
-}
-
-/// The loop left out of the augmented system.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Dropped {
-    pub index: usize,
-    pub length: usize,
-    pub through_wall: bool,
+    /// The primes whose elimination gave the rank (the second only when the first fell short).
+    pub primes: Vec<String>,
 }
 
 /// Single-loop determinants of every loop of the packing not through the wall.
@@ -99,6 +72,8 @@ pub struct Theorems {
     pub loop_rows: usize,
     /// With `faces`: the dropped loop.
     pub dropped: Option<Dropped>,
+    /// What is known of the drop (`proven`: its coefficient in the relation is nonzero).
+    pub drop_safety: DropSafety,
     /// With `faces`: the safe drops.
     pub safe_drops: Option<SafeDrops>,
     /// Rank of the augmented matrix.
@@ -123,6 +98,13 @@ impl Theorems {
     }
 }
 
+/// The column order of the augmented matrix: geometric nested dissection of the contact points.
+pub fn column_order(p: &Packing, net: &ContactNetwork) -> Vec<u32> {
+    let normals = super::normals(p, net);
+    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
+    nested_dissection(&contact_points(p, net, &normals), 2.0 * r_max)
+}
+
 /// Points for ordering: contact points (columns of the augmented matrix).
 fn contact_points(p: &Packing, net: &ContactNetwork, normals: &[[f64; 2]]) -> Vec<[f64; 2]> {
     net.contacts
@@ -135,49 +117,58 @@ fn contact_points(p: &Packing, net: &ContactNetwork, normals: &[[f64; 2]]) -> Ve
         .collect()
 }
 
-fn loop_centre(p: &Packing, net: &ContactNetwork, l: &Loop) -> [f64; 2] {
-    let pts: Vec<[f64; 2]> = l
-        .vertices
-        .iter()
-        .filter(|&&v| v != net.wall())
-        .map(|&v| {
-            let d = &p.disks[net.grain[v as usize].idx()];
-            [d.x, d.y]
-        })
-        .collect();
-    let n = pts.len().max(1) as f64;
-    [
-        pts.iter().map(|q| q[0]).sum::<f64>() / n,
-        pts.iter().map(|q| q[1]).sum::<f64>() / n,
-    ]
+/// The name of a prime in certificates.
+fn prime_name(p: u64) -> &'static str {
+    if p == P61 {
+        "2^61-1"
+    } else {
+        "2^64-59"
+    }
 }
 
+/// The rank of `m`, certified: modulo 2⁶¹ − 1, and when that falls short of `expected`, modulo
+/// 2⁶⁴ − 59 too (a deficiency modulo one prime can be an accident of that prime). Returns the
+/// echelon form of the prime that gave the larger rank.
 fn rank_check(m: &IntMatrix, order: &[u32], expected: usize) -> (RankCheck, crate::exact::Echelon) {
-    let e = m.echelon(Field::new(P61), Some(order));
-    let mut rank = e.rank();
-    let mut certificate = "rank modulo 2^61-1 (a lower bound over Q, exact when full)".to_string();
-    if rank < expected {
-        // Confirm the deficiency with a second prime.
-        let e2 = m.echelon(Field::new(P64), Some(order));
-        rank = rank.max(e2.rank());
-        certificate = "deficient modulo 2^61-1 and 2^64-59".into();
-    } else {
-        certificate = certificate.replace(
-            "a lower bound over Q, exact when full",
-            "full: exact over Q",
+    let e1 = m.echelon(Field::new(P61), Some(order));
+    let r1 = e1.rank();
+    let check = |rank: usize, certificate: String, primes: Vec<&str>| RankCheck {
+        rows: m.nrows(),
+        cols: m.ncols,
+        rank,
+        expected,
+        holds: rank == expected,
+        certificate,
+        primes: primes.into_iter().map(String::from).collect(),
+    };
+    if r1 >= expected {
+        let c = format!(
+            "full rank modulo {}: a nonzero minor modulo a prime is nonzero over Q",
+            prime_name(P61)
         );
+        return (check(r1, c, vec![prime_name(P61)]), e1);
     }
-    (
-        RankCheck {
-            rows: m.nrows(),
-            cols: m.ncols,
-            rank,
-            expected,
-            holds: rank == expected,
-            certificate,
-        },
-        e,
-    )
+    let e2 = m.echelon(Field::new(P64), Some(order));
+    let r2 = e2.rank();
+    if r2 >= expected {
+        let c = format!(
+            "full rank modulo {} (rank {r1} modulo {}, a prime that divides every maximal minor)",
+            prime_name(P64),
+            prime_name(P61)
+        );
+        return (check(r2, c, vec![prime_name(P64)]), e2);
+    }
+    let c = format!(
+        "rank {r1} modulo {} and {r2} modulo {}: a lower bound over Q; the deficiency is proved by an exact null vector when one is reported",
+        prime_name(P61),
+        prime_name(P64)
+    );
+    let primes = vec![prime_name(P61), prime_name(P64)];
+    if r2 > r1 {
+        (check(r2, c, primes), e2)
+    } else {
+        (check(r1, c, primes), e1)
+    }
 }
 
 fn null_vector(
@@ -275,74 +266,40 @@ pub fn single_loops(net: &ContactNetwork, loops: &[&Loop]) -> SingleLoops {
     s
 }
 
-/// Which loops make the augmented rows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LoopSet<'a> {
-    /// The face loops, one of them dropped (safe, chosen; `Some(i)` forces loop i).
-    Faces(Option<usize>),
-    /// Given loops (a minimum cycle basis), all of them.
-    Given(&'a [Loop]),
-}
-
-/// Run every check.
-pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, set: LoopSet) -> Theorems {
+/// Run every check on the loop rows `rows` (see [`super::rows::LoopRows`]).
+pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRows) -> Theorems {
     let mut time = BTreeMap::new();
     let t0 = Instant::now();
-    let normals = super::normals(p, net);
-    let cpts = contact_points(p, net, &normals);
-    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-    let order = nested_dissection(&cpts, 2.0 * r_max);
+    let order = column_order(p, net);
     let (g, k) = (net.g, net.k());
-    let face_loops: Vec<&Loop> = faces.cycles.iter().flatten().collect();
+    let face_loops: Vec<&Loop> = faces.loops().into_iter().map(|(_, l)| l).collect();
     let single = single_loops(net, &face_loops);
     time.insert("single_loops".into(), t0.elapsed().as_secs_f64() * 1e3);
 
     let t = Instant::now();
     let (a3_rank, _) = rank_check(&incidence(net), &order, g);
     time.insert("a3_rank".into(), t.elapsed().as_secs_f64() * 1e3);
-
-    let (loop_set, rows, dropped, safe) = match set {
-        LoopSet::Given(ls) => ("mcb", ls.iter().collect::<Vec<&Loop>>(), None, None),
-        LoopSet::Faces(force) => {
-            let t = Instant::now();
-            let (safe, coeff_nonzero) = relation(p, net, &face_loops, r_max);
-            time.insert("relation".into(), t.elapsed().as_secs_f64() * 1e3);
-            let pick = force.or_else(|| {
-                // The longest safe loop (the outer face along the free surface, usually).
-                (0..face_loops.len())
-                    .filter(|&i| coeff_nonzero.as_ref().is_none_or(|c| c[i]))
-                    .max_by_key(|&i| (face_loops[i].len(), std::cmp::Reverse(i)))
-            });
-            let rows: Vec<&Loop> = face_loops
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| Some(*i) != pick)
-                .map(|(_, l)| *l)
-                .collect();
-            let dropped = pick.map(|i| Dropped {
-                index: i,
-                length: face_loops[i].len(),
-                through_wall: face_loops[i].wall_visits(net.wall()) > 0,
-            });
-            ("faces", rows, dropped, safe)
-        }
-    };
+    if rows.set == "faces" {
+        time.insert("relation".into(), rows.time_ms);
+    }
+    let row_loops = rows.row_loops();
     let t = Instant::now();
-    let m = augmented(net, &rows);
+    let m = augmented(net, &row_loops);
     let (aug, e) = rank_check(&m, &order, k);
     let nonsingular = aug.holds && m.nrows() == k;
     let null = if aug.rank < k {
-        null_vector(p, net, &m, &e, &rows)
+        null_vector(p, net, &m, &e, &row_loops)
     } else {
         None
     };
     time.insert("augmented_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     Theorems {
         a3_rank,
-        loop_set,
-        loop_rows: rows.len(),
-        dropped,
-        safe_drops: safe,
+        loop_set: rows.set,
+        loop_rows: row_loops.len(),
+        dropped: rows.dropped.clone(),
+        drop_safety: rows.safety,
+        safe_drops: rows.safe_drops.clone(),
         augmented_rank: aug,
         nonsingular,
         null_vector: null,
@@ -351,85 +308,13 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, set: LoopSet) 
     }
 }
 
-/// The relation between the face rows modulo A₃: which loops are safe to drop.
-/// Returns the summary and, per loop, whether its coefficient is certified nonzero (`None` when
-/// M = [A₃; loops] has rank below k: then no drop helps).
-fn relation(
-    p: &Packing,
-    net: &ContactNetwork,
-    loops: &[&Loop],
-    r_max: f64,
-) -> (Option<SafeDrops>, Option<Vec<bool>>) {
-    let (g, k) = (net.g, net.k());
-    let mut m = incidence(net);
-    m.rows.extend(loops.iter().map(|l| loop_row(l)));
-    let t = m.transpose(); // k × (g + L): its null space is the left null space of M
-    let mut pts: Vec<[f64; 2]> = (0..g)
-        .map(|v| {
-            let d = &p.disks[net.grain[v].idx()];
-            [d.x, d.y]
-        })
-        .collect();
-    pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
-    let order = nested_dissection(&pts, 2.0 * r_max);
-    let e1 = t.echelon(Field::new(P61), Some(&order));
-    let free = e1.free_columns();
-    if e1.rank() < k || free.len() != 1 {
-        // rank M < k (every drop is singular), or more than one relation (degenerate faces
-        // give more loops than faces): no single drop decides it.
-        let rank = e1
-            .rank()
-            .max(t.echelon(Field::new(P64), Some(&order)).rank());
-        return (
-            Some(SafeDrops {
-                count: 0,
-                of: loops.len(),
-                unsafe_loops: (0..loops.len()).collect(),
-                zeros_exact: false,
-                rank_with_all_loops: rank,
-                relations: g + loops.len() - rank,
-            }),
-            None,
-        );
-    }
-    let z1 = e1.kernel_vector(free[0]).expect("free column");
-    let mut nonzero: Vec<bool> = (0..loops.len()).map(|i| z1[g + i] != 0).collect();
-    let mut zeros_exact = true;
-    if nonzero.iter().any(|b| !b) {
-        let e2 = t.echelon(Field::new(P64), Some(&order));
-        if let Some(z2) = e2.free_columns().first().and_then(|&f| e2.kernel_vector(f)) {
-            for (i, nz) in nonzero.iter_mut().enumerate() {
-                *nz |= z2[g + i] != 0;
-            }
-        }
-        // Exact confirmation: a rational relation checked with big integers, zero there.
-        zeros_exact = match exact_null_vector(&t, &z1, e1.field).or_else(|| {
-            crate::exact::reconstruct::exact_null_vector_crt(&t, free[0], &e1.order, 40)
-        }) {
-            Some(z) => (0..loops.len()).all(|i| nonzero[i] || z[g + i].is_zero()),
-            None => false,
-        };
-    }
-    let unsafe_loops: Vec<usize> = (0..loops.len()).filter(|&i| !nonzero[i]).collect();
-    (
-        Some(SafeDrops {
-            count: loops.len() - unsafe_loops.len(),
-            of: loops.len(),
-            unsafe_loops,
-            zeros_exact,
-            rank_with_all_loops: k,
-            relations: 1,
-        }),
-        Some(nonzero),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::contact::{detect, ContactParams};
     use crate::loops::faces::faces;
     use crate::scene::generate;
+    use crate::stability::rows::LoopChoice;
     use proptest::prelude::*;
 
     fn setup(n: usize, seed: u64) -> (Packing, ContactNetwork, Faces) {
@@ -442,32 +327,14 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
-        /// Dropping a face keeps the augmented matrix nonsingular exactly when its coefficient
-        /// in the relation is nonzero: checked against a direct rank for every face.
-        #[test]
-        fn safe_drops_are_exactly_the_nonsingular_drops(n in 6usize..45, seed in 0u64..5000) {
-            let (p, net, f) = setup(n, seed);
-            prop_assume!(net.g > 0 && net.components.count == 1);
-            let loops: Vec<&Loop> = f.cycles.iter().flatten().collect();
-            let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-            let (safe, nonzero) = relation(&p, &net, &loops, r_max);
-            let safe = safe.unwrap();
-            for drop in 0..loops.len() {
-                let rows: Vec<&Loop> = loops.iter().enumerate().filter(|(i, _)| *i != drop).map(|(_, l)| *l).collect();
-                let rank = augmented(&net, &rows).echelon(Field::new(P61), None).rank();
-                let expect = nonzero.as_ref().is_some_and(|nz| nz[drop]);
-                prop_assert_eq!(rank == net.k(), expect, "drop {} of {}", drop, loops.len());
-            }
-            prop_assert_eq!(safe.count, nonzero.map_or(0, |nz| nz.iter().filter(|b| **b).count()));
-        }
-
         /// rank A₃ = g on every packing connected to the walls; a singular augmented system
         /// always comes with an exact null vector.
         #[test]
         fn a3_has_full_row_rank_and_singular_cases_have_exact_null_vectors(n in 3usize..400, seed in 0u64..5000) {
             let (p, net, f) = setup(n, seed);
             prop_assume!(net.g > 0 && net.components.count == 1);
-            let t = theorems(&p, &net, &f, LoopSet::Faces(None));
+            let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+            let t = theorems(&p, &net, &f, &rows);
             prop_assert!(t.a3_rank.holds);
             prop_assert_eq!(t.single_loop_det.failures, 0);
             if !t.nonsingular {
@@ -480,7 +347,7 @@ mod tests {
     #[test]
     fn rank_is_independent_of_the_column_order() {
         let (p, net, f) = setup(800, 4);
-        let loops: Vec<&Loop> = f.cycles.iter().flatten().skip(1).collect();
+        let loops: Vec<&Loop> = f.loops().into_iter().skip(1).map(|(_, l)| l).collect();
         let m = augmented(&net, &loops);
         let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
         let order = nested_dissection(
@@ -490,5 +357,36 @@ mod tests {
         let a = m.echelon(Field::new(P61), Some(&order)).rank();
         let b = m.echelon(Field::new(P61), None).rank();
         assert_eq!(a, b);
+    }
+}
+
+#[cfg(test)]
+mod certificate_tests {
+    use super::*;
+
+    /// A matrix that is singular modulo 2⁶¹ − 1 but not over ℚ: the second prime restores full
+    /// rank and the certificate names it (not "deficient modulo both").
+    #[test]
+    fn the_second_prime_restores_full_rank_and_is_named() {
+        let m = IntMatrix {
+            ncols: 2,
+            rows: vec![vec![(0, P61 as i64)], vec![(1, 1)]],
+        };
+        let (c, _) = rank_check(&m, &[0, 1], 2);
+        assert!(c.holds, "{c:?}");
+        assert_eq!(c.primes, vec!["2^64-59".to_string()]);
+        assert!(
+            c.certificate.starts_with("full rank modulo 2^64-59"),
+            "{}",
+            c.certificate
+        );
+        let (c, _) = rank_check(
+            &IntMatrix::from_dense(&[vec![1, 1], vec![1, 1]]),
+            &[0, 1],
+            2,
+        );
+        assert!(!c.holds);
+        assert_eq!(c.rank, 1);
+        assert_eq!(c.primes.len(), 2);
     }
 }

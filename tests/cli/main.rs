@@ -633,3 +633,27 @@ fn reproduce_quick_writes_figures_and_claims() {
     assert!(t1.last().unwrap().1 > t1.first().unwrap().1 + 0.3, "{t1:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Without the theorem checks the drop is still proven safe (or the report says why not), so
+/// skipping checks never makes the force solve singular.
+#[test]
+fn no_theorems_still_drops_a_proven_safe_loop() {
+    for (file, safety) in [
+        ("fixtures/triangle.json", "proven"),
+        ("fixtures/dense-200.json", "proven"),
+        ("fixtures/hex.json", "no-safe-drop"),
+    ] {
+        let r = report(&[file, "--mu", "0.5", "--no-theorems"]);
+        assert!(r.get("theorems").is_none());
+        let t = &r["forces"]["tangential"];
+        assert_eq!(t["drop_safety"], safety, "{file}");
+        if safety == "proven" {
+            assert_eq!(t["status"], "solved", "{file}");
+            let with = report(&[file, "--mu", "0.5"]);
+            assert_eq!(with["theorems"]["dropped"], t["dropped"], "{file}");
+            assert_eq!(with["theorems"]["nonsingular"], true, "{file}");
+        } else {
+            assert_ne!(t["status"], "solved", "{file}");
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Entry points for the fuzz targets (`fuzz/`, cargo-fuzz on nightly) and for the stable test
+//! that replays their corpus (`tests/cli/fuzz_replay.rs`). Each takes arbitrary bytes and must
+//! return — an `Err` is fine, a panic, a hang or an unbounded allocation is a bug.
+
+use crate::params::AnalyzeParams;
+use crate::scene::{self, Disk, Format, ReadOptions};
+
+/// Parse bytes as a packing in `format` (UTF-8 required, as the file reader does); validated.
+pub fn read(format: Format, data: &[u8]) -> Option<scene::Packing> {
+    let text = std::str::from_utf8(data).ok()?;
+    scene::parse("<fuzz>", text, format, &ReadOptions::default()).ok()
+}
+
+/// Parse bytes as a `dump local` contact list against a fixed set of four disks (ids 1–4).
+pub fn read_local(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let disks: Vec<Disk> = (1..=4)
+        .map(|id| Disk {
+            id,
+            x: id as f64,
+            y: 1.0,
+            r: 0.5,
+            mass: None,
+        })
+        .collect();
+    let _ = scene::lammps::parse_local("<fuzz>", text, &disks);
+}
+
+/// Read bytes in every format and analyse whatever parses (small inputs only: the analysis of
+/// a large packing is not what is fuzzed here).
+pub fn read_and_analyze(data: &[u8]) {
+    for f in [Format::Json, Format::Lammps, Format::Text] {
+        if let Some(p) = read(f, data) {
+            if p.len() <= 64 {
+                analyze_small(p);
+            }
+        }
+    }
+}
+
+/// A packing of at most 12 disks made from the bytes (each disk: x, y on a 1/64 grid in a box
+/// of side 4, radius 0.25–1), analysed with every section on: contacts, loops, the minimum
+/// cycle basis (both methods), theorems, forces, the cone and μ_min.
+pub fn generated(data: &[u8]) {
+    if data.len() < 4 {
+        return;
+    }
+    let n = (data[0] as usize % 12) + 1;
+    let mut disks = Vec::with_capacity(n);
+    for (k, c) in data[4..].chunks(3).take(n).enumerate() {
+        let b = |i: usize| *c.get(i).unwrap_or(&0) as f64;
+        let r = 0.25 + 0.75 * b(2) / 255.0;
+        disks.push(Disk {
+            id: k as i64 + 1,
+            x: 1.0 + b(0) / 128.0,
+            y: r + b(1) / 128.0,
+            r,
+            mass: None,
+        });
+    }
+    if disks.is_empty() {
+        return;
+    }
+    let lid = (data[1] & 1 == 1).then_some(6.0);
+    let p = scene::Packing {
+        source: "<fuzz>".into(),
+        disks,
+        boundary: scene::Boundary::Box(scene::BoxWalls {
+            xmin: 0.0,
+            xmax: 4.0 + f64::from(data[2] % 4),
+            ymin: 0.0,
+            ymax: lid,
+        }),
+        gravity: [0.0, -9.81],
+        mu: Some(10f64.powi(i32::from(data[3] % 12) - 8)),
+        mu_roll: None,
+        density: None,
+        contacts: None,
+        walls_listed: false,
+        contacts_file: None,
+        meta: serde_json::Value::Null,
+    };
+    if scene::validate(&p).is_ok() {
+        analyze_small(p);
+    }
+}
+
+fn analyze_small(p: scene::Packing) {
+    let params = AnalyzeParams {
+        theorems: true,
+        forces: true,
+        mu: Some(p.mu.unwrap_or(0.5)),
+        mu_min: true,
+        allow_disconnected: true,
+        loops: crate::loops::LoopsMode::Both,
+        mcb_method: crate::loops::McbMethod::Check,
+        contacts: crate::contact::ContactParams {
+            gap_tol: 1e-3,
+            max_overlap: 0.5,
+            rattler_min: 2,
+        },
+        ..AnalyzeParams::default()
+    };
+    if let Ok(a) = crate::analyze::analyze(p, None, &params) {
+        let _ = a.report.to_json();
+        let _ = a.report.to_string();
+    }
+}

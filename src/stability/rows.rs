@@ -1,0 +1,328 @@
+//! The loop rows of the augmented torque system, with the loop left out — built in one place
+//! for the theorem checks, the force solves, the benchmarks and the reproduction.
+//!
+//! # Faces: one relation, and the safe drops
+//! The face loops give L rows (L = λ when no face is degenerate). M = [A₃/r; face rows] is
+//! (g + L) × k. When rank M = k, the left null space of M is one vector (x, y):
+//! Σ x_i A₃ᵢ + Σ y_f F_f = 0, so one face row is redundant. Dropping face f leaves k rows of
+//! rank k (a nonsingular augmented matrix) exactly when y_f ≠ 0: these are the **safe drops**.
+//! y is the null vector of Mᵀ modulo p = 2⁶¹ − 1; y_f ≢ 0 (mod p) proves y_f ≠ 0 over ℚ. Zeros
+//! are confirmed modulo 2⁶⁴ − 59 and by an exact rational relation checked with big integers.
+//! When rank M < k (or there is more than one relation) no single drop gives a nonsingular
+//! system, and that is reported.
+//!
+//! # Which loop is dropped
+//! The outer face along the free surface ([`crate::loops::faces::Faces::outer`], named from
+//! the topology) when it is one loop and a safe drop; else the longest safe loop (the lowest
+//! index among equals); a forced drop is used as given and its safety reported. The relation
+//! costs milliseconds (a sparse elimination mod p), so it is always computed: a drop is never
+//! unchecked, whether or not the theorem checks run.
+//!
+//! # A given basis
+//! With a minimum cycle basis (λ − 1 cycles for a connected network) every cycle is a row and
+//! nothing is dropped; whether the system is nonsingular is then the theorems' rank check.
+
+use super::{incidence, loop_row};
+use crate::contact::ContactNetwork;
+use crate::exact::modp::{Field, P61, P64};
+use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt};
+use crate::exact::sparse::nested_dissection;
+use crate::loops::faces::Faces;
+use crate::loops::Loop;
+use crate::scene::Packing;
+use num_traits::Zero;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Safe faces to drop from the augmented system.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SafeDrops {
+    /// Number of loops whose coefficient in the relation is nonzero.
+    pub count: usize,
+    /// Number of face loops.
+    pub of: usize,
+    /// Indices (into the face loops) whose coefficient is zero: dropping them is singular.
+    pub unsafe_loops: Vec<usize>,
+    /// Whether the zero coefficients were confirmed exactly (a rational relation checked with
+    /// big integers) rather than only modulo two primes.
+    pub zeros_exact: bool,
+    /// Rank of M = [A₃; all face loops]. Below k, no single drop gives a nonsingular system.
+    pub rank_with_all_loops: usize,
+    /// Number of independent relations, g + L − rank M (1 in the generic case).
+    pub relations: usize,
+}
+
+/// The loop left out of the augmented system.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Dropped {
+    /// Index into the face loops.
+    pub index: usize,
+    pub length: usize,
+    pub through_wall: bool,
+    /// Whether it is the outer face along the free surface.
+    pub outer: bool,
+}
+
+/// What is known of the drop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DropSafety {
+    /// The dropped loop's coefficient in the relation is nonzero: the rows are independent.
+    Proven,
+    /// The drop was forced and its coefficient is zero: the system is singular.
+    Unsafe,
+    /// No single drop gives a nonsingular system (rank [A₃; all faces] < k, or several
+    /// relations); the longest loop is dropped and the system is singular.
+    NoSafeDrop,
+    /// A given basis: every cycle is a row, nothing is dropped.
+    NoDrop,
+}
+
+/// Which loops make the rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoopChoice<'a> {
+    /// The face loops, one dropped: the rule of the module docs, or `Some(i)` to force loop i.
+    Faces(Option<usize>),
+    /// Given loops (a minimum cycle basis), all of them.
+    Basis(&'a [Loop]),
+}
+
+/// The loop rows of the augmented system.
+#[derive(Clone, Debug)]
+pub struct LoopRows<'a> {
+    /// `faces` or `mcb`.
+    pub set: &'static str,
+    /// The loops the rows come from (face loops, or the basis).
+    pub loops: Vec<&'a Loop>,
+    /// Indices into `loops` of the rows, in order.
+    pub rows: Vec<usize>,
+    /// The dropped loop (faces).
+    pub dropped: Option<Dropped>,
+    /// The relation between the face rows (faces).
+    pub safe_drops: Option<SafeDrops>,
+    pub safety: DropSafety,
+    /// Wall time of the relation (ms).
+    pub time_ms: f64,
+}
+
+impl<'a> LoopRows<'a> {
+    /// The rows of `choice` for a network and its faces.
+    pub fn build(
+        p: &Packing,
+        net: &ContactNetwork,
+        faces: &'a Faces,
+        choice: LoopChoice<'a>,
+    ) -> LoopRows<'a> {
+        let t0 = Instant::now();
+        match choice {
+            LoopChoice::Basis(ls) => LoopRows {
+                set: "mcb",
+                loops: ls.iter().collect(),
+                rows: (0..ls.len()).collect(),
+                dropped: None,
+                safe_drops: None,
+                safety: DropSafety::NoDrop,
+                time_ms: 0.0,
+            },
+            LoopChoice::Faces(force) => {
+                let indexed = faces.loops();
+                let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
+                let outer = faces.outer_loops();
+                let (safe, nonzero) = relation(p, net, &loops);
+                let is_safe = |i: usize| nonzero.as_ref().is_some_and(|nz| nz[i]);
+                let n_outer = outer.iter().filter(|o| **o).count();
+                let pick = force.filter(|&i| i < loops.len()).or_else(|| {
+                    // The outer face when it is one safe loop, else the longest safe loop.
+                    (0..loops.len())
+                        .find(|&i| outer[i] && n_outer == 1 && is_safe(i))
+                        .or_else(|| {
+                            (0..loops.len())
+                                .filter(|&i| is_safe(i))
+                                .max_by_key(|&i| (loops[i].len(), std::cmp::Reverse(i)))
+                        })
+                        .or_else(|| {
+                            (0..loops.len()).max_by_key(|&i| (loops[i].len(), std::cmp::Reverse(i)))
+                        })
+                });
+                let safety = match pick {
+                    Some(i) if is_safe(i) => DropSafety::Proven,
+                    _ if nonzero.is_none() => DropSafety::NoSafeDrop,
+                    _ => DropSafety::Unsafe,
+                };
+                LoopRows {
+                    set: "faces",
+                    rows: (0..loops.len()).filter(|&i| Some(i) != pick).collect(),
+                    dropped: pick.map(|i| Dropped {
+                        index: i,
+                        length: loops[i].len(),
+                        through_wall: loops[i].wall_visits(net.wall()) > 0,
+                        outer: outer[i],
+                    }),
+                    loops,
+                    safe_drops: safe,
+                    safety,
+                    time_ms: t0.elapsed().as_secs_f64() * 1e3,
+                }
+            }
+        }
+    }
+
+    /// The loops of the rows, in order.
+    pub fn row_loops(&self) -> Vec<&'a Loop> {
+        self.rows.iter().map(|&i| self.loops[i]).collect()
+    }
+}
+
+/// A point per grain (its centre): the column order of the relation.
+fn grain_points(p: &Packing, net: &ContactNetwork) -> Vec<[f64; 2]> {
+    (0..net.g)
+        .map(|v| {
+            let d = &p.disks[net.grain[v].idx()];
+            [d.x, d.y]
+        })
+        .collect()
+}
+
+/// The mean centre of a loop's grains.
+fn loop_centre(p: &Packing, net: &ContactNetwork, l: &Loop) -> [f64; 2] {
+    let pts: Vec<[f64; 2]> = l
+        .vertices
+        .iter()
+        .filter(|&&v| v != net.wall())
+        .map(|&v| {
+            let d = &p.disks[net.grain[v as usize].idx()];
+            [d.x, d.y]
+        })
+        .collect();
+    let n = pts.len().max(1) as f64;
+    [
+        pts.iter().map(|q| q[0]).sum::<f64>() / n,
+        pts.iter().map(|q| q[1]).sum::<f64>() / n,
+    ]
+}
+
+/// The relation between the face rows modulo A₃: which loops are safe to drop.
+/// Returns the summary and, per loop, whether its coefficient is certified nonzero (`None` when
+/// M = [A₃; loops] has rank below k, or several relations: then no single drop helps).
+pub fn relation(
+    p: &Packing,
+    net: &ContactNetwork,
+    loops: &[&Loop],
+) -> (Option<SafeDrops>, Option<Vec<bool>>) {
+    let (g, k) = (net.g, net.k());
+    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
+    let mut m = incidence(net);
+    m.rows.extend(loops.iter().map(|l| loop_row(l)));
+    let t = m.transpose(); // k × (g + L): its null space is the left null space of M
+    let mut pts = grain_points(p, net);
+    pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
+    let order = nested_dissection(&pts, 2.0 * r_max);
+    let e1 = t.echelon(Field::new(P61), Some(&order));
+    let free = e1.free_columns();
+    if e1.rank() < k || free.len() != 1 {
+        let rank = e1
+            .rank()
+            .max(t.echelon(Field::new(P64), Some(&order)).rank());
+        return (
+            Some(SafeDrops {
+                count: 0,
+                of: loops.len(),
+                unsafe_loops: (0..loops.len()).collect(),
+                zeros_exact: false,
+                rank_with_all_loops: rank,
+                relations: g + loops.len() - rank,
+            }),
+            None,
+        );
+    }
+    let z1 = e1.kernel_vector(free[0]).expect("free column");
+    let mut nonzero: Vec<bool> = (0..loops.len()).map(|i| z1[g + i] != 0).collect();
+    let mut zeros_exact = true;
+    if nonzero.iter().any(|b| !b) {
+        let e2 = t.echelon(Field::new(P64), Some(&order));
+        if let Some(z2) = e2.free_columns().first().and_then(|&f| e2.kernel_vector(f)) {
+            for (i, nz) in nonzero.iter_mut().enumerate() {
+                *nz |= z2[g + i] != 0;
+            }
+        }
+        // Exact confirmation: a rational relation checked with big integers, zero there.
+        zeros_exact = match exact_null_vector(&t, &z1, e1.field)
+            .or_else(|| exact_null_vector_crt(&t, free[0], &e1.order, 40))
+        {
+            Some(z) => (0..loops.len()).all(|i| nonzero[i] || z[g + i].is_zero()),
+            None => false,
+        };
+    }
+    let unsafe_loops: Vec<usize> = (0..loops.len()).filter(|&i| !nonzero[i]).collect();
+    (
+        Some(SafeDrops {
+            count: loops.len() - unsafe_loops.len(),
+            of: loops.len(),
+            unsafe_loops,
+            zeros_exact,
+            rank_with_all_loops: k,
+            relations: 1,
+        }),
+        Some(nonzero),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{detect, ContactParams};
+    use crate::exact::modp::{Field, P61};
+    use crate::loops::faces::faces;
+    use crate::scene::generate;
+    use crate::stability::augmented;
+    use proptest::prelude::*;
+
+    fn setup(n: usize, seed: u64) -> (Packing, ContactNetwork, Faces) {
+        let p = generate::deposition(&generate::DepositionParams::square(n, seed));
+        let params = ContactParams::default();
+        let net = ContactNetwork::build(&p, &detect(&p, &params).unwrap(), &params);
+        let f = faces(&p, &net);
+        (p, net, f)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Dropping a face keeps the augmented matrix nonsingular exactly when its coefficient
+        /// in the relation is nonzero: checked against a direct rank for every face.
+        #[test]
+        fn safe_drops_are_exactly_the_nonsingular_drops(n in 6usize..45, seed in 0u64..5000) {
+            let (p, net, f) = setup(n, seed);
+            prop_assume!(net.g > 0 && net.components.count == 1);
+            let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
+            let (safe, nonzero) = relation(&p, &net, &loops);
+            let safe = safe.unwrap();
+            for drop in 0..loops.len() {
+                let rows: Vec<&Loop> = loops.iter().enumerate().filter(|(i, _)| *i != drop).map(|(_, l)| *l).collect();
+                let rank = augmented(&net, &rows).echelon(Field::new(P61), None).rank();
+                let expect = nonzero.as_ref().is_some_and(|nz| nz[drop]);
+                prop_assert_eq!(rank == net.k(), expect, "drop {} of {}", drop, loops.len());
+            }
+            prop_assert_eq!(safe.count, nonzero.map_or(0, |nz| nz.iter().filter(|b| **b).count()));
+        }
+
+        /// The chosen drop is proven safe whenever a safe drop exists, and the rows are then
+        /// independent; the outer face is preferred when it is safe.
+        #[test]
+        fn the_drop_is_safe_whenever_a_safe_drop_exists(n in 6usize..300, seed in 0u64..5000) {
+            let (p, net, f) = setup(n, seed);
+            prop_assume!(net.g > 0 && net.components.count == 1);
+            let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+            let any_safe = rows.safe_drops.as_ref().is_some_and(|s| s.count > 0);
+            prop_assert_eq!(rows.safety == DropSafety::Proven, any_safe);
+            if any_safe {
+                let rank = augmented(&net, &rows.row_loops()).echelon(Field::new(P61), None).rank();
+                prop_assert_eq!(rank, net.k());
+                let outer: Vec<usize> = f.outer_loops().iter().enumerate().filter(|(_, o)| **o).map(|(i, _)| i).collect();
+                let (_, nz) = relation(&p, &net, &rows.loops);
+                if outer.len() == 1 && nz.is_some_and(|nz| nz[outer[0]]) {
+                    prop_assert_eq!(rows.dropped.as_ref().map(|d| d.index), Some(outer[0]));
+                }
+            }
+        }
+    }
+}
