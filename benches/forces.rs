@@ -35,7 +35,7 @@ fn normal_forces_1681(bencher: Bencher) {
     let (a, _) = setup();
     let sys = stability::assemble(&a.packing, &a.network);
     let ft = vec![0.0; a.network.k()];
-    bencher.bench(|| forces::normal(&sys, &ft));
+    bencher.bench(|| forces::normal(&sys, &ft, &SolveParams::default()));
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]

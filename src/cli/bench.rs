@@ -337,10 +337,10 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
     // flat arch between walls): the forces grow like 1/sag and the normal matrix's condition
     // like 1/sag².
     for sag in [1e-1, 1e-3, 1e-5] {
-        let pk = near_flat_arch(sag);
+        let pk = generate::near_flat_arch(sag);
         let net = network(&pk);
         let st = stability::assemble(&pk, &net);
-        let nf = forces::normal(&st, &vec![0.0; net.k()]);
+        let nf = forces::normal(&st, &vec![0.0; net.k()], p);
         out.push((
             format!("near-flat support, sag {sag:e} r"),
             format!("normal forces, f_t = 0 ({})", nf.kind),
@@ -366,23 +366,4 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
         ));
     }
     out
-}
-
-/// Two disks on the floor against the side walls and a third between them, lifted by `sag`
-/// radii above their line so that it rests on them through nearly horizontal contacts.
-fn near_flat_arch(sag: f64) -> Packing {
-    let r = 1e-3;
-    let dx = (4.0 * r * r - (sag * r) * (sag * r)).sqrt();
-    let mut p = generate::triangle();
-    p.disks[0].x = 3.0 * r;
-    p.disks[1].x = 3.0 * r + 2.0 * dx;
-    p.disks[2].x = 3.0 * r + dx;
-    p.disks[2].y = r + sag * r;
-    // Side walls against the outer disks take the arch's thrust.
-    if let hyperstat::scene::Boundary::Box(b) = &mut p.boundary {
-        b.xmin = 2.0 * r;
-        b.xmax = 4.0 * r + 2.0 * dx;
-    }
-    p.source = format!("<near-flat arch sag={sag}>");
-    p
 }

@@ -419,7 +419,7 @@ impl std::fmt::Display for Report {
             for c in f.cone.iter().chain(f.cone_rigid.iter()) {
                 writeln!(
                     s,
-                    "  cone [{}{}] μ = {}  {:?} (Clarabel {}), max mobilization {}, {} at the cone's edge, {:.0} ms",
+                    "  cone [{}{}] μ = {}  {:?} (Clarabel {}), max mobilization {}, {} at the cone's edge, {:.0} ms; {}",
                     c.model,
                     c.mu_roll.map_or(String::new(), |m| format!(", μ_r = {m}")),
                     c.mu,
@@ -427,7 +427,8 @@ impl std::fmt::Display for Report {
                     c.status,
                     opt(c.max_mobilization),
                     c.at_cone_edge.map_or("-".into(), |n| n.to_string()),
-                    c.time_s * 1e3
+                    c.time_s * 1e3,
+                    recheck(c)
                 )?;
             }
             if let Some(c) = &f.cone_fixed_ft {
@@ -442,8 +443,9 @@ impl std::fmt::Display for Report {
             if let Some(m) = &f.mu_min {
                 writeln!(
                     s,
-                    "  μ_min       {} (infeasible below {}, tolerance {}, {} solves, {:.2} s){}",
+                    "  μ_min       {} [{}] (infeasible below {}, tolerance {}, {} solves, {:.2} s){}",
                     m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
+                    m.model,
                     m.infeasible_below
                         .map_or("-".into(), |v| format!("{v:.4e}")),
                     m.rel_tol,
@@ -455,8 +457,9 @@ impl std::fmt::Display for Report {
             if let Some(m) = &f.mu_roll_min {
                 writeln!(
                     s,
-                    "  μ_r,min     {} at μ = {} (infeasible below {}, {} solves){}",
+                    "  μ_r,min     {} [{}] at μ = {} (infeasible below {}, {} solves){}",
                     m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
+                    m.model,
                     f.mu.unwrap_or(f64::NAN),
                     m.infeasible_below
                         .map_or("-".into(), |v| format!("{v:.4e}")),
@@ -482,5 +485,35 @@ impl std::fmt::Display for Report {
             }
         }
         Ok(())
+    }
+}
+
+/// What the re-check of a cone verdict found, in words.
+fn recheck(c: &crate::solve::cone::ConeResult) -> String {
+    match (&c.check, &c.certificate) {
+        (Some(k), _) => format!(
+            "network re-checked: force residual {:.1e}, torque residual {:.1e}{}",
+            k.force_residual,
+            k.torque_residual,
+            if k.verified {
+                ""
+            } else {
+                " — FAILS the check"
+            }
+        ),
+        (_, Some(z)) => format!(
+            "certificate re-checked: no network with forces below {}{}",
+            if z.excludes_forces_below.is_infinite() {
+                "any bound (exact)".to_string()
+            } else {
+                format!("{:.2e} N", z.excludes_forces_below)
+            },
+            if z.verified {
+                ""
+            } else {
+                " — too weak to prove infeasibility"
+            }
+        ),
+        _ => "nothing to re-check".into(),
     }
 }

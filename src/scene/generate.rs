@@ -254,6 +254,25 @@ pub fn slope(theta: f64) -> Packing {
     p
 }
 
+/// Two disks on the floor against the side walls and a third between them, lifted by `sag`
+/// radii above their line so that it rests on them through nearly horizontal contacts.
+pub fn near_flat_arch(sag: f64) -> Packing {
+    let r = 1e-3;
+    let dx = (4.0 * r * r - (sag * r) * (sag * r)).sqrt();
+    let mut p = triangle();
+    p.disks[0].x = 3.0 * r;
+    p.disks[1].x = 3.0 * r + 2.0 * dx;
+    p.disks[2].x = 3.0 * r + dx;
+    p.disks[2].y = r + sag * r;
+    // Side walls against the outer disks take the arch's thrust.
+    if let Boundary::Box(b) = &mut p.boundary {
+        b.xmin = 2.0 * r;
+        b.xmax = 4.0 * r + 2.0 * dx;
+    }
+    p.source = format!("<near-flat arch sag={sag}>");
+    p
+}
+
 /// Parameters of [`deposition`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DepositionParams {

@@ -1,12 +1,40 @@
-//! Friction-cone feasibility with Clarabel (interior point).
+//! Friction-cone feasibility with Clarabel (interior point), every verdict re-checked.
 //!
-//! Is there a force network on the packing's geometry with A₁ f_n + A₂ f_t = w, A₃ f_t = 0,
-//! f_n ≥ 0 and |f_t| ≤ μ f_n at every contact? In 2D the cone is two linear inequalities per
-//! contact: minimise ½ ‖(f_n, f_t)‖² (the smallest force network, unique, and inside the cone
-//! wherever it can be) subject to the equalities (a zero cone) and 2k inequalities (a
-//! nonnegative cone; f_n ≥ 0 follows from them). Forces are scaled by the mean weight so that the unknowns are O(1), and
-//! the torque rows are divided by the radii. Clarabel's status is returned as a value; a time
-//! limit keeps a nearly degenerate cone (μ → 0) from hanging the tool.
+//! Is there a force network on the packing's geometry with A₁ f_n + A₂ f_t = w, A₃ f_t (+ C M)
+//! = 0, f_n ≥ 0, |f_t| ≤ μ f_n (and |M| ≤ μ_r R_eff f_n) at every contact?
+//!
+//! # Models, and no more than a scene needs
+//! - `frictionless`: f_t = 0 exactly, A₁ f_n = w, f_n ≥ 0 (k unknowns).
+//! - `rigid`: f_t = κ s with κ = min(μ, 1) and |s| ≤ c f_n, c = μ/κ = max(μ, 1):
+//!   A₁ f_n + κ A₂ s = w and (A₃/r) s = 0 (2k unknowns). Below μ = 1 the cone |s| ≤ f_n is the
+//!   same for every μ, so the problem does not degenerate as μ → 0 (at μ = 0 it is the
+//!   frictionless problem: s no longer enters the force balance and the objective sets it to 0);
+//!   above μ = 1 the coefficients stay O(1) and the cone only widens.
+//! - `rigid+moments`: also M = κ_r R_eff q with κ_r = min(μ_r, 1), |q| ≤ max(μ_r, 1) f_n, and the
+//!   torque rows (κ (A₃/r) s + κ_r C (R_eff/r) q)/max(κ, κ_r) = 0 (3k unknowns).
+//!
+//! Forces are scaled by the mean weight. The network returned is the smallest one:
+//! min ½ (‖f_n‖² + ‖s‖² + ‖q‖²), unique, so its mobilization max |f_t|/(μ f_n) describes a
+//! definite network (the least-mobilized small one), not a vertex of the feasible set.
+//!
+//! # Every verdict is re-checked
+//! - *Feasible* means: the network Clarabel returned, projected into the cone (f_n ≥ 0,
+//!   |s| ≤ f_n, |q| ≤ f_n — so it lies in the cone exactly and its mobilization is at most 1),
+//!   satisfies the force balance to [`VERIFY_TOL`] of the largest weight and the torque balance
+//!   to [`VERIFY_TOL`] of the largest normal force (in the scaled unknowns, so the check is as
+//!   strict at μ = 10⁻⁹ as at μ = 1). The residuals are in `check`.
+//! - *Infeasible* means: Clarabel's Farkas certificate z (Aᵀz = 0, z ≥ 0 on the inequalities,
+//!   bᵀz < 0: a virtual motion of the grains, compatible with every contact, along which the
+//!   weights do work) was checked. With z's inequality part set to max(0, ·) and r = Aᵀz, any
+//!   network x satisfies bᵀz = rᵀx + (z's inequality part)ᵀ(slacks) ≥ −‖r‖₁ ‖x‖∞, so **no
+//!   admissible network has all its forces below −bᵀz/‖r‖₁** (in units of the mean weight;
+//!   |f_t|/μ and |M|/(μ_r R_eff) are at most f_n in the cone, so this bounds the largest normal
+//!   force). The certificate is accepted when that bound exceeds [`CERTIFICATE_FACTOR`] times
+//!   the total weight; the bound is in `certificate.excludes_forces_below`.
+//! - Otherwise the verdict is `almost` (Clarabel's claim did not pass the check, or Clarabel
+//!   itself reached only reduced accuracy) or `numerical-trouble` (iteration or time limit,
+//!   numerical error). Clarabel's own status is reported beside.
+//!
 //! Reference: P. J. Goulart and Y. Chen, "Clarabel: An interior-point solver for conic programs
 //! with quadratic objectives", arXiv:2405.12762 (2024).
 
@@ -19,15 +47,24 @@ use clarabel::solver::{
 };
 use serde::{Deserialize, Serialize};
 
+/// Relative tolerance of the re-check of feasible networks.
+pub const VERIFY_TOL: f64 = 1e-6;
+
+/// An infeasibility certificate is accepted when it excludes every network whose largest normal
+/// force is below this many times the packing's total weight. (Static networks of a pile carry
+/// at most a few times its weight; an arch of sag δ multiplies forces by about 1/δ, so this
+/// leaves room for sags down to 10⁻⁶ of a radius.)
+pub const CERTIFICATE_FACTOR: f64 = 1e6;
+
 /// A feasibility verdict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Feasibility {
-    /// Clarabel found a force network in the cone.
+    /// A force network in the cone, re-checked.
     Feasible,
-    /// Clarabel proved there is none (a certificate of primal infeasibility).
+    /// A certificate that there is none, re-checked.
     Infeasible,
-    /// Solved or infeasible to reduced accuracy only.
+    /// Neither re-check passed (or Clarabel reached reduced accuracy only).
     Almost,
     /// Iteration or time limit, numerical error, insufficient progress.
     NumericalTrouble,
@@ -72,10 +109,42 @@ impl ConeParams {
     }
 }
 
+/// The re-check of a feasible network.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Check {
+    /// ‖A₁ f_n + A₂ f_t − w‖∞ / ‖w‖∞ of the network projected into the cone.
+    pub force_residual: f64,
+    /// Torque imbalance in the scaled unknowns, relative to the largest normal force.
+    pub torque_residual: f64,
+    /// How far Clarabel's network lay outside the cone before the projection, relative to the
+    /// largest normal force.
+    pub cone_violation: f64,
+    pub tol: f64,
+    /// Both residuals below `tol`.
+    pub verified: bool,
+}
+
+/// The re-check of an infeasibility (Farkas) certificate z: Aᵀz = 0, z ≥ 0 on the
+/// inequalities, bᵀz < 0 (see the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Certificate {
+    /// bᵀz, with the negative inequality multipliers set to 0 (must be negative).
+    pub b_dot_z: f64,
+    /// ‖Aᵀz‖₁ / |bᵀz|: how far z is from an exact certificate.
+    pub residual: f64,
+    /// No network in the cone has every normal force below this (N): |bᵀz| / ‖Aᵀz‖₁ times the
+    /// mean weight.
+    pub excludes_forces_below: f64,
+    /// The packing's total weight (N), for comparison.
+    pub total_weight: f64,
+    /// `excludes_forces_below` ≥ CERTIFICATE_FACTOR × `total_weight`.
+    pub verified: bool,
+}
+
 /// The outcome of one cone check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConeResult {
-    /// `rigid` or `rigid+moments`: the model this verdict used.
+    /// `frictionless`, `rigid` or `rigid+moments`: the model this verdict used.
     pub model: &'static str,
     pub mu: f64,
     /// μ_r of the rolling cone (model `rigid+moments`).
@@ -85,10 +154,18 @@ pub struct ConeResult {
     pub feasible: Feasibility,
     /// Clarabel's own status.
     pub status: String,
-    /// max |f_t| / (μ f_n) over contacts with f_n > 0, of the solution found.
+    /// max |f_t| / (μ f_n) over contacts with f_n above 1e-6 of the largest, of the network
+    /// found (at most 1: the network is in the cone).
     pub max_mobilization: Option<f64>,
     /// Contacts with mobilization above 1 − 1e-6 (at the cone's edge).
     pub at_cone_edge: Option<usize>,
+    /// The re-check of the network (when Clarabel returned one).
+    pub check: Option<Check>,
+    /// The re-check of the infeasibility certificate (when Clarabel claimed infeasibility).
+    pub certificate: Option<Certificate>,
+    /// Whether Clarabel's iterative refinement was on (a second attempt, after a first verdict
+    /// that did not pass its re-check).
+    pub refined: bool,
     pub iterations: u32,
     pub time_s: f64,
     /// The forces found (N).
@@ -96,14 +173,26 @@ pub struct ConeResult {
     pub f_n: Option<Vec<f64>>,
     #[serde(skip)]
     pub f_t: Option<Vec<f64>>,
+    #[serde(skip)]
+    pub moments: Option<Vec<f64>>,
 }
 
-fn verdict(s: SolverStatus) -> Feasibility {
-    match s {
-        SolverStatus::Solved => Feasibility::Feasible,
-        SolverStatus::PrimalInfeasible => Feasibility::Infeasible,
-        SolverStatus::AlmostSolved | SolverStatus::AlmostPrimalInfeasible => Feasibility::Almost,
-        _ => Feasibility::NumericalTrouble,
+/// Which problem to pose.
+#[derive(Clone, Copy, Debug)]
+enum Model<'a> {
+    Frictionless,
+    Rigid { mu: f64 },
+    Moments { mu: f64, mu_roll: f64 },
+    FixedFt { mu: f64, f_t: &'a [f64] },
+}
+
+impl Model<'_> {
+    fn name(&self) -> &'static str {
+        match self {
+            Model::Frictionless => "frictionless",
+            Model::Rigid { .. } | Model::FixedFt { .. } => "rigid",
+            Model::Moments { .. } => "rigid+moments",
+        }
     }
 }
 
@@ -121,8 +210,373 @@ fn csc(m: usize, n: usize, e: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new_from_triplets(m, n, i, j, v)
 }
 
-/// Check the cone at `mu`. With `fixed_ft`, the tangential forces are given (the loop solve's)
-/// and only f_n is free.
+/// The posed problem: A x + s = b, s in (zero cone)ⁿ⁰ × (nonnegative cone), min ½‖x‖².
+struct Problem {
+    a: Vec<(usize, usize, f64)>,
+    b: Vec<f64>,
+    nvar: usize,
+    n_zero: usize,
+    /// Rows of the force balance (2g) and of the torque balance (g or 0) among the zero rows.
+    n_force: usize,
+    /// Mean weight (N): the force scale.
+    scale: f64,
+    /// f_t = κ s and M = κ_r R_eff q.
+    kappa: [f64; 2],
+    /// The cone: |s| ≤ c₀ f_n, |q| ≤ c₁ f_n.
+    width: [f64; 2],
+}
+
+fn pose(net: &ContactNetwork, sys: &StabilitySystem, model: Model) -> Problem {
+    let (g, k) = (net.g, net.k());
+    let scale =
+        (sys.w.iter().map(|v| v.abs()).sum::<f64>() / g.max(1) as f64).max(f64::MIN_POSITIVE);
+    let mut a: Vec<(usize, usize, f64)> = Vec::with_capacity(12 * k);
+    let mut b: Vec<f64> = sys.w.iter().map(|v| v / scale).collect();
+    for &(r, c, v) in &sys.a1.entries {
+        a.push((r as usize, c as usize, v));
+    }
+    let (nvar, mu_s, mu_q) = match model {
+        Model::Frictionless => (k, 0.0, 0.0),
+        Model::FixedFt { f_t, .. } => {
+            for &(r, c, v) in &sys.a2.entries {
+                b[r as usize] -= v * f_t[c as usize] / scale;
+            }
+            (k, 0.0, 0.0)
+        }
+        Model::Rigid { mu } => (2 * k, mu.min(1.0), 0.0),
+        Model::Moments { mu, mu_roll } => (3 * k, mu.min(1.0), mu_roll.min(1.0)),
+    };
+    let width = match model {
+        Model::Rigid { mu } => [mu.max(1.0), 0.0],
+        Model::Moments { mu, mu_roll } => [mu.max(1.0), mu_roll.max(1.0)],
+        _ => [0.0; 2],
+    };
+    if nvar >= 2 * k {
+        for &(r, c, v) in &sys.a2.entries {
+            a.push((r as usize, k + c as usize, mu_s * v));
+        }
+    }
+    let mut row = 2 * g;
+    let n_force = row;
+    if nvar >= 2 * k {
+        // Torque rows: (μ (A₃/r) s + μ_r C (R_eff / r) q) / max(μ, μ_r) = 0.
+        let m = mu_s.max(mu_q);
+        let (cs, cq) = if m > 0.0 {
+            (mu_s / m, mu_q / m)
+        } else {
+            (1.0, 0.0)
+        };
+        for (c, con) in net.contacts.iter().enumerate() {
+            for v in [con.a, con.b] {
+                if v != net.wall() {
+                    a.push((row + v as usize, k + c, cs));
+                }
+            }
+            if nvar == 3 * k && cq > 0.0 {
+                let ra = sys.radius[con.a as usize];
+                a.push((row + con.a as usize, 2 * k + c, cq * sys.r_eff[c] / ra));
+                if con.b != net.wall() {
+                    let rb = sys.radius[con.b as usize];
+                    a.push((row + con.b as usize, 2 * k + c, -cq * sys.r_eff[c] / rb));
+                }
+            }
+        }
+        b.extend(std::iter::repeat_n(0.0, g));
+        row += g;
+    }
+    let n_zero = row;
+    for c in 0..k {
+        match model {
+            Model::Frictionless => {
+                a.push((row, c, -1.0));
+                b.push(0.0);
+                row += 1;
+            }
+            Model::FixedFt { mu, f_t } => {
+                // f_n ≥ |f_t| / μ.
+                a.push((row, c, -1.0));
+                b.push(-(f_t[c].abs() / scale) / mu);
+                row += 1;
+            }
+            _ => {
+                // |s| ≤ c₀ f_n (and |q| ≤ c₁ f_n): s − c f_n ≤ 0, −s − c f_n ≤ 0.
+                for (m, off) in (k..nvar).step_by(k).enumerate() {
+                    a.push((row, c, -width[m]));
+                    a.push((row, off + c, 1.0));
+                    b.push(0.0);
+                    a.push((row + 1, c, -width[m]));
+                    a.push((row + 1, off + c, -1.0));
+                    b.push(0.0);
+                    row += 2;
+                }
+            }
+        }
+    }
+    Problem {
+        a,
+        b,
+        nvar,
+        n_zero,
+        n_force,
+        scale,
+        kappa: [mu_s, mu_q],
+        width,
+    }
+}
+
+/// Project Clarabel's x into the cone and check the balances (see the module docs).
+fn check_network(pr: &Problem, x: &mut [f64], k: usize, model: Model) -> Check {
+    let f_max = x[..k]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b))
+        .max(f64::MIN_POSITIVE);
+    let mut violation = 0.0f64;
+    for v in x[..k].iter_mut() {
+        violation = violation.max(-*v);
+        *v = v.max(0.0);
+    }
+    match model {
+        Model::FixedFt { mu, f_t } => {
+            for c in 0..k {
+                let need = (f_t[c].abs() / pr.scale) / mu;
+                violation = violation.max(need - x[c]);
+                x[c] = x[c].max(need);
+            }
+        }
+        Model::Frictionless => {}
+        _ => {
+            for (m, off) in (k..pr.nvar).step_by(k).enumerate() {
+                for c in 0..k {
+                    let (fnc, v) = (pr.width[m] * x[c], x[off + c]);
+                    violation = violation.max(v.abs() - fnc);
+                    x[off + c] = v.clamp(-fnc, fnc);
+                }
+            }
+        }
+    }
+    let mut ax = vec![0.0; pr.n_zero];
+    for &(r, c, v) in &pr.a {
+        if r < pr.n_zero {
+            ax[r] += v * x[c];
+        }
+    }
+    let w_max = pr.b[..pr.n_force]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b.abs()))
+        .max(f64::MIN_POSITIVE);
+    let force = (0..pr.n_force)
+        .map(|r| (ax[r] - pr.b[r]).abs())
+        .fold(0.0, f64::max)
+        / w_max;
+    let torque = (pr.n_force..pr.n_zero)
+        .map(|r| ax[r].abs())
+        .fold(0.0, f64::max)
+        / f_max;
+    Check {
+        force_residual: force,
+        torque_residual: torque,
+        cone_violation: violation.max(0.0) / f_max,
+        tol: VERIFY_TOL,
+        verified: force <= VERIFY_TOL && torque <= VERIFY_TOL,
+    }
+}
+
+/// Check a Farkas certificate of primal infeasibility (see the module docs). Only its equality
+/// part u (a virtual motion of the grains) is taken from Clarabel; the inequality multipliers
+/// are then the best ones for that u, contact by contact: with a, b, d the virtual work of u on
+/// the contact's f_n, s and q columns, the multipliers exist (≥ 0, making Aᵀz vanish on the
+/// contact) iff a ≥ |b| + |d|, and the excess max(0, |b| + |d| − a) is what remains of Aᵀz.
+fn check_certificate(pr: &Problem, z: &[f64], k: usize, grains: usize) -> Certificate {
+    let u = &z[..pr.n_zero];
+    let bz: f64 = pr.b[..pr.n_zero].iter().zip(u).map(|(b, z)| b * z).sum();
+    // aᵀ (A_eqᵀ u) per variable.
+    let mut atu = vec![0.0; pr.nvar];
+    for &(r, c, v) in &pr.a {
+        if r < pr.n_zero {
+            atu[c] += v * u[r];
+        }
+    }
+    let blocks = pr.nvar / k;
+    let excess: f64 = (0..k)
+        .map(|c| {
+            let a = atu[c];
+            let side: f64 = (1..blocks)
+                .map(|m| pr.width[m - 1] * atu[m * k + c].abs())
+                .sum();
+            // The f_n column also carries the lower bound f_n ≥ |f_t|/μ (fixed f_t) or f_n ≥ 0:
+            // its multiplier needs a ≥ side.
+            (side - a).max(0.0)
+        })
+        .sum();
+    let total_weight = pr.scale * grains as f64;
+    let ok = bz < 0.0 && u.iter().all(|v| v.is_finite());
+    // With fixed f_t the lower bounds b_ineq are nonzero: they add to bᵀz.
+    let b_ineq: f64 = if blocks == 1 {
+        (0..k).map(|c| pr.b[pr.n_zero + c] * atu[c].max(0.0)).sum()
+    } else {
+        0.0
+    };
+    let bz = bz + b_ineq;
+    let ok = ok && bz < 0.0;
+    let bound = match (ok, excess > 0.0) {
+        (false, _) => 0.0,
+        (true, true) => -bz / excess * pr.scale,
+        (true, false) => f64::INFINITY,
+    };
+    Certificate {
+        b_dot_z: bz,
+        residual: if ok { excess / -bz } else { f64::NAN },
+        excludes_forces_below: bound,
+        total_weight,
+        verified: ok && bound >= CERTIFICATE_FACTOR * total_weight,
+    }
+}
+
+/// Solve without Clarabel's iterative refinement of the KKT solves (about 20 % faster at 1681
+/// grains: 0.17 s against 0.21 s); when the verdict does not pass its re-check, solve again
+/// with it.
+fn solve(net: &ContactNetwork, sys: &StabilitySystem, model: Model, p: &ConeParams) -> ConeResult {
+    let first = solve_once(net, sys, model, p, false);
+    if matches!(
+        first.feasible,
+        Feasibility::Feasible | Feasibility::Infeasible
+    ) {
+        return first;
+    }
+    let mut again = solve_once(net, sys, model, p, true);
+    again.time_s += first.time_s;
+    again.refined = true;
+    again
+}
+
+fn solve_once(
+    net: &ContactNetwork,
+    sys: &StabilitySystem,
+    model: Model,
+    p: &ConeParams,
+    refine: bool,
+) -> ConeResult {
+    let t0 = std::time::Instant::now();
+    let k = net.k();
+    let (mu, mu_roll) = match model {
+        Model::Frictionless => (0.0, None),
+        Model::Rigid { mu } | Model::FixedFt { mu, .. } => (mu, None),
+        Model::Moments { mu, mu_roll } => (mu, Some(mu_roll)),
+    };
+    let pr = pose(net, sys, model);
+    let nrow = pr.b.len();
+    let amat = csc(nrow, pr.nvar, &pr.a);
+    let pmat = csc(
+        pr.nvar,
+        pr.nvar,
+        &(0..pr.nvar).map(|i| (i, i, 1.0)).collect::<Vec<_>>(),
+    );
+    let q = vec![0.0; pr.nvar];
+    let cones: Vec<SupportedConeT<f64>> =
+        vec![ZeroConeT(pr.n_zero), NonnegativeConeT(nrow - pr.n_zero)];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .time_limit(p.time_limit)
+        .tol_feas(p.tol)
+        .tol_gap_abs(p.tol)
+        .tol_gap_rel(p.tol)
+        .iterative_refinement_enable(refine)
+        .build()
+        .expect("valid Clarabel settings");
+    let mut out = ConeResult {
+        model: model.name(),
+        mu,
+        mu_roll,
+        max_rolling_mobilization: None,
+        feasible: Feasibility::NumericalTrouble,
+        status: "SetupError".into(),
+        max_mobilization: None,
+        at_cone_edge: None,
+        check: None,
+        certificate: None,
+        refined: refine,
+        iterations: 0,
+        time_s: 0.0,
+        f_n: None,
+        f_t: None,
+        moments: None,
+    };
+    let Ok(mut solver) = DefaultSolver::new(&pmat, &q, &amat, &pr.b, &cones, settings) else {
+        out.time_s = t0.elapsed().as_secs_f64();
+        return out;
+    };
+    solver.solve();
+    let sol = &solver.solution;
+    out.status = format!("{:?}", sol.status);
+    out.iterations = sol.iterations;
+    match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let mut x = sol.x.clone();
+            let check = check_network(&pr, &mut x, k, model);
+            out.feasible = if check.verified {
+                Feasibility::Feasible
+            } else {
+                Feasibility::Almost
+            };
+            out.check = Some(check);
+            let f_n: Vec<f64> = x[..k].iter().map(|v| v * pr.scale).collect();
+            let f_t: Vec<f64> = match model {
+                Model::FixedFt { f_t, .. } => f_t.to_vec(),
+                Model::Frictionless => vec![0.0; k],
+                _ => x[k..2 * k]
+                    .iter()
+                    .map(|v| pr.kappa[0] * v * pr.scale)
+                    .collect(),
+            };
+            let fmax = f_n.iter().fold(0.0f64, |a, &b| a.max(b));
+            let carrying = |c: usize| f_n[c] > 1e-6 * fmax;
+            if mu > 0.0 {
+                let mobs: Vec<f64> = (0..k)
+                    .filter(|&c| carrying(c))
+                    .map(|c| f_t[c].abs() / (mu * f_n[c]))
+                    .collect();
+                out.max_mobilization = Some(mobs.iter().fold(0.0f64, |a, &b| a.max(b)));
+                out.at_cone_edge = Some(mobs.iter().filter(|&&m| m > 1.0 - 1e-6).count());
+            }
+            if let (Model::Moments { mu_roll, .. }, true) = (model, pr.nvar == 3 * k) {
+                let m: Vec<f64> = (0..k)
+                    .map(|c| pr.kappa[1] * sys.r_eff[c] * x[2 * k + c] * pr.scale)
+                    .collect();
+                if mu_roll > 0.0 {
+                    out.max_rolling_mobilization = Some(
+                        (0..k)
+                            .filter(|&c| carrying(c))
+                            .map(|c| m[c].abs() / (mu_roll * sys.r_eff[c] * f_n[c]))
+                            .fold(0.0f64, f64::max),
+                    );
+                }
+                out.moments = Some(m);
+            }
+            out.f_n = Some(f_n);
+            out.f_t = Some(f_t);
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            let cert = check_certificate(&pr, &sol.z, k, net.g);
+            out.feasible = if cert.verified {
+                Feasibility::Infeasible
+            } else {
+                Feasibility::Almost
+            };
+            out.certificate = Some(cert);
+        }
+        _ => out.feasible = Feasibility::NumericalTrouble,
+    }
+    out.time_s = t0.elapsed().as_secs_f64();
+    out
+}
+
+/// The frictionless model: f_t = 0 exactly; A₁ f_n = w, f_n ≥ 0.
+pub fn frictionless(net: &ContactNetwork, sys: &StabilitySystem, p: &ConeParams) -> ConeResult {
+    solve(net, sys, Model::Frictionless, p)
+}
+
+/// Check the cone at `mu` (model `rigid`). With `fixed_ft`, the tangential forces are given
+/// (the loop solve's) and only f_n is free.
 pub fn check(
     net: &ContactNetwork,
     sys: &StabilitySystem,
@@ -130,12 +584,15 @@ pub fn check(
     fixed_ft: Option<&[f64]>,
     p: &ConeParams,
 ) -> ConeResult {
-    check_model(net, sys, mu, None, fixed_ft, p)
+    match fixed_ft {
+        Some(f_t) => solve(net, sys, Model::FixedFt { mu, f_t }, p),
+        None => solve(net, sys, Model::Rigid { mu }, p),
+    }
 }
 
-/// The cone check with rolling resistance: `mu_roll = Some(μ_r)` adds a moment M per contact to
-/// the torque balance (A₃ f_t + C M = 0) and the cone |M| ≤ μ_r R_eff f_n (model
-/// `rigid+moments`); `None` (or μ_r = 0, which forces M = 0) is the rigid model.
+/// The cone check with rolling resistance: `mu_roll = Some(μ_r)` adds a moment per contact
+/// (model `rigid+moments`); `None` is the rigid model. μ_r = 0 forces M = 0: the rigid model's
+/// verdict (tested).
 pub fn check_model(
     net: &ContactNetwork,
     sys: &StabilitySystem,
@@ -144,207 +601,22 @@ pub fn check_model(
     fixed_ft: Option<&[f64]>,
     p: &ConeParams,
 ) -> ConeResult {
-    let t0 = std::time::Instant::now();
-    let (g, k) = (net.g, net.k());
-    // Scale: forces in units of the mean weight, moments in mean weight × mean radius.
-    let scale = (sys.w.iter().map(|v| v.abs()).sum::<f64>() / g as f64).max(f64::MIN_POSITIVE);
-    let rbar = sys.radius.iter().sum::<f64>() / g.max(1) as f64;
-    let moments = mu_roll.filter(|&m| m > 0.0 && fixed_ft.is_none());
-    let nvar = if fixed_ft.is_some() {
-        k
-    } else if moments.is_some() {
-        3 * k
-    } else {
-        2 * k
-    };
-    let mut a: Vec<(usize, usize, f64)> = Vec::new();
-    let mut b: Vec<f64> = Vec::new();
-    // Force balance rows (zero cone).
-    let mut rhs: Vec<f64> = sys.w.iter().map(|v| v / scale).collect();
-    for &(r, c, v) in &sys.a1.entries {
-        a.push((r as usize, c as usize, v));
-    }
-    match fixed_ft {
-        Some(ft) => {
-            for &(r, c, v) in &sys.a2.entries {
-                rhs[r as usize] -= v * ft[c as usize] / scale;
-            }
-        }
-        None => {
-            for &(r, c, v) in &sys.a2.entries {
-                a.push((r as usize, k + c as usize, v));
-            }
-        }
-    }
-    b.extend(rhs);
-    let mut row = 2 * g;
-    if fixed_ft.is_none() {
-        // Torque rows: incidence (A₃ divided by the radii).
-        for (c, con) in net.contacts.iter().enumerate() {
-            for v in [con.a, con.b] {
-                if v != net.wall() {
-                    a.push((row + v as usize, k + c, 1.0));
-                }
-            }
-            if moments.is_some() {
-                // + M on a, − M on b, divided by the grain's radius (scaled: r̄ / r_i).
-                a.push((
-                    row + con.a as usize,
-                    2 * k + c,
-                    rbar / sys.radius[con.a as usize],
-                ));
-                if con.b != net.wall() {
-                    a.push((
-                        row + con.b as usize,
-                        2 * k + c,
-                        -rbar / sys.radius[con.b as usize],
-                    ));
-                }
-            }
-        }
-        b.extend(std::iter::repeat_n(0.0, g));
-        row += g;
-    }
-    let n_zero = row;
-    // Inequalities: s = b − A x ≥ 0.
-    for c in 0..k {
-        match fixed_ft {
-            Some(ft) => {
-                // f_n ≥ |f_t| / μ  ⇔  −f_n + s = −|f_t|/μ
-                a.push((row, c, -1.0));
-                b.push(-(ft[c].abs() / scale) / mu);
-                row += 1;
-            }
-            None => {
-                // μ f_n ≥ f_t and μ f_n ≥ −f_t (together they imply f_n ≥ 0).
-                a.push((row, c, -mu));
-                a.push((row, k + c, 1.0));
-                b.push(0.0);
-                a.push((row + 1, c, -mu));
-                a.push((row + 1, k + c, -1.0));
-                b.push(0.0);
-                row += 2;
-                if let Some(mr) = moments {
-                    // |M| ≤ μ_r R_eff f_n, scaled: |M_s| r̄ ≤ μ_r R_eff f_n,s.
-                    let lever = mr * sys.r_eff[c] / rbar;
-                    a.push((row, c, -lever));
-                    a.push((row, 2 * k + c, 1.0));
-                    b.push(0.0);
-                    a.push((row + 1, c, -lever));
-                    a.push((row + 1, 2 * k + c, -1.0));
-                    b.push(0.0);
-                    row += 2;
-                }
-            }
-        }
-    }
-    let n_ineq = row - n_zero;
-    let amat = csc(row, nvar, &a);
-    // Objective ½ ‖f‖²: the smallest force network in the cone (unique, and inside the cone
-    // wherever it can be, so its mobilization means something; an LP vertex sits on edges).
-    let pmat = csc(
-        nvar,
-        nvar,
-        &(0..nvar).map(|i| (i, i, 1.0)).collect::<Vec<_>>(),
-    );
-    let q = vec![0.0; nvar];
-    let cones: Vec<SupportedConeT<f64>> = vec![ZeroConeT(n_zero), NonnegativeConeT(n_ineq)];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .time_limit(p.time_limit)
-        .tol_feas(p.tol)
-        .tol_gap_abs(p.tol)
-        .tol_gap_rel(p.tol)
-        .build()
-        .expect("valid Clarabel settings");
-    let Ok(mut solver) = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, settings) else {
-        return ConeResult {
-            model: if moments.is_some() {
-                "rigid+moments"
-            } else {
-                "rigid"
-            },
-            mu_roll: moments,
-            max_rolling_mobilization: None,
-            mu,
-            feasible: Feasibility::NumericalTrouble,
-            status: "SetupError".into(),
-            max_mobilization: None,
-            at_cone_edge: None,
-            iterations: 0,
-            time_s: t0.elapsed().as_secs_f64(),
-            f_n: None,
-            f_t: None,
-        };
-    };
-    solver.solve();
-    let sol = &solver.solution;
-    let feasible = verdict(sol.status);
-    let m_out: Option<Vec<f64>> =
-        moments.map(|_| sol.x[2 * k..].iter().map(|v| v * scale * rbar).collect());
-    let (f_n, f_t): (Vec<f64>, Vec<f64>) = match fixed_ft {
-        Some(ft) => (sol.x[..k].iter().map(|v| v * scale).collect(), ft.to_vec()),
-        None => (
-            sol.x[..k].iter().map(|v| v * scale).collect(),
-            sol.x[k..].iter().map(|v| v * scale).collect(),
-        ),
-    };
-    let (mob, edge) = if matches!(feasible, Feasibility::Feasible | Feasibility::Almost) {
-        let fmax = f_n.iter().fold(0.0f64, |a, &b| a.max(b));
-        let mobs: Vec<f64> = f_n
-            .iter()
-            .zip(&f_t)
-            // Contacts carrying less than 1e-6 of the largest force are at the solver's tolerance.
-            .filter(|(n, _)| **n > 1e-6 * fmax)
-            .map(|(n, t)| t.abs() / (mu * n))
-            .collect();
-        (
-            Some(mobs.iter().fold(0.0f64, |a, &b| a.max(b))),
-            Some(mobs.iter().filter(|&&m| m > 1.0 - 1e-6).count()),
-        )
-    } else {
-        (None, None)
-    };
-    let ok = matches!(feasible, Feasibility::Feasible | Feasibility::Almost);
-    let rolling_mobilization = match (&m_out, moments) {
-        (Some(m), Some(mr)) if ok => {
-            let fmax = f_n.iter().fold(0.0f64, |a, &b| a.max(b));
-            Some(
-                (0..k)
-                    .filter(|&c| f_n[c] > 1e-6 * fmax)
-                    .map(|c| m[c].abs() / (mr * sys.r_eff[c] * f_n[c]))
-                    .fold(0.0f64, f64::max),
-            )
-        }
-        _ => None,
-    };
-    ConeResult {
-        model: if moments.is_some() {
-            "rigid+moments"
-        } else {
-            "rigid"
-        },
-        mu_roll: moments,
-        max_rolling_mobilization: rolling_mobilization,
-        mu,
-        feasible,
-        status: format!("{:?}", sol.status),
-        max_mobilization: mob,
-        at_cone_edge: edge,
-        iterations: sol.iterations,
-        time_s: t0.elapsed().as_secs_f64(),
-        f_n: ok.then_some(f_n),
-        f_t: ok.then_some(f_t),
+    match (mu_roll.filter(|&m| m > 0.0), fixed_ft) {
+        (Some(mr), None) => solve(net, sys, Model::Moments { mu, mu_roll: mr }, p),
+        _ => check(net, sys, mu, fixed_ft, p),
     }
 }
 
-/// The smallest μ at which the packing can stand, by bisection on log μ.
+/// The smallest μ (or μ_r) at which the packing can stand, by bisection on log μ.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MuMin {
-    /// Upper end of the final bracket: feasible here.
+    /// Upper end of the final bracket: feasible here (0 when the lower model already stands).
     pub mu_min: Option<f64>,
-    /// Lower end: infeasible here (`None`: feasible down to the floor).
+    /// Lower end: infeasible here (`None`: feasible down to the floor, or at 0).
     pub infeasible_below: Option<f64>,
+    /// The model that proved the upper end (`frictionless` when μ_min = 0, `rigid` when
+    /// μ_r,min = 0).
+    pub model: &'static str,
     /// The stated tolerance on hi/lo − 1.
     pub rel_tol: f64,
     pub solves: usize,
@@ -353,9 +625,26 @@ pub struct MuMin {
     pub time_s: f64,
 }
 
-/// Bisection for μ_min: feasible for μ ≥ μ_min (the feasible set grows with μ).
+/// μ_min: 0 with model `frictionless` when the packing stands without friction (checked
+/// first); else a bisection of the rigid model (feasible for μ ≥ μ_min: the set grows with μ).
 pub fn mu_min(net: &ContactNetwork, sys: &StabilitySystem, p: &ConeParams) -> MuMin {
-    bisect(|mu| check(net, sys, mu, None, p).feasible, p)
+    let t0 = std::time::Instant::now();
+    let zero = frictionless(net, sys, p);
+    if zero.feasible == Feasibility::Feasible {
+        return MuMin {
+            mu_min: Some(0.0),
+            infeasible_below: None,
+            model: "frictionless",
+            rel_tol: p.mu_rel_tol,
+            solves: 1,
+            note: Some("stands without friction (f_t = 0 checked exactly)".into()),
+            time_s: t0.elapsed().as_secs_f64(),
+        };
+    }
+    let mut m = bisect(|mu| check(net, sys, mu, None, p).feasible, p, "rigid");
+    m.solves += 1;
+    m.time_s = t0.elapsed().as_secs_f64();
+    m
 }
 
 /// The smallest μ at a given μ_r (model `rigid+moments`).
@@ -368,19 +657,37 @@ pub fn mu_min_rolling(
     bisect(
         |mu| check_model(net, sys, mu, Some(mu_roll), None, p).feasible,
         p,
+        "rigid+moments",
     )
 }
 
-/// The smallest μ_r at a given μ (model `rigid+moments`). μ_r = 0 is the rigid model.
+/// The smallest μ_r at a given μ: 0 with model `rigid` when the packing stands without moments
+/// (checked first), else a bisection of model `rigid+moments`.
 pub fn mu_roll_min(net: &ContactNetwork, sys: &StabilitySystem, mu: f64, p: &ConeParams) -> MuMin {
-    bisect(
+    let t0 = std::time::Instant::now();
+    if check(net, sys, mu, None, p).feasible == Feasibility::Feasible {
+        return MuMin {
+            mu_min: Some(0.0),
+            infeasible_below: None,
+            model: "rigid",
+            rel_tol: p.mu_rel_tol,
+            solves: 1,
+            note: Some(format!("stands without moments at μ = {mu}")),
+            time_s: t0.elapsed().as_secs_f64(),
+        };
+    }
+    let mut m = bisect(
         |mr| check_model(net, sys, mu, Some(mr), None, p).feasible,
         p,
-    )
+        "rigid+moments",
+    );
+    m.solves += 1;
+    m.time_s = t0.elapsed().as_secs_f64();
+    m
 }
 
 /// Bisection on log x for the smallest x with `feasible(x)` (monotone in x).
-fn bisect(feasible: impl Fn(f64) -> Feasibility, p: &ConeParams) -> MuMin {
+fn bisect(feasible: impl Fn(f64) -> Feasibility, p: &ConeParams, model: &'static str) -> MuMin {
     let t0 = std::time::Instant::now();
     let mut solves = 0;
     let at = |mu: f64, solves: &mut usize| {
@@ -390,6 +697,7 @@ fn bisect(feasible: impl Fn(f64) -> Feasibility, p: &ConeParams) -> MuMin {
     let done = |mu_min, below, solves, note: Option<String>| MuMin {
         mu_min,
         infeasible_below: below,
+        model,
         rel_tol: p.mu_rel_tol,
         solves,
         note,
@@ -407,7 +715,7 @@ fn bisect(feasible: impl Fn(f64) -> Feasibility, p: &ConeParams) -> MuMin {
                         Some(hi),
                         None,
                         solves,
-                        Some(format!("feasible down to μ = {}", p.mu_min_floor)),
+                        Some(format!("feasible down to μ = {:e}", hi)),
                     );
                 }
                 match at(lo, &mut solves) {
@@ -460,4 +768,33 @@ fn bisect(feasible: impl Fn(f64) -> Feasibility, p: &ConeParams) -> MuMin {
         }
     }
     done(Some(hi), Some(lo), solves, None)
+}
+
+/// The internals the tests of `solve::tests` exercise directly.
+#[cfg(test)]
+pub(crate) mod tests_support {
+    use super::*;
+
+    pub struct Posed(Problem);
+
+    impl Posed {
+        pub fn scale(&self) -> f64 {
+            self.0.scale
+        }
+        pub fn rows(&self) -> usize {
+            self.0.b.len()
+        }
+    }
+
+    pub fn pose_rigid(net: &ContactNetwork, sys: &StabilitySystem, mu: f64) -> Posed {
+        Posed(pose(net, sys, Model::Rigid { mu }))
+    }
+
+    pub fn check_network(p: &Posed, x: &mut [f64], k: usize, mu: f64) -> Check {
+        super::check_network(&p.0, x, k, Model::Rigid { mu })
+    }
+
+    pub fn check_certificate(p: &Posed, z: &[f64], k: usize, grains: usize) -> Certificate {
+        super::check_certificate(&p.0, z, k, grains)
+    }
 }

@@ -5,8 +5,9 @@
 //! known, A₁ f_n = w − A₂ f_t has 2g equations and k unknowns. When k ≥ 2g (⟨Z⟩ ≥ 4) it is
 //! underdetermined and the **minimum-norm** solution f_n = A₁ᵀ (A₁ A₁ᵀ)⁻¹ (w − A₂ f_t) is
 //! returned; when k < 2g it is overdetermined and the **least-squares** solution
-//! (A₁ᵀ A₁)⁻¹ A₁ᵀ (w − A₂ f_t). Both by sparse Cholesky (faer) of the 2g × 2g or k × k normal
-//! matrix; a failed factorization (rank deficiency) is reported, not hidden.
+//! (A₁ᵀ A₁)⁻¹ A₁ᵀ (w − A₂ f_t). Both by sparse LU of Björck's augmented system (see [`normal`]),
+//! whose condition is about κ(A₁) where the normal equations' is κ(A₁)²; a rank deficiency is
+//! reported (singular), not hidden.
 
 use super::linear::{self, System};
 use super::{Solution, SolveParams, SolveStatus};
@@ -63,7 +64,8 @@ pub struct Normal {
     pub residual: Option<f64>,
     /// Contacts with f_n < 0 (tension) in this solution.
     pub tensile: usize,
-    /// Condition estimate κ₁ of the normal matrix (A₁A₁ᵀ or A₁ᵀA₁), Hager–Higham.
+    /// Condition estimate κ₁ of the augmented matrix (about √2 κ(A₁), not κ(A₁)²), Hager–Higham;
+    /// `ill-conditioned` above `SolveParams::cond_max`.
     pub condition: Option<f64>,
     #[serde(skip)]
     pub f_n: Option<Vec<f64>>,
@@ -215,8 +217,16 @@ fn gram(e: &[(u32, u32, f64)], by_rows: bool) -> Vec<(u32, u32, f64)> {
     out
 }
 
-/// Solve A₁ f_n = w − A₂ f_t (minimum norm or least squares, see the module docs).
-pub fn normal(sys: &StabilitySystem, f_t: &[f64]) -> Normal {
+/// Solve A₁ f_n = w − A₂ f_t: the minimum-norm solution when k ≥ 2g, least squares when
+/// k < 2g, by the augmented system of Björck (1967),
+/// `[[α I, A₁ᵀ], [A₁, 0]] [f; y] = [0; r]` (minimum norm: f = −A₁ᵀy/α) or
+/// `[[α I, A₁], [A₁ᵀ, 0]] [ρ/α; f] = [r; 0]` (least squares: ρ = r − A₁ f), factored by sparse
+/// LU. With α = σ_min(A₁)/√2 its condition number is about √2 κ(A₁), where the normal equations
+/// A₁A₁ᵀ (or A₁ᵀA₁) have κ(A₁)²; σ_min is estimated from the normal matrix's Cholesky factor
+/// (Hager–Higham, ‖(A₁A₁ᵀ)⁻¹‖₁ ≈ 1/σ_min²). `condition` is the 1-norm estimate of the
+/// augmented matrix's condition, flagged `ill-conditioned` above `params.cond_max`.
+/// Reference: Å. Björck, *Numerical Methods for Least Squares Problems* (SIAM 1996), §2.5.3.
+pub fn normal(sys: &StabilitySystem, f_t: &[f64], params: &SolveParams) -> Normal {
     let t0 = std::time::Instant::now();
     let (m, k) = (sys.a1.nrows, sys.a1.ncols);
     let mut rhs = sys.w.clone();
@@ -239,45 +249,74 @@ pub fn normal(sys: &StabilitySystem, f_t: &[f64]) -> Normal {
         f_n: None,
         time_s: t0.elapsed().as_secs_f64(),
     };
+    // σ_min from the normal matrix (its Cholesky factor only estimates; it does not solve).
     let n = if under { m } else { k };
-    let gram_e = gram(a1, under);
-    let Some(g) = spmat(n, n, &gram_e) else {
+    let Some(g) = spmat(n, n, &gram(a1, under)) else {
         return fail(SolveStatus::Singular);
     };
     let Ok(llt) = g.sp_cholesky(Side::Lower) else {
         return fail(SolveStatus::Singular);
     };
-    let mut colsum = vec![0.0f64; n];
-    for &(_, c, v) in &gram_e {
-        colsum[c as usize] += v.abs();
+    let inv_g = super::linear::inv_norm1_estimate(
+        n,
+        |v| llt.solve_in_place(v.as_mut()),
+        |v| llt.solve_in_place(v.as_mut()),
+    );
+    if !(inv_g.is_finite() && inv_g > 0.0) {
+        return fail(SolveStatus::Singular);
     }
-    let gnorm = colsum.iter().fold(0.0f64, |a, &b| a.max(b));
-    let condition = gnorm
-        * super::linear::inv_norm1_estimate(
-            n,
-            |v| llt.solve_in_place(v.as_mut()),
-            |v| llt.solve_in_place(v.as_mut()),
-        );
-    let f_n: Vec<f64> = if under {
-        let mut y = Mat::<f64>::from_fn(m, 1, |i, _| rhs[i]);
-        llt.solve_in_place(&mut y);
-        let mut f = vec![0.0; k];
-        for &(r, c, v) in a1 {
-            f[c as usize] += v * y[(r as usize, 0)];
+    let alpha = (1.0 / inv_g.sqrt() / std::f64::consts::SQRT_2).max(f64::MIN_POSITIVE);
+    // The augmented matrix: the first block is the α I of size `big`.
+    let big = if under { k } else { m };
+    let size = k + m;
+    let mut e: Vec<(u32, u32, f64)> = (0..big as u32).map(|i| (i, i, alpha)).collect();
+    for &(r, c, v) in a1 {
+        let (r, c) = if under {
+            // rows big.. hold A₁ (m × k) against the f columns 0..k.
+            (big as u32 + r, c)
+        } else {
+            // rows 0..m hold A₁ against the f columns big..; rows big.. hold A₁ᵀ.
+            (r, big as u32 + c)
+        };
+        e.push((r, c, v));
+        e.push((c, r, v));
+    }
+    let Some(kmat) = spmat(size, size, &e) else {
+        return fail(SolveStatus::Singular);
+    };
+    let Ok(lu) = kmat.sp_lu() else {
+        return fail(SolveStatus::Singular);
+    };
+    let mut b = Mat::<f64>::zeros(size, 1);
+    if under {
+        for (i, &v) in rhs.iter().enumerate() {
+            b[(big + i, 0)] = v;
         }
-        f
     } else {
-        let mut atb = vec![0.0; k];
-        for &(r, c, v) in a1 {
-            atb[c as usize] += v * rhs[r as usize];
+        for (i, &v) in rhs.iter().enumerate() {
+            b[(i, 0)] = v;
         }
-        let mut y = Mat::<f64>::from_fn(k, 1, |i, _| atb[i]);
-        llt.solve_in_place(&mut y);
-        (0..k).map(|i| y[(i, 0)]).collect()
+    }
+    lu.solve_in_place(&mut b);
+    let f_n: Vec<f64> = if under {
+        (0..k).map(|i| b[(i, 0)]).collect()
+    } else {
+        (0..k).map(|i| b[(big + i, 0)]).collect()
     };
     if !f_n.iter().all(|v| v.is_finite()) {
         return fail(SolveStatus::Singular);
     }
+    let mut colsum = vec![0.0f64; size];
+    for &(_, c, v) in &e {
+        colsum[c as usize] += v.abs();
+    }
+    let knorm = colsum.iter().fold(0.0f64, |a, &b| a.max(b));
+    let condition = knorm
+        * super::linear::inv_norm1_estimate(
+            size,
+            |v| lu.solve_in_place(v.as_mut()),
+            |v| lu.solve_transpose_in_place(v.as_mut()),
+        );
     let mut res = rhs.clone();
     for &(r, c, v) in a1 {
         res[r as usize] -= v * f_n[c as usize];
@@ -294,7 +333,11 @@ pub fn normal(sys: &StabilitySystem, f_t: &[f64]) -> Normal {
         condition: Some(condition),
         kind,
         // Least squares leaves a residual by nature; it is reported, not judged.
-        status: if under && residual > 1e-8 {
+        status: if !condition.is_finite() {
+            SolveStatus::Singular
+        } else if condition > params.cond_max {
+            SolveStatus::IllConditioned
+        } else if under && residual > 1e-8 {
             SolveStatus::Inaccurate
         } else {
             SolveStatus::Solved

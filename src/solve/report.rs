@@ -95,14 +95,16 @@ pub fn forces_report(
         .solution
         .x
         .as_ref()
-        .map(|ft| forces::normal(&sys, ft));
+        .map(|ft| forces::normal(&sys, ft, sp));
     let (mut cone, mut fixed, mut mm, mut input) = (None, None, None, None);
     if let Some(mu) = mu {
         cone = Some(cone::check_model(net, &sys, mu, mr, None, cp));
         if mr.is_some() {
             cone_rigid = Some(cone::check(net, &sys, mu, None, cp));
         }
-        if let Some(ft) = &tangential.solution.x {
+        // With f_t given, the cone needs μ > 0 (at μ = 0 only f_t = 0 fits, which the
+        // frictionless model checks).
+        if let (Some(ft), true) = (&tangential.solution.x, mu > 0.0) {
             fixed = Some(cone::check(net, &sys, mu, Some(ft), cp));
         }
         if want_mu_min {

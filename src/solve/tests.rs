@@ -162,3 +162,107 @@ fn disk_on_a_slope_stands_only_with_moments() {
         "{m:?}"
     );
 }
+
+/// The triangle needs μ ≥ 0.27: below, at μ = 1e-9 and at μ = 0, it is not feasible (the old
+/// unscaled cone said "feasible" at 1e-9 with a network 66 % outside it); every infeasible
+/// verdict carries a certificate that was checked.
+#[test]
+fn triangle_is_infeasible_at_tiny_mu_with_a_checked_certificate() {
+    let a = analyze(generate::triangle(), None, &params(None)).unwrap();
+    let sys = crate::stability::assemble(&a.packing, &a.network);
+    let cp = ConeParams::default();
+    for mu in [0.0, 1e-12, 1e-9, 1e-3, 0.2] {
+        let c = cone::check(&a.network, &sys, mu, None, &cp);
+        assert_eq!(c.feasible, Feasibility::Infeasible, "μ = {mu}: {c:?}");
+        let cert = c.certificate.expect("a certificate");
+        assert!(cert.verified && cert.excludes_forces_below >= 1e6 * cert.total_weight);
+    }
+    let m = cone::mu_min(&a.network, &sys, &cp);
+    let (hi, lo) = (m.mu_min.unwrap(), m.infeasible_below.unwrap());
+    assert!(lo < 0.27 && 0.26 < hi && hi < 0.28, "{m:?}");
+    assert_eq!(m.model, "rigid");
+    for mu in [hi, 0.5, 1.0, 1e6] {
+        let c = cone::check(&a.network, &sys, mu, None, &cp);
+        assert_eq!(c.feasible, Feasibility::Feasible, "μ = {mu}");
+        assert!(c.check.as_ref().unwrap().verified);
+        assert!(c.max_mobilization.unwrap() <= 1.0, "{c:?}");
+    }
+}
+
+/// A packing that stands without friction (the hexagonal patch, the corner grain) has
+/// μ_min = 0 proved by the frictionless model, and the cone at μ = 1e-9 is feasible — not
+/// "almost".
+#[test]
+fn a_frictionless_packing_has_mu_min_zero_and_is_feasible_at_tiny_mu() {
+    for p in [generate::hex_patch(4, 3), generate::corner()] {
+        let a = analyze(p, None, &params(None)).unwrap();
+        let sys = crate::stability::assemble(&a.packing, &a.network);
+        let cp = ConeParams::default();
+        let f = cone::frictionless(&a.network, &sys, &cp);
+        assert_eq!(f.feasible, Feasibility::Feasible, "{f:?}");
+        assert!(f.f_t.as_ref().unwrap().iter().all(|&t| t == 0.0));
+        let m = cone::mu_min(&a.network, &sys, &cp);
+        assert_eq!((m.mu_min, m.model), (Some(0.0), "frictionless"));
+        for mu in [0.0, 1e-9, 1e-4] {
+            let c = cone::check(&a.network, &sys, mu, None, &cp);
+            assert_eq!(c.feasible, Feasibility::Feasible, "μ = {mu}: {c:?}");
+        }
+    }
+}
+
+/// The re-checks reject what is wrong: a network outside the cone or out of balance, and a
+/// "certificate" that is not one.
+#[test]
+fn the_rechecks_reject_a_bad_network_and_a_bad_certificate() {
+    let a = analyze(generate::triangle(), None, &params(None)).unwrap();
+    let sys = crate::stability::assemble(&a.packing, &a.network);
+    let k = a.network.k();
+    let pr = super::cone::tests_support::pose_rigid(&a.network, &sys, 0.5);
+    // Zero forces do not hold the weights.
+    let mut x = vec![0.0; 2 * k];
+    assert!(!super::cone::tests_support::check_network(&pr, &mut x, k, 0.5).verified);
+    // A feasible network found by the solver passes; doubling its tangential part breaks the
+    // torque balance after the projection.
+    let c = cone::check(&a.network, &sys, 0.5, None, &ConeParams::default());
+    let scale = pr.scale();
+    let mut x: Vec<f64> = c.f_n.as_ref().unwrap().iter().map(|v| v / scale).collect();
+    x.extend(c.f_t.as_ref().unwrap().iter().map(|v| v / (0.5 * scale)));
+    assert!(super::cone::tests_support::check_network(&pr, &mut x.clone(), k, 0.5).verified);
+    for v in &mut x[k..] {
+        *v *= 2.0;
+    }
+    assert!(!super::cone::tests_support::check_network(&pr, &mut x, k, 0.5).verified);
+    // A zero or positive "certificate" proves nothing.
+    let z = vec![0.0; pr.rows()];
+    assert!(!super::cone::tests_support::check_certificate(&pr, &z, k, 3).verified);
+    let z = vec![1.0; pr.rows()];
+    assert!(!super::cone::tests_support::check_certificate(&pr, &z, k, 3).verified);
+}
+
+/// The normal forces of a near-flat arch (sag δ radii: the forces grow like 1/δ): the
+/// augmented system's condition grows like 1/δ, not like the normal equations' 1/δ², the
+/// solution balances the weights, and a condition above `cond_max` is flagged.
+#[test]
+fn normal_forces_condition_grows_like_kappa_not_kappa_squared() {
+    let sp = super::SolveParams::default();
+    let mut conds = Vec::new();
+    for sag in [1e-1, 1e-3, 1e-5] {
+        let a = analyze(generate::near_flat_arch(sag), None, &params(None)).unwrap();
+        let sys = crate::stability::assemble(&a.packing, &a.network);
+        let n = forces::normal(&sys, &vec![0.0; a.network.k()], &sp);
+        assert_eq!(n.status, SolveStatus::Solved, "sag {sag}: {n:?}");
+        assert!(n.residual.unwrap() < 1e-12, "sag {sag}: {n:?}");
+        conds.push(n.condition.unwrap());
+        let strict = super::SolveParams {
+            cond_max: 0.5 * n.condition.unwrap(),
+            ..sp
+        };
+        let n = forces::normal(&sys, &vec![0.0; a.network.k()], &strict);
+        assert_eq!(n.status, SolveStatus::IllConditioned);
+    }
+    // Two decades of sag: the condition grows by about two decades (κ), not four (κ²).
+    for w in conds.windows(2) {
+        let growth = w[1] / w[0];
+        assert!((30.0..3e3).contains(&growth), "growth {growth}: {conds:?}");
+    }
+}
