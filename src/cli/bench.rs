@@ -28,14 +28,27 @@ pub struct Args {
     pub quick: bool,
 }
 
+/// A row of `speed_accuracy.csv`.
+#[derive(serde::Serialize)]
 struct Row {
     method: String,
     grains: usize,
     unknowns: usize,
     time_s: f64,
     error: Option<f64>,
+    #[serde(rename = "error_kind")]
     kind: &'static str,
     status: String,
+}
+
+/// A row of `failures.csv`.
+#[derive(serde::Serialize)]
+struct FailureRow<'a> {
+    scenario: &'a str,
+    method: &'a str,
+    status: &'a str,
+    error: &'a str,
+    detail: &'a str,
 }
 
 fn network(p: &Packing) -> ContactNetwork {
@@ -159,21 +172,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             t_all.elapsed().as_secs_f64()
         );
     }
-    let mut csv = String::from("method,grains,unknowns,time_s,error,error_kind,status\n");
-    for r in &rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{:.6e},{},{},{}",
-            r.method,
-            r.grains,
-            r.unknowns,
-            r.time_s,
-            r.error.map_or("".into(), |e| format!("{e:.3e}")),
-            r.kind,
-            r.status
-        );
-    }
-    write(&a.out.join("speed_accuracy.csv"), &csv)?;
+    hyperstat::output::write_csv(&a.out.join("speed_accuracy.csv"), &[], &rows)?;
     let mut names: Vec<String> = rows.iter().map(|r| r.method.clone()).collect();
     names.dedup();
     names.sort();
@@ -202,23 +201,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         ),
     )?;
     let failures = failure_table(&p);
-    let mut fcsv = String::from("scenario,method,status,error,detail\n");
     let mut md = String::from(
         "| scenario | method | status | error | what the tool does |\n|---|---|---|---|---|\n",
     );
     for f in &failures {
-        let _ = writeln!(
-            fcsv,
-            "{},{},{},{},{}",
-            f.0,
-            f.1,
-            f.2,
-            f.3,
-            f.4.replace(',', ";")
-        );
         let _ = writeln!(md, "| {} | {} | {} | {} | {} |", f.0, f.1, f.2, f.3, f.4);
     }
-    write(&a.out.join("failures.csv"), &fcsv)?;
+    let frows: Vec<FailureRow> = failures
+        .iter()
+        .map(|f| FailureRow {
+            scenario: &f.0,
+            method: &f.1,
+            status: &f.2,
+            error: &f.3,
+            detail: &f.4,
+        })
+        .collect();
+    hyperstat::output::write_csv(&a.out.join("failures.csv"), &[], &frows)?;
     write(&a.out.join("failures.md"), &md)?;
     outln!("{md}");
     outln!(
@@ -347,8 +346,9 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
             format!("{:?}", nf.status),
             format!("residual {}", e(nf.residual)),
             format!(
-                "condition of the normal matrix {} (flagged above 1e24)",
-                e(nf.condition)
+                "condition of the augmented system {} (about κ(A₁); flagged above {:.0e})",
+                e(nf.condition),
+                p.cond_max
             ),
         ));
         let c = cone::check(&net, &st, 0.5, None, &cone::ConeParams::default());

@@ -105,6 +105,8 @@ pub struct StageRecord {
     pub settled: bool,
     pub time_s: f64,
     pub particle_steps_per_s: f64,
+    /// Fill height (m).
+    #[serde(rename = "fill_height_m", alias = "fill_height")]
     pub fill_height: f64,
     pub file: String,
 }
@@ -156,15 +158,7 @@ impl Checkpoint {
     }
 }
 
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|source| Error::Write {
-            file: path.display().to_string(),
-            source,
-        })
-}
+use crate::output::write_atomic;
 
 /// ⟨Z⟩, grains, rattlers and contacts of a DEM state's contact list (contacts are the
 /// overlapping pairs). ⟨Z⟩ is NaN when every grain is a rattler (g = 0). An error when an
@@ -180,29 +174,6 @@ pub fn coordination(state: &State) -> Result<(f64, usize, usize, usize)> {
 
 fn stage_file(stage: usize, mu: f64) -> String {
     format!("stage-{stage:02}-mu{mu:e}.json")
-}
-
-fn summary_csv(records: &[StageRecord]) -> String {
-    let mut s = String::from("stage,mu,z_mean,grains,rattlers,contacts,e_star,steps,settled,time_s,particle_steps_per_s,fill_height_m,file\n");
-    for r in records {
-        s.push_str(&format!(
-            "{},{:e},{:.6},{},{},{},{:.3e},{},{},{:.2},{:.3e},{:.6e},{}\n",
-            r.stage,
-            r.mu,
-            r.z_mean,
-            r.grains,
-            r.rattlers,
-            r.contacts,
-            r.e_star,
-            r.steps,
-            r.settled,
-            r.time_s,
-            r.particle_steps_per_s,
-            r.fill_height,
-            r.file
-        ));
-    }
-    s
 }
 
 /// Run (or resume) a sweep in `dir`. `progress(msg)` is called with one-line reports.
@@ -360,7 +331,7 @@ pub fn sweep(
             fill_height: pk.fill_height(),
             file: file.clone(),
         });
-        write_atomic(&dir.join("summary.csv"), &summary_csv(&cp.records))?;
+        crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
         progress(&format!(
             "stage {stage} μ = {mu:e}: {} after {} steps, ⟨Z⟩ = {z:.4}, {ratt} rattlers, {:.1} s, {:.2e} particle-steps/s → {file}",
             if result.settled { "settled" } else { "NOT settled (max steps)" },

@@ -89,17 +89,14 @@ pub struct LoopSums {
 }
 
 /// α (plain sum) and β (alternating sum, even loops) of one loop for tangential forces `f`.
+/// β uses the signs of the loop's own row ([`super::loop_signs`]), so the loop sums of the
+/// report and the right-hand side of the tangential solve follow one convention.
 pub fn alpha_beta(l: &Loop, f: &[f64]) -> (f64, Option<f64>) {
     let alpha = l.contacts.iter().map(|c| f[c.idx()]).sum();
     let beta = (l.len() % 2 == 0).then(|| {
-        // The β row: alternating from the lowest contact id.
-        let n = l.len();
-        let start = (0..n).min_by_key(|&i| l.contacts[i]).unwrap_or(0);
-        (0..n)
-            .map(|m| {
-                let s = if m % 2 == 0 { 1.0 } else { -1.0 };
-                s * f[l.contacts[(start + m) % n].idx()]
-            })
+        super::loop_signs(l)
+            .iter()
+            .map(|&(c, s)| s as f64 * f[c.idx()])
             .sum()
     });
     (alpha, beta)

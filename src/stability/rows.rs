@@ -22,7 +22,7 @@
 //! With a minimum cycle basis (λ − 1 cycles for a connected network) every cycle is a row and
 //! nothing is dropped; whether the system is nonsingular is then the theorems' rank check.
 
-use super::{incidence, loop_row};
+use super::augmented;
 use crate::contact::ContactNetwork;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt};
@@ -211,9 +211,7 @@ pub fn relation(
 ) -> (Option<SafeDrops>, Option<Vec<bool>>) {
     let (g, k) = (net.g, net.k());
     let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-    let mut m = incidence(net);
-    m.rows.extend(loops.iter().map(|l| loop_row(l)));
-    let t = m.transpose(); // k × (g + L): its null space is the left null space of M
+    let t = augmented(net, loops).transpose(); // k × (g + L): its null space is the left null space of M
     let mut pts = grain_points(p, net);
     pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
     let order = nested_dissection(&pts, 2.0 * r_max);
@@ -274,7 +272,6 @@ mod tests {
     use crate::exact::modp::{Field, P61};
     use crate::loops::faces::faces;
     use crate::scene::generate;
-    use crate::stability::augmented;
     use proptest::prelude::*;
 
     fn setup(n: usize, seed: u64) -> (Packing, ContactNetwork, Faces) {

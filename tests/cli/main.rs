@@ -30,6 +30,27 @@ fn report(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("report is JSON")
 }
 
+/// Parse a CSV the tool wrote with a CSV reader: its header must be `columns`, every record must
+/// have that many fields; returns the records.
+fn check_csv(path: &Path, columns: &[&str]) -> Vec<csv::StringRecord> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let h: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    assert_eq!(h, columns, "{}: header", path.display());
+    let recs: Vec<csv::StringRecord> = r
+        .records()
+        .map(|x| x.unwrap_or_else(|e| panic!("{}: {e}", path.display())))
+        .collect();
+    for rec in &recs {
+        assert_eq!(
+            rec.len(),
+            columns.len(),
+            "{}: ragged row {rec:?}",
+            path.display()
+        );
+    }
+    recs
+}
+
 /// Every bad fixture gives its message, naming the file, with exit code 2 and no panic.
 #[test]
 fn bad_fixtures_give_their_message_and_exit_2() {
@@ -502,6 +523,25 @@ fn bench_quick_writes_the_chart_and_the_failure_table() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let recs = check_csv(
+        &dir.join("speed_accuracy.csv"),
+        &[
+            "method",
+            "grains",
+            "unknowns",
+            "time_s",
+            "error",
+            "error_kind",
+            "status",
+        ],
+    );
+    assert!(recs.len() > 20);
+    let failures = check_csv(
+        &dir.join("failures.csv"),
+        &["scenario", "method", "status", "error", "detail"],
+    );
+    // Scenario names with commas ("even ring, G = 1000") survive as one field.
+    assert!(failures.iter().any(|r| r[0].contains(", G = ")));
     let csv = std::fs::read_to_string(dir.join("speed_accuracy.csv")).unwrap();
     for m in [
         "exact",
@@ -516,7 +556,15 @@ fn bench_quick_writes_the_chart_and_the_failure_table() {
     for line in csv.lines().skip(1).filter(|l| {
         l.contains("vs-exact") && l.contains("Solved") && !l.starts_with("clarabel-1e-4")
     }) {
-        let err: f64 = line.split(',').nth(4).unwrap().parse().unwrap();
+        let err: f64 = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(line.as_bytes())
+            .records()
+            .next()
+            .unwrap()
+            .unwrap()[4]
+            .parse()
+            .unwrap();
         assert!(err < 1e-8, "{line}");
     }
     let md = std::fs::read_to_string(dir.join("failures.md")).unwrap();
@@ -567,17 +615,10 @@ fn settle_and_sweep_write_analysable_packings() {
         sw.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(sw.join("summary.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 3);
+    let recs = check_csv(&sw.join("summary.csv"), SUMMARY_COLUMNS);
+    assert_eq!(recs.len(), 2);
     assert!(sw.join("checkpoint.json").exists());
-    let first = csv
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .next_back()
-        .unwrap()
-        .to_string();
+    let first = recs[0][SUMMARY_COLUMNS.len() - 1].to_string();
     let r = report(&[sw.join(first).to_str().unwrap()]);
     assert!(r["grains"].as_u64().unwrap() > 100);
     assert_eq!(
@@ -589,6 +630,23 @@ fn settle_and_sweep_write_analysable_packings() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The columns of a sweep's `summary.csv`.
+const SUMMARY_COLUMNS: &[&str] = &[
+    "stage",
+    "mu",
+    "z_mean",
+    "grains",
+    "rattlers",
+    "contacts",
+    "e_star",
+    "steps",
+    "settled",
+    "time_s",
+    "particle_steps_per_s",
+    "fill_height_m",
+    "file",
+];
+
 /// The quick reproduction writes the seven figures, their data and the claims table.
 #[test]
 fn reproduce_quick_writes_figures_and_claims() {
@@ -599,17 +657,49 @@ fn reproduce_quick_writes_figures_and_claims() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for f in [
-        "fig1_z_vs_mu",
-        "fig2_z_vs_kn",
-        "fig3_zmax_minus_z",
-        "fig4_loop_sums_vs_mu",
-        "fig5_odd_loop_sums_mu1e-5",
-        "fig6_r2_vs_mu",
-        "fig7_loop_lengths",
+    for (f, cols) in [
+        (
+            "fig1_z_vs_mu",
+            &["test", "mu", "z_mean", "rattler_fraction"][..],
+        ),
+        (
+            "fig2_z_vs_kn",
+            &["test", "kn", "z_mean", "rattler_fraction"],
+        ),
+        ("fig3_zmax_minus_z", &["test", "mu", "zmax_minus_z"]),
+        (
+            "fig4_loop_sums_vs_mu",
+            &["mu", "abs_alpha_odd", "abs_alpha_even", "abs_beta_even"],
+        ),
+        (
+            "fig5_odd_loop_sums_mu1e-5",
+            &["x_over_mean", "density", "gibbs"],
+        ),
+        (
+            "fig6_r2_vs_mu",
+            &[
+                "mu",
+                "kind",
+                "r2",
+                "r2_gibbs_mean",
+                "r2_gibbs_sd",
+                "r2_gaussian",
+                "excess_kurtosis",
+            ],
+        ),
+        ("fig7_loop_lengths", &["mu", "G", "count"]),
     ] {
         assert!(dir.join(format!("{f}.svg")).exists(), "{f}.svg");
-        assert!(dir.join(format!("{f}.csv")).exists(), "{f}.csv");
+        assert!(
+            !check_csv(&dir.join(format!("{f}.csv")), cols).is_empty(),
+            "{f}.csv is empty"
+        );
+    }
+    for t in 1..=3 {
+        check_csv(
+            &dir.join(format!("mu-ladder/test-{t:02}/summary.csv")),
+            SUMMARY_COLUMNS,
+        );
     }
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     let verdicts = md
