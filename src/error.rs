@@ -1,10 +1,13 @@
 //! Typed errors of the library.
 //!
 //! An [`Error`] is bad input or a bad parameter: the file could not be read, a field is
-//! missing or out of range. Mathematical outcomes (a singular matrix, an infeasible friction
-//! cone, a packing whose grains are not all connected to the walls) are *values* in the report,
-//! never errors. Every variant names the file (`file`) and, where there is one, the line, the
-//! field and the grain, so the binary can print it as it is and exit with code 2.
+//! missing or out of range, a checkpoint is inconsistent. Mathematical outcomes (a singular
+//! matrix, an infeasible friction cone, an unsettled DEM stage) are *values* in the report,
+//! never errors; a packing whose grains are not all connected to the walls is an error unless
+//! the caller allows it (then it is a value too). Every file variant names the file (`file`)
+//! and, where there is one, the line, the field and the grain; a parameter variant names the
+//! parameter as it is spelled on the command line. The binary prints it as one line and exits
+//! with code 2.
 
 use std::path::PathBuf;
 

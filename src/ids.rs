@@ -39,7 +39,3 @@ id_type!(
     /// A contact: index into a contact network's contacts.
     ContactId
 );
-id_type!(
-    /// A loop (face or cycle): index into a loop set.
-    LoopId
-);

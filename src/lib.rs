@@ -4,13 +4,17 @@
 //!
 //! ## Pipeline
 //! Data flows one way:
-//! [`scene`] (read and validate a packing; or [`dem`] makes one) → [`contact`] (contacts,
-//! rattlers, the graph with the walls as one vertex) → [`loops`] (faces of the physical
-//! embedding, minimum cycle basis, Euler) → [`stability`] (A₁, A₂, A₃, loop rows, moments) →
-//! [`exact`] (ranks mod p, Bareiss, exact null vectors: the theorem checks) and [`solve`]
-//! (floating-point force solves, friction-cone feasibility with Clarabel) → [`stats`] (fits) →
-//! [`analyze`] and [`report`] (the JSON report, its text summary, SVG).
-//!
+//! [`scene`] (read and validate a packing; or [`dem`] makes one) → [`contact`] (cell lists,
+//! contacts, rattlers, the graph with the walls as one vertex) → [`loops`] (faces of the
+//! physical embedding and the outer face, minimum cycle basis, Euler) → [`stability`] (A₁, A₂,
+//! A₃, the loop rows with their proven-safe drop, moments, the exact theorem checks) →
+//! [`exact`] (ranks mod p, Bareiss, exact null vectors) and [`solve`] (floating-point force
+//! solves, friction-cone feasibility with Clarabel, every verdict re-checked) → [`stats`] (fits)
+//! → [`analyze`] and [`report`] (the JSON report and its text summary). Beside the pipeline:
+//! [`params`] (the parameters of an analysis, a leaf), [`draw`] (SVG charts and packings),
+//! [`output`] (CSV and atomic files), [`reproduce`] (the seed's protocol), [`names`] (option
+//! names without a command-line dependency).
+
 //! ## The stability system
 //! A₁ f_n + A₂ f_t = w (2g force equations, w the weights to support), A₃ f_t = 0 (g torque
 //! equations; A₃ has r_i where grain i touches contact c, so A₃/r is the unsigned incidence

@@ -29,7 +29,8 @@ pub struct Faces {
     /// The loops of each face ([`Loop::cycles`]): one simple cycle, or several (degenerate
     /// faces), or none (a walk around a tree).
     pub cycles: Vec<Vec<Loop>>,
-    /// The outer face: the face along the free surface of an open box (see [`outer_face`]);
+    /// The outer face: the face along the free surface of an open box (named from the wall
+    /// vertex's rotation: the face across the stretch of boundary that holds the middle of the top);
     /// `None` when no contact-free stretch of the boundary is open (the lid is touched) or no
     /// grain touches a wall.
     pub outer: Option<usize>,

@@ -387,15 +387,24 @@ fn check_network(pr: &Problem, x: &mut [f64], k: usize, model: Model) -> Check {
 /// the contact's f_n, s and q columns, the multipliers exist (≥ 0, making Aᵀz vanish on the
 /// contact) iff a ≥ |b| + |d|, and the excess max(0, |b| + |d| − a) is what remains of Aᵀz.
 fn check_certificate(pr: &Problem, z: &[f64], k: usize, grains: usize) -> Certificate {
-    let u = &z[..pr.n_zero];
-    let bz: f64 = pr.b[..pr.n_zero].iter().zip(u).map(|(b, z)| b * z).sum();
-    // aᵀ (A_eqᵀ u) per variable.
+    check_motion(pr, &z[..pr.n_zero], k, grains)
+}
+
+/// The virtual work of `u` on every variable (Aᵀ_eq u).
+fn work(pr: &Problem, u: &[f64]) -> Vec<f64> {
     let mut atu = vec![0.0; pr.nvar];
     for &(r, c, v) in &pr.a {
         if r < pr.n_zero {
             atu[c] += v * u[r];
         }
     }
+    atu
+}
+
+/// [`check_certificate`] of one virtual motion u (the equality part of z).
+fn check_motion(pr: &Problem, u: &[f64], k: usize, grains: usize) -> Certificate {
+    let bz: f64 = pr.b[..pr.n_zero].iter().zip(u).map(|(b, z)| b * z).sum();
+    let atu = work(pr, u);
     let blocks = pr.nvar / k;
     let excess: f64 = (0..k)
         .map(|c| {
@@ -432,10 +441,15 @@ fn check_certificate(pr: &Problem, z: &[f64], k: usize, grains: usize) -> Certif
     }
 }
 
+/// Clarabel's infeasibility tolerances on the second attempt (default 1e-8): a sharper
+/// certificate when the first one was too weak.
+const TIGHT_INFEAS: f64 = f64::EPSILON;
+
 /// Solve without Clarabel's iterative refinement of the KKT solves (about 20 % faster at 1681
 /// grains: 0.17 s against 0.21 s); when the verdict does not pass its re-check, solve again
 /// with it.
 fn solve(net: &ContactNetwork, sys: &StabilitySystem, model: Model, p: &ConeParams) -> ConeResult {
+    let t_all = std::time::Instant::now();
     let first = solve_once(net, sys, model, p, false);
     if matches!(
         first.feasible,
@@ -446,6 +460,7 @@ fn solve(net: &ContactNetwork, sys: &StabilitySystem, model: Model, p: &ConePara
     let mut again = solve_once(net, sys, model, p, true);
     again.time_s += first.time_s;
     again.refined = true;
+    again.time_s = t_all.elapsed().as_secs_f64();
     again
 }
 
@@ -481,6 +496,9 @@ fn solve_once(
         .tol_gap_abs(p.tol)
         .tol_gap_rel(p.tol)
         .iterative_refinement_enable(refine)
+        .tol_infeas_abs(if refine { TIGHT_INFEAS } else { 1e-8 })
+        .tol_infeas_rel(if refine { TIGHT_INFEAS } else { 1e-8 })
+        .max_iter(if refine { 400 } else { 200 })
         .build()
         .expect("valid Clarabel settings");
     let mut out = ConeResult {

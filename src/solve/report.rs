@@ -9,12 +9,19 @@ use crate::stability;
 use crate::stability::rows::LoopRows;
 use serde::Serialize;
 
+/// Contacts carrying less than this fraction of the largest normal force are left out of the
+/// input's mobilization (their ratio |f_t|/(μ f_n) is rounding).
+pub const INPUT_CARRYING: f64 = 1e-6;
+/// An input contact violates the cone when f_n < −ε or |f_t| − μ f_n > ε, ε this fraction of
+/// the largest normal force.
+pub const INPUT_VIOLATION: f64 = 1e-8;
+
 /// Whether the input's own forces lie in the friction cone.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct InputCone {
-    /// max |f_t| / (μ f_n) over contacts with f_n above 1e-6 of the largest force.
+    /// max |f_t| / (μ f_n) over contacts with f_n above [`INPUT_CARRYING`] of the largest.
     pub max_mobilization: f64,
-    /// Contacts with f_n < −ε or |f_t| − μ f_n > ε, ε = 1e-8 of the largest force.
+    /// Contacts violating the cone by more than [`INPUT_VIOLATION`] of the largest normal force.
     pub violations: usize,
 }
 
@@ -123,14 +130,21 @@ pub fn forces_report(
                 .map(|c| c.force.map_or((0.0, 0.0), |f| (f.f_n, f.f_t)))
                 .collect();
             let fmax = fs.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
+            let eps = INPUT_VIOLATION * fmax;
             let max_mob = fs
                 .iter()
-                .filter(|f| f.0 > 1e-12 * fmax)
-                .map(|f| f.1.abs() / (mu * f.0))
+                .filter(|f| f.0 > INPUT_CARRYING * fmax)
+                .map(|f| {
+                    if f.1 == 0.0 {
+                        0.0
+                    } else {
+                        f.1.abs() / (mu * f.0)
+                    }
+                })
                 .fold(0.0, f64::max);
             let violations = fs
                 .iter()
-                .filter(|f| f.0 < -1e-12 * fmax || f.1.abs() > mu * f.0 * (1.0 + 1e-9) + 1e-300)
+                .filter(|f| f.0 < -eps || f.1.abs() - mu * f.0 > eps)
                 .count();
             input = Some(InputCone {
                 max_mobilization: max_mob,

@@ -88,16 +88,6 @@ pub struct Theorems {
     pub time_ms: BTreeMap<String, f64>,
 }
 
-impl Theorems {
-    /// Whether every check passed (a singular augmented matrix is a finding, not a failure,
-    /// unless `require_nonsingular`).
-    pub fn all_hold(&self, require_nonsingular: bool) -> bool {
-        self.a3_rank.holds
-            && self.single_loop_det.failures == 0
-            && (!require_nonsingular || self.nonsingular)
-    }
-}
-
 /// The column order of the augmented matrix: geometric nested dissection of the contact points.
 pub fn column_order(p: &Packing, net: &ContactNetwork) -> Vec<u32> {
     let normals = super::normals(p, net);

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod adversarial;
+mod fuzz_replay;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -400,8 +401,11 @@ fn svg_of_loops_is_written() {
     assert!(out.status.success());
     let svg = std::fs::read_to_string(&path).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    // 17 drawn loops (the outer face is left out), coloured odd / through the wall.
-    assert_eq!(svg.matches("<polygon").count(), 17);
+    // One polygon per loop but the outer face's (λ faces, every one a simple cycle here).
+    let r = report(&["fixtures/hex.json"]);
+    assert_eq!(r["loops"]["count"], r["loops"]["faces"]);
+    let lambda = r["euler"]["lambda"].as_u64().unwrap() as usize;
+    assert_eq!(svg.matches("<polygon").count(), lambda - 1);
     assert!(
         svg.contains(hyperstat::draw::packing::ODD) && svg.contains(hyperstat::draw::packing::WALL)
     );
@@ -438,16 +442,24 @@ fn verify_passes_on_every_fixture() {
 fn hex_patch_is_singular_with_an_exact_null_vector() {
     let r = report(&["fixtures/hex.json"]);
     let t = &r["theorems"];
+    let k = r["contacts"].as_u64().unwrap();
     assert_eq!(t["nonsingular"], false);
     assert_eq!(t["safe_drops"]["count"], 0);
-    assert_eq!(t["safe_drops"]["rank_with_all_loops"], 27);
+    // Two relations among the face rows: one short of k, so no single drop helps.
+    assert_eq!(t["safe_drops"]["rank_with_all_loops"], k - 1);
+    assert_eq!(t["safe_drops"]["relations"], 2);
     assert_eq!(t["null_vector"]["exact"], true);
-    assert_eq!(t["null_vector"]["grains"].as_array().unwrap().len(), 11);
+    assert_eq!(
+        t["null_vector"]["grains"].as_array().unwrap().len() as u64,
+        r["grains"].as_u64().unwrap()
+    );
     let r = report(&["fixtures/dense-1681.json"]);
     let t = &r["theorems"];
     assert_eq!(t["nonsingular"], true);
-    assert_eq!(t["a3_rank"]["rank"], 1681);
-    assert_eq!(t["augmented_rank"]["rank"], 3336);
+    assert_eq!(t["a3_rank"]["rank"], r["grains"]);
+    assert_eq!(t["augmented_rank"]["rank"], r["contacts"]);
+    assert_eq!(t["drop_safety"], "proven");
+    assert_eq!(t["dropped"]["outer"], true);
     assert_eq!(t["single_loop_det"]["failures"], 0);
     for key in [
         "a3_rank",
