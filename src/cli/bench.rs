@@ -327,8 +327,11 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
             c.max_mobilization
                 .map_or("-".into(), |m| format!("mobilization {m:.3}")),
             format!(
-                "Clarabel {} in {} iterations, {:.2} s",
-                c.status, c.iterations, c.time_s
+                "Clarabel {} in {} iterations, {:.2} s; {}",
+                c.status,
+                c.iterations,
+                c.time_s,
+                c.recheck()
             ),
         ));
     }
@@ -362,7 +365,12 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
             "clarabel, μ = 0.5".into(),
             format!("{:?}", c.feasible),
             fmax.map_or("-".into(), |m| format!("max f_n / weight {m:.1e}")),
-            format!("Clarabel {} in {} iterations", c.status, c.iterations),
+            format!(
+                "Clarabel {} in {} iterations; {}",
+                c.status,
+                c.iterations,
+                c.recheck()
+            ),
         ));
     }
     out

@@ -428,7 +428,7 @@ impl std::fmt::Display for Report {
                     opt(c.max_mobilization),
                     c.at_cone_edge.map_or("-".into(), |n| n.to_string()),
                     c.time_s * 1e3,
-                    recheck(c)
+                    c.recheck()
                 )?;
             }
             if let Some(c) = &f.cone_fixed_ft {
@@ -485,35 +485,5 @@ impl std::fmt::Display for Report {
             }
         }
         Ok(())
-    }
-}
-
-/// What the re-check of a cone verdict found, in words.
-fn recheck(c: &crate::solve::cone::ConeResult) -> String {
-    match (&c.check, &c.certificate) {
-        (Some(k), _) => format!(
-            "network re-checked: force residual {:.1e}, torque residual {:.1e}{}",
-            k.force_residual,
-            k.torque_residual,
-            if k.verified {
-                ""
-            } else {
-                " — FAILS the check"
-            }
-        ),
-        (_, Some(z)) => format!(
-            "certificate re-checked: no network with forces below {}{}",
-            if z.excludes_forces_below.is_infinite() {
-                "any bound (exact)".to_string()
-            } else {
-                format!("{:.2e} N", z.excludes_forces_below)
-            },
-            if z.verified {
-                ""
-            } else {
-                " — too weak to prove infeasibility"
-            }
-        ),
-        _ => "nothing to re-check".into(),
     }
 }

@@ -177,6 +177,34 @@ pub struct ConeResult {
     pub moments: Option<Vec<f64>>,
 }
 
+impl ConeResult {
+    /// What the re-check of the verdict found, in words.
+    pub fn recheck(&self) -> String {
+        match (&self.check, &self.certificate) {
+            (Some(k), _) => format!(
+                "network re-checked: force residual {:.1e}, torque residual {:.1e}{}",
+                k.force_residual,
+                k.torque_residual,
+                if k.verified { "" } else { " — FAILS the check" }
+            ),
+            (_, Some(z)) => format!(
+                "certificate re-checked: no network with forces below {}{}",
+                if z.excludes_forces_below.is_infinite() {
+                    "any bound (exact)".to_string()
+                } else {
+                    format!("{:.2e} N", z.excludes_forces_below)
+                },
+                if z.verified {
+                    ""
+                } else {
+                    " — too weak to prove infeasibility"
+                }
+            ),
+            _ => "nothing to re-check".into(),
+        }
+    }
+}
+
 /// Which problem to pose.
 #[derive(Clone, Copy, Debug)]
 enum Model<'a> {
