@@ -29,9 +29,13 @@ pub struct SettleArgs {
     /// Threads for the pair forces (the same bits for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Stop after N steps even if not settled.
-    #[arg(long, default_value_t = 3_000_000)]
+    /// Stop unsettled after the larger of N steps and --max-time of physical time.
+    #[arg(long, default_value_t = sweep::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,
+    /// Physical time (s) a stage may run at least (a stiff preset's Δt is small: a fixed step
+    /// count would stop it while its disks are still falling).
+    #[arg(long, default_value_t = sweep::DEFAULT_MAX_TIME)]
+    pub max_time: f64,
     /// Settling tolerance on ⟨E*⟩.
     #[arg(long, default_value_t = 1e-8)]
     pub e_tol: f64,
@@ -80,7 +84,9 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     state.threads = a.threads;
     let t0 = std::time::Instant::now();
     let mut last = std::time::Instant::now();
-    let r = settle(&mut state, a.max_steps, 20_000, |s| {
+    hyperstat::error::in_range("max-time", a.max_time, 0.0, 1e6)?;
+    let limit = state.params.step_limit(a.max_steps, a.max_time);
+    let r = settle(&mut state, limit, 20_000, |s| {
         if last.elapsed().as_secs_f64() > 2.0 {
             note!(
                 "  step {} ({:.2e} particle-steps/s), E* = {:.3e}",
@@ -96,6 +102,8 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
         "generator": "hyperstat settle",
         "seed": a.seed,
         "steps": r.steps,
+        "step_limit": limit,
+        "sim_time_s": r.steps as f64 * state.params.dt(),
         "settled": r.settled,
         "e_star": r.e_star_mean,
         "wall_time_s": r.wall_time_s,
@@ -111,9 +119,10 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
         }
     })?;
     outln!(
-        "{} after {} steps ({:.1} s, {:.3e} particle-steps/s): ⟨Z⟩ = {z:.4} over {g} grains, {k} contacts, {ratt} rattlers, fill height {:.3} mm → {}",
-        if r.settled { "settled" } else { "NOT settled (max steps)" },
+        "{} after {} steps ({:.4} s of physical time, {:.1} s, {:.3e} particle-steps/s): ⟨Z⟩ = {z:.4} over {g} grains, {k} contacts, {ratt} rattlers, fill height {:.3} mm → {}",
+        if r.settled { "settled" } else { "NOT settled (step limit)" },
         r.steps,
+        r.steps as f64 * state.params.dt(),
         r.wall_time_s,
         r.particle_steps_per_s,
         pk.fill_height() * 1e3,
@@ -143,9 +152,12 @@ pub struct SweepArgs {
     /// Seed of the initial lattice.
     #[arg(long, default_value_t = 12345)]
     pub seed: u64,
-    /// Steps at most per stage.
+    /// Steps at most per stage (the larger of this and --max-time of physical time).
     #[arg(long)]
     pub max_steps: Option<u64>,
+    /// Physical time (s) a stage may run at least.
+    #[arg(long)]
+    pub max_time: Option<f64>,
     /// Threads for the pair forces.
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
@@ -171,6 +183,9 @@ pub fn run_sweep(a: SweepArgs) -> anyhow::Result<ExitCode> {
     if let Some(m) = a.max_steps {
         sp.max_steps = m;
     }
+    if let Some(t) = a.max_time {
+        sp.max_time = t;
+    }
     if let Some(k) = a.stages {
         sp.ladder.truncate(k.max(1));
     }
@@ -179,7 +194,7 @@ pub fn run_sweep(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from(format!("out/test-{:02}", a.test)));
-    note!("sweep: test {} ({} disks, {} stages) in {}; each stage settles until ⟨E*⟩ < {:e} or {} steps", a.test, sp.n, sp.ladder.len(), dir.display(), sp.e_tol, sp.max_steps);
+    note!("sweep: test {} ({} disks, {} stages) in {}; each stage settles until ⟨E*⟩ < {:e} or the larger of {} steps and {} s of physical time", a.test, sp.n, sp.ladder.len(), dir.display(), sp.e_tol, sp.max_steps, sp.max_time);
     let t0 = std::time::Instant::now();
     let records = sweep::sweep(&dir, &sp, a.resume, |m| note!("{m}"))?;
     outln!(

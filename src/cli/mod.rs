@@ -110,7 +110,12 @@ pub fn run() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            note!("hyperstat: error: {e:#}");
+            // The library's errors already name their cause; other errors print their chain.
+            if e.downcast_ref::<hyperstat::Error>().is_some() {
+                note!("hyperstat: error: {e}");
+            } else {
+                note!("hyperstat: error: {e:#}");
+            }
             ExitCode::from(2)
         }
     }

@@ -16,6 +16,12 @@ pub struct Args {
     /// Run the kⁿ sweep over tests 1..=K only (default: 15, quick: 12).
     #[arg(long)]
     pub kn_tests: Option<u32>,
+    /// Leave out test 7's ladder (on by default in full mode, off in quick mode).
+    #[arg(long)]
+    pub no_test7: bool,
+    /// Sweeps run side by side, one thread each (the results do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
 }
 
 /// Run `reproduce`.
@@ -24,11 +30,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(k) = a.kn_tests {
         p.kn_tests = k;
     }
-    let s = reproduce::run(&a.out, &p, &mut |m| note!("{m}"))?;
+    p.test7 &= !a.no_test7;
+    p.jobs = a.jobs;
+    let s = reproduce::run(&a.out, &p, &|m| note!("{m}"))?;
     outln!("{}", s.report.split("\n## ").next().unwrap_or(""));
     outln!(
-        "wrote {}/report.md and 7 figures in {:.0} s",
+        "wrote {}/report.md, table1.csv and {} figures in {:.0} s",
         a.out.display(),
+        reproduce::FIGURES.len(),
         s.seconds
     );
     Ok(ExitCode::SUCCESS)

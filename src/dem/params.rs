@@ -136,6 +136,19 @@ impl DemParams {
         Ok(())
     }
 
+    /// The step limit of a stage: the larger of `max_steps` and `max_time` seconds of physical
+    /// time. Δt ∝ (kⁿ)^(−1/2), so a fixed step count gives a stiff preset less physical time:
+    /// test 15 (kⁿ = 1.38·10¹⁰ N/m, Δt = 7.8 ns) would be cut off after 23 ms at 3·10⁶ steps,
+    /// while its disks are still falling; 0.2 s of physical time is 2.6·10⁷ steps there.
+    pub fn step_limit(&self, max_steps: u64, max_time: f64) -> u64 {
+        let by_time = (max_time / self.dt()).ceil();
+        if by_time.is_finite() && by_time > 0.0 {
+            max_steps.max(by_time.min(u64::MAX as f64) as u64)
+        } else {
+            max_steps
+        }
+    }
+
     /// m_min = ρ π R_min² (kg).
     pub fn m_min(&self) -> f64 {
         self.density * std::f64::consts::PI * self.r_min * self.r_min

@@ -31,8 +31,12 @@ pub struct SweepParams {
     pub r_hi: f64,
     /// Seed of the initial lattice.
     pub seed: u64,
-    /// Steps at most per stage.
+    /// Steps at most per stage: the larger of this and `max_time` of physical time (see
+    /// [`DemParams::step_limit`]).
     pub max_steps: u64,
+    /// Physical time at most per stage (s).
+    #[serde(default = "default_max_time")]
+    pub max_time: f64,
     /// Checkpoint interval (steps).
     pub checkpoint_every: u64,
     /// Threads for the pair forces.
@@ -44,6 +48,17 @@ pub struct SweepParams {
     #[serde(default)]
     pub stop_after: Option<u64>,
 }
+
+fn default_max_time() -> f64 {
+    DEFAULT_MAX_TIME
+}
+
+/// The default physical-time limit of a stage (s): the seed's drop needs about 0.1 s of physical
+/// time at the stiffest preset and 1.6 s at the softest (where the 3·10⁶-step floor applies).
+pub const DEFAULT_MAX_TIME: f64 = 0.2;
+
+/// The default step floor of a stage.
+pub const DEFAULT_MAX_STEPS: u64 = 3_000_000;
 
 impl SweepParams {
     /// Check every parameter (a library caller gets the same errors as the command line).
@@ -65,6 +80,7 @@ impl SweepParams {
         require(self.max_steps > 0, "max-steps", || {
             "must be at least 1".into()
         })?;
+        in_range("max-time", self.max_time, 0.0, 1e6)?;
         require(self.checkpoint_every > 0, "checkpoint-every", || {
             "must be at least 1".into()
         })?;
@@ -82,7 +98,8 @@ impl SweepParams {
             r_lo: 1e-4,
             r_hi: 1.5e-4,
             seed: 12345,
-            max_steps: 3_000_000,
+            max_steps: DEFAULT_MAX_STEPS,
+            max_time: DEFAULT_MAX_TIME,
             checkpoint_every: 200_000,
             threads: 1,
             e_tol: 1e-8,
@@ -109,6 +126,12 @@ pub struct StageRecord {
     #[serde(rename = "fill_height_m", alias = "fill_height")]
     pub fill_height: f64,
     pub file: String,
+    /// Physical time of the stage (s): steps × Δt.
+    #[serde(default)]
+    pub sim_time_s: f64,
+    /// The stage's step limit (see [`DemParams::step_limit`]).
+    #[serde(default)]
+    pub step_limit: u64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -159,6 +182,26 @@ impl Checkpoint {
 }
 
 use crate::output::write_atomic;
+
+/// The state in a sweep folder's checkpoint (validated), and the stage it was in.
+pub fn checkpoint_state(dir: &Path) -> Result<(State, usize)> {
+    let cp_path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&cp_path).map_err(|source| Error::Io {
+        file: cp_path.display().to_string(),
+        source,
+    })?;
+    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
+        file: cp_path.display().to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    cp.validate().map_err(|reason| Error::BadCheckpoint {
+        file: cp_path.display().to_string(),
+        reason,
+    })?;
+    Ok((cp.state, cp.stage))
+}
 
 /// ⟨Z⟩, grains, rattlers and contacts of a DEM state's contact list (contacts are the
 /// overlapping pairs). ⟨Z⟩ is NaN when every grain is a rattler (g = 0). An error when an
@@ -255,7 +298,11 @@ pub fn sweep(
         let result: StageResult = {
             let records = cp.records.clone();
             let params = cp.params.clone();
-            let cap = params.max_steps.min(cp.state.step.saturating_add(budget));
+            let limit = cp
+                .state
+                .params
+                .step_limit(params.max_steps, params.max_time);
+            let cap = limit.min(cp.state.step.saturating_add(budget));
             let start_step = cp.state.step;
             let r = settle(&mut cp.state, cap, every, |s| {
                 let cpt = Checkpoint {
@@ -282,7 +329,11 @@ pub fn sweep(
             budget = budget.saturating_sub(cp.state.step - start_step);
             r
         };
-        if !result.settled && cp.state.step < cp.params.max_steps && budget == 0 {
+        let limit = cp
+            .state
+            .params
+            .step_limit(cp.params.max_steps, cp.params.max_time);
+        if !result.settled && cp.state.step < limit && budget == 0 {
             // Stopped by `stop_after`: leave a checkpoint, as the periodic ones would.
             cp.stage_time = before + result.wall_time_s;
             let text = serde_json::to_string(&cp).map_err(|e| Error::BadParam {
@@ -330,6 +381,8 @@ pub fn sweep(
             particle_steps_per_s: result.particle_steps_per_s,
             fill_height: pk.fill_height(),
             file: file.clone(),
+            sim_time_s: result.steps as f64 * cp.state.params.dt(),
+            step_limit: limit,
         });
         crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
         progress(&format!(

@@ -29,14 +29,21 @@ pub struct ReproduceParams {
     pub quick: bool,
     /// The kⁿ sweep runs tests 1..=kn_tests.
     pub kn_tests: u32,
+    /// Run test 7's ladder from 10⁶ down to 10⁻⁴ too (the seed's last protocol step).
+    pub test7: bool,
+    /// Sweeps run side by side (each on one thread; independent, so the results are the same
+    /// for any number of jobs).
+    pub jobs: usize,
 }
 
 impl ReproduceParams {
-    /// The defaults of a mode: full (1681 disks, all 15 presets) or quick.
+    /// The defaults of a mode: full (1681 disks, all 15 presets, test 7's ladder) or quick.
     pub fn new(quick: bool) -> ReproduceParams {
         ReproduceParams {
             quick,
             kn_tests: if quick { 12 } else { 15 },
+            test7: !quick,
+            jobs: 1,
         }
     }
 
@@ -44,6 +51,9 @@ impl ReproduceParams {
     pub fn validate(&self) -> Result<()> {
         crate::error::require((1..=15).contains(&self.kn_tests), "kn-tests", || {
             format!("stiffness presets are 1 to 15, got {}", self.kn_tests)
+        })?;
+        crate::error::require((1..=64).contains(&self.jobs), "jobs", || {
+            format!("must be 1 to 64, got {}", self.jobs)
         })
     }
 
@@ -148,24 +158,206 @@ pub struct Summary {
     /// `report.md`.
     pub report: String,
     pub seconds: f64,
+    /// The stiffness presets at μ = 10 (Table 1).
+    pub table1: Vec<Table1Row>,
+    /// The fitted settling-time model.
+    pub model: Option<TimeModel>,
 }
 
-/// Expected wall time (s) on this machine, from its measured rates (see the README).
-pub fn expected_seconds(p: &ReproduceParams) -> f64 {
-    let kn_factor: f64 = PRESETS
-        .iter()
-        .take(p.kn_tests as usize)
-        .map(|q| (q.0 / PRESETS[0].0).sqrt())
-        .sum();
-    if p.quick {
-        60.0 + 0.25 * kn_factor
-    } else {
-        3.0 * 222.0 + 45.0 * kn_factor
+/// The time model of a DEM drop, steps = a / Δt + b: a physical time (s) that every preset
+/// needs (the fall) plus a number of steps b that does not grow with the stiffness (the damping
+/// of the contact vibrations and the settling window, both a fixed number of periods, and the
+/// period ∝ Δt). Fitted by least squares to the settled drops of Table 1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TimeModel {
+    /// The physical-time part (s).
+    pub a_s: f64,
+    /// The fixed-steps part.
+    pub b_steps: f64,
+    /// R² of the fit (on steps).
+    pub r2: f64,
+    pub points: usize,
+}
+
+impl TimeModel {
+    /// Least squares of steps = a x + b with x = 1/Δt over (x, steps). `None` with fewer than 2
+    /// distinct x.
+    pub fn fit(pts: &[(f64, f64)]) -> Option<TimeModel> {
+        let n = pts.len() as f64;
+        if pts.len() < 2 {
+            return None;
+        }
+        let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+        let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+        let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        if sxx == 0.0 {
+            return None;
+        }
+        let a = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx;
+        let b = my - a * mx;
+        let ss_res: f64 = pts.iter().map(|p| (p.1 - a * p.0 - b).powi(2)).sum();
+        let ss_tot: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+        Some(TimeModel {
+            a_s: a,
+            b_steps: b,
+            r2: if ss_tot > 0.0 {
+                1.0 - ss_res / ss_tot
+            } else {
+                1.0
+            },
+            points: pts.len(),
+        })
+    }
+
+    /// Predicted steps of a drop at time step `dt`.
+    pub fn steps(&self, dt: f64) -> f64 {
+        (self.a_s / dt + self.b_steps).max(0.0)
     }
 }
 
-/// Run the protocol, writing everything into `out`. `progress` gets one-line reports.
-pub fn run(out: &Path, p: &ReproduceParams, progress: &mut dyn FnMut(&str)) -> Result<Summary> {
+/// One row of Table 1: a stiffness preset's drop (μ = 10⁶) and its stage at μ = 10.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table1Row {
+    pub test: u32,
+    pub kn: f64,
+    pub dt_s: f64,
+    pub drop_steps: u64,
+    pub drop_sim_time_s: f64,
+    pub drop_wall_s: f64,
+    pub drop_settled: bool,
+    pub mu10_steps: u64,
+    pub mu10_sim_time_s: f64,
+    pub mu10_wall_s: f64,
+    pub mu10_settled: bool,
+    pub z_mean: f64,
+    pub grains: usize,
+    pub rattlers: usize,
+    pub rattler_fraction: f64,
+}
+
+/// The measured model of this machine (`hyperstat reproduce`, full mode, 2026-12-15; see the
+/// README): drop steps = a/Δt + b at 1681 disks, and the DEM's rate.
+const MEASURED: TimeModel = TimeModel {
+    a_s: 0.0981,
+    b_steps: 4.6e5,
+    r2: f64::NAN,
+    points: 15,
+};
+/// Particle-steps per second of one sweep on one core (the README's DEM section).
+const RATE: f64 = 3.0e7;
+
+/// Expected wall time (s) of a reproduction on this machine, from the measured model: every
+/// sweep's steps (the drop from the model, later stages as measured fractions of it) times its
+/// disks over the rate, shared out to `jobs` (the longest first).
+pub fn expected_seconds(p: &ReproduceParams) -> f64 {
+    let mut costs: Vec<f64> = jobs(p).iter().map(|j| j.cost).collect();
+    costs.sort_by(|a, b| b.total_cmp(a));
+    let mut load = vec![0.0f64; p.jobs.max(1)];
+    for c in costs {
+        let k = (0..load.len())
+            .min_by(|&a, &b| load[a].total_cmp(&load[b]))
+            .unwrap_or(0);
+        load[k] += c;
+    }
+    load.into_iter().fold(0.0, f64::max)
+}
+
+/// One sweep of the protocol.
+struct Job {
+    name: String,
+    kind: JobKind,
+    test: u32,
+    dir: std::path::PathBuf,
+    sp: SweepParams,
+    /// Expected wall time (s) on one core.
+    cost: f64,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum JobKind {
+    Ladder,
+    Kn,
+    Test7,
+}
+
+/// The μ values of test 7's ladder: the ladder down to 10⁻³, then 10⁻⁴.
+pub fn test7_ladder() -> Vec<f64> {
+    let mut l: Vec<f64> = LADDER.iter().copied().filter(|&m| m >= 1e-3).collect();
+    l.push(1e-4);
+    l
+}
+
+fn jobs_in(out: &Path, p: &ReproduceParams) -> Vec<Job> {
+    let (n_mu, n_kn, e_tol) = p.sizes();
+    let width = |n: usize| 0.01 * (n as f64 / 1681.0).sqrt();
+    let cost = |test: u32, n: usize, stages: usize| {
+        let dp = crate::dem::params::DemParams::preset(test, 1e6).expect("a preset");
+        let drop = MEASURED.steps(dp.dt());
+        // Later stages took 0.1–0.5 of the drop's steps each (README); 0.3 is the planning figure.
+        let steps = drop * (1.0 + 0.3 * (stages as f64 - 1.0));
+        steps * n as f64 / RATE
+    };
+    let mut v = Vec::new();
+    for test in 1..=3u32 {
+        let sp = SweepParams {
+            n: n_mu,
+            width: width(n_mu),
+            e_tol,
+            ..SweepParams::seed_protocol(test)
+        };
+        v.push(Job {
+            name: format!("test {test} ladder"),
+            kind: JobKind::Ladder,
+            test,
+            dir: out.join(format!("mu-ladder/test-{test:02}")),
+            cost: cost(test, n_mu, sp.ladder.len()),
+            sp,
+        });
+    }
+    for test in 1..=p.kn_tests {
+        let sp = SweepParams {
+            n: n_kn,
+            width: width(n_kn),
+            e_tol,
+            ladder: vec![1e6, 10.0],
+            ..SweepParams::seed_protocol(test)
+        };
+        v.push(Job {
+            name: format!("kn test {test}"),
+            kind: JobKind::Kn,
+            test,
+            dir: out.join(format!("kn/test-{test:02}")),
+            cost: cost(test, n_kn, 2),
+            sp,
+        });
+    }
+    if p.test7 {
+        let sp = SweepParams {
+            n: n_mu,
+            width: width(n_mu),
+            e_tol,
+            ladder: test7_ladder(),
+            ..SweepParams::seed_protocol(7)
+        };
+        v.push(Job {
+            name: "test 7 ladder".into(),
+            kind: JobKind::Test7,
+            test: 7,
+            dir: out.join("mu-ladder/test-07"),
+            cost: cost(7, n_mu, sp.ladder.len()),
+            sp,
+        });
+    }
+    v
+}
+
+fn jobs(p: &ReproduceParams) -> Vec<Job> {
+    jobs_in(Path::new("."), p)
+}
+
+/// Run the protocol, writing everything into `out`. `progress` gets one-line reports (from
+/// several threads when `jobs > 1`).
+pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) -> Result<Summary> {
     p.validate()?;
     std::fs::create_dir_all(out).map_err(|source| Error::Write {
         file: out.display().to_string(),
@@ -173,61 +365,120 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &mut dyn FnMut(&str)) -> R
     })?;
     let t0 = std::time::Instant::now();
     let (n_mu, n_kn, e_tol) = p.sizes();
-    let width = |n: usize| 0.01 * (n as f64 / 1681.0).sqrt();
     progress(&format!(
-        "reproduce: tests 1–3 over the {}-value ladder ({n_mu} disks) and tests 1–{} at μ = 10 ({n_kn} disks); expected about {:.0} min",
+        "reproduce: tests 1–3 over the {}-value ladder ({n_mu} disks), tests 1–{} at μ = 10 ({n_kn} disks){}; {} job(s); expected about {:.0} min",
         LADDER.len(),
         p.kn_tests,
+        if p.test7 { ", test 7's ladder down to 10⁻⁴" } else { "" },
+        p.jobs,
         expected_seconds(p) / 60.0
     ));
-    let mut stages: Vec<Stage> = Vec::new();
-    for test in 1..=3u32 {
-        let dir = out.join(format!("mu-ladder/test-{test:02}"));
-        let sp = SweepParams {
-            n: n_mu,
-            width: width(n_mu),
-            e_tol,
-            max_steps: if p.quick { 1_000_000 } else { 3_000_000 },
-            ..SweepParams::seed_protocol(test)
-        };
-        let recs = sweep::sweep(&dir, &sp, true, |m| {
-            progress(&format!("  test {test}: {m}"))
-        })?;
-        for r in &recs {
-            stages.push(read_stage(&dir, r, test)?);
+    let mut todo = jobs_in(out, p);
+    // Longest first, so the jobs finish close together.
+    todo.sort_by(|a, b| b.cost.total_cmp(&a.cost));
+    let queue = std::sync::Mutex::new(todo.into_iter().enumerate().collect::<Vec<_>>());
+    let done = std::sync::Mutex::new(Vec::<(Job, Vec<StageRecord>)>::new());
+    let failed = std::sync::Mutex::new(None::<Error>);
+    std::thread::scope(|scope| {
+        for _ in 0..p.jobs.max(1) {
+            scope.spawn(|| loop {
+                if failed.lock().map(|f| f.is_some()).unwrap_or(true) {
+                    return;
+                }
+                let next = queue.lock().ok().and_then(|mut q| {
+                    if q.is_empty() {
+                        None
+                    } else {
+                        Some(q.remove(0))
+                    }
+                });
+                let Some((_, job)) = next else { return };
+                let name = job.name.clone();
+                match sweep::sweep(&job.dir, &job.sp, true, |m| {
+                    progress(&format!("  {name}: {m}"))
+                }) {
+                    Ok(recs) => {
+                        progress(&format!(
+                            "reproduce: {name} done ({:.0} s)",
+                            t0.elapsed().as_secs_f64()
+                        ));
+                        if let Ok(mut d) = done.lock() {
+                            d.push((job, recs));
+                        }
+                    }
+                    Err(e) => {
+                        if let Ok(mut f) = failed.lock() {
+                            f.get_or_insert(e);
+                        }
+                    }
+                }
+            });
         }
-        progress(&format!(
-            "reproduce: test {test} ladder done ({:.0} s)",
-            t0.elapsed().as_secs_f64()
-        ));
+    });
+    if let Some(e) = failed.into_inner().ok().flatten() {
+        return Err(e);
     }
-    let mut kn_stages: Vec<Stage> = Vec::new();
-    for test in 1..=p.kn_tests {
-        let dir = out.join(format!("kn/test-{test:02}"));
-        let sp = SweepParams {
-            n: n_kn,
-            width: width(n_kn),
-            e_tol,
-            ladder: vec![1e6, 10.0],
-            max_steps: 20_000_000,
-            ..SweepParams::seed_protocol(test)
-        };
-        let recs = sweep::sweep(&dir, &sp, true, |m| {
-            progress(&format!("  kn test {test}: {m}"))
-        })?;
-        let last = recs.last().ok_or_else(|| Error::BadParam {
-            name: "kn-tests",
-            reason: format!("the sweep of test {test} wrote no stage"),
-        })?;
-        kn_stages.push(read_stage(&dir, last, test)?);
-        progress(&format!(
-            "reproduce: kⁿ test {test} done ({:.0} s)",
-            t0.elapsed().as_secs_f64()
-        ));
+    let mut done = done.into_inner().unwrap_or_default();
+    done.sort_by_key(|(j, _)| (j.kind as u8, j.test));
+    let (mut stages, mut kn_stages, mut t7) = (Vec::new(), Vec::new(), Vec::new());
+    let mut table1 = Vec::new();
+    for (job, recs) in &done {
+        match job.kind {
+            JobKind::Ladder => {
+                for r in recs {
+                    stages.push(read_stage(&job.dir, r, job.test)?);
+                }
+            }
+            JobKind::Test7 => {
+                for r in recs {
+                    t7.push(read_stage(&job.dir, r, job.test)?);
+                }
+            }
+            JobKind::Kn => {
+                let (Some(d), Some(m)) = (recs.first(), recs.get(1)) else {
+                    return Err(Error::BadParam {
+                        name: "kn-tests",
+                        reason: format!("the sweep of test {} wrote fewer than 2 stages", job.test),
+                    });
+                };
+                let st = read_stage(&job.dir, m, job.test)?;
+                let dp = crate::dem::params::DemParams::preset(job.test, 1e6).expect("a preset");
+                table1.push(Table1Row {
+                    test: job.test,
+                    kn: dp.kn,
+                    dt_s: dp.dt(),
+                    drop_steps: d.steps,
+                    drop_sim_time_s: d.sim_time_s,
+                    drop_wall_s: d.time_s,
+                    drop_settled: d.settled,
+                    mu10_steps: m.steps,
+                    mu10_sim_time_s: m.sim_time_s,
+                    mu10_wall_s: m.time_s,
+                    mu10_settled: m.settled,
+                    z_mean: m.z_mean,
+                    grains: m.grains,
+                    rattlers: m.rattlers,
+                    rattler_fraction: st.rattler_fraction,
+                });
+                kn_stages.push(Stage {
+                    // A preset whose drop did not settle is missing, whatever its μ = 10 stage did.
+                    settled: st.settled && d.settled,
+                    ..st
+                });
+            }
+        }
     }
-    let claims = figures(out, &stages, &kn_stages)?;
+    let model = TimeModel::fit(
+        &table1
+            .iter()
+            .filter(|r| r.drop_settled)
+            .map(|r| (1.0 / r.dt_s, r.drop_steps as f64))
+            .collect::<Vec<_>>(),
+    );
+    write_csv(&out.join("table1.csv"), &[], &table1)?;
+    let claims = figures(out, &stages, &kn_stages, &t7)?;
     let mut md = String::from("# hyperstat reproduce\n\n");
-    let _ = writeln!(md, "{} mode: tests 1–3 over the μ ladder with {n_mu} disks, tests 1–{} at μ = 10 with {n_kn} disks; settled to ⟨E*⟩ < {e_tol:e}; {:.0} s in all. Loop sums are from the DEM's f_t (the contacts also carry rolling moments; see `analyze`'s `loop_sums.corrected`); the outer face along the free surface is left out of the loop statistics; stages that did not settle are left out of every figure and claim.\n", if p.quick { "Quick" } else { "Full" }, p.kn_tests, t0.elapsed().as_secs_f64());
+    let _ = writeln!(md, "{} mode: tests 1–3 over the μ ladder with {n_mu} disks, tests 1–{} at μ = 10 with {n_kn} disks{}; settled to ⟨E*⟩ < {e_tol:e}; a stage stops unsettled after the larger of {} steps and {} s of physical time; {} job(s); {:.0} s in all. Loop sums are from the DEM's f_t (the contacts also carry rolling moments; see `analyze`'s `loop_sums.corrected`); the outer face along the free surface is left out of the loop statistics; stages that did not settle are left out of every figure and claim.\n", if p.quick { "Quick" } else { "Full" }, p.kn_tests, if p.test7 { ", test 7 over its ladder down to 10⁻⁴" } else { "" }, sweep::DEFAULT_MAX_STEPS, sweep::DEFAULT_MAX_TIME, p.jobs, t0.elapsed().as_secs_f64());
     md.push_str("| # | the seed's claim | measured | verdict |\n|---|---|---|---|\n");
     for c in &claims {
         let _ = writeln!(
@@ -240,6 +491,7 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &mut dyn FnMut(&str)) -> R
         );
     }
     let _ = writeln!(md, "\n{}\n", claims::RULES);
+    md.push_str(&table1_markdown(&table1, model.as_ref()));
     for (f, t) in FIGURES {
         let _ = writeln!(
             md,
@@ -251,13 +503,50 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &mut dyn FnMut(&str)) -> R
         claims,
         report: md,
         seconds: t0.elapsed().as_secs_f64(),
+        table1,
+        model,
     })
 }
 
+/// Table 1 as markdown, with the fitted time model.
+pub fn table1_markdown(rows: &[Table1Row], model: Option<&TimeModel>) -> String {
+    let mut md = String::from("## Table 1: the stiffness presets at μ = 10\n\n| test | kⁿ (N/m) | Δt (s) | drop: steps | physical time (s) | wall (s) | settled | μ = 10: steps | wall (s) | settled | ⟨Z⟩ | rattlers |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {:.2e} | {:.2e} | {} | {:.4} | {:.1} | {} | {} | {:.1} | {} | {:.4} | {} |",
+            r.test,
+            r.kn,
+            r.dt_s,
+            r.drop_steps,
+            r.drop_sim_time_s,
+            r.drop_wall_s,
+            if r.drop_settled { "yes" } else { "NO" },
+            r.mu10_steps,
+            r.mu10_wall_s,
+            if r.mu10_settled { "yes" } else { "NO" },
+            r.z_mean,
+            r.rattlers
+        );
+    }
+    if let Some(m) = model {
+        let _ = writeln!(
+            md,
+            "\nTime model of the drop, fitted to the {} settled drops: steps = a/Δt + b with a = {:.4} s of physical time and b = {:.3e} steps (R² = {:.3}).\n",
+            m.points, m.a_s, m.b_steps, m.r2
+        );
+    }
+    md
+}
+
 /// The seven figures: file stem and title.
-pub const FIGURES: [(&str, &str); 7] = [
+pub const FIGURES: [(&str, &str); 8] = [
     ("fig1_z_vs_mu", "1. ⟨Z⟩ against μ"),
     ("fig2_z_vs_kn", "2. ⟨Z⟩ against kⁿ at μ = 10"),
+    (
+        "fig2b_rattlers_vs_kn",
+        "2b. Rattler fraction against kⁿ at μ = 10",
+    ),
     ("fig3_zmax_minus_z", "3. ⟨Z⟩max − ⟨Z⟩"),
     ("fig4_loop_sums_vs_mu", "4. Loop sums against μ"),
     ("fig5_odd_loop_sums_mu1e-5", "5. Odd-loop sums at μ = 10⁻⁵"),
@@ -325,7 +614,13 @@ struct Fig7Row {
 const NAMES: [&str; 3] = ["⟨|α|⟩ odd", "⟨|α|⟩ even", "⟨|β|⟩ even"];
 
 /// Write the seven figures and their data; return the claims. Unsettled stages are left out.
-pub fn figures(out: &Path, all_stages: &[Stage], kn_all: &[Stage]) -> Result<Vec<Claim>> {
+pub fn figures(
+    out: &Path,
+    all_stages: &[Stage],
+    kn_all: &[Stage],
+    test7: &[Stage],
+) -> Result<Vec<Claim>> {
+    let t7: Vec<&Stage> = test7.iter().filter(|s| s.settled).collect();
     let stages: Vec<&Stage> = all_stages.iter().filter(|s| s.settled).collect();
     let kn: Vec<&Stage> = kn_all.iter().filter(|s| s.settled).collect();
     let of_test =
@@ -348,6 +643,19 @@ pub fn figures(out: &Path, all_stages: &[Stage], kn_all: &[Stage]) -> Result<Vec
             ),
             colour: PALETTE[test as usize - 1],
             points: st.iter().map(|s| (s.mu, s.z)).collect(),
+        });
+    }
+    if !t7.is_empty() {
+        rows.extend(t7.iter().map(|s| Fig1Row {
+            test: 7,
+            mu: s.mu,
+            z_mean: s.z,
+            rattler_fraction: s.rattler_fraction,
+        }));
+        series.push(Series {
+            name: format!("test 7 (kⁿ = {:.2e} N/m)", PRESETS[6].0),
+            colour: PALETTE[6],
+            points: t7.iter().map(|s| (s.mu, s.z)).collect(),
         });
     }
     write_csv(
@@ -382,27 +690,38 @@ pub fn figures(out: &Path, all_stages: &[Stage], kn_all: &[Stage]) -> Result<Vec
         &["test", "kn", "z_mean", "rattler_fraction"],
         &kn_rows,
     )?;
-    let s2 = vec![
-        Series {
-            name: "⟨Z⟩".into(),
-            colour: PALETTE[0],
-            points: kn_rows.iter().map(|r| (r.kn, r.z_mean)).collect(),
-        },
-        Series {
-            name: "3 + 10 × rattler fraction".into(),
-            colour: PALETTE[1],
-            points: kn_rows
-                .iter()
-                .map(|r| (r.kn, 3.0 + 10.0 * r.rattler_fraction))
-                .collect(),
-        },
-    ];
+    let s2 = vec![Series {
+        name: "⟨Z⟩ (rattlers removed)".into(),
+        colour: PALETTE[0],
+        points: kn_rows.iter().map(|r| (r.kn, r.z_mean)).collect(),
+    }];
+    write_csv(
+        &out.join("fig2b_rattlers_vs_kn.csv"),
+        &["test", "kn", "z_mean", "rattler_fraction"],
+        &kn_rows,
+    )?;
+    write_text(
+        &out.join("fig2b_rattlers_vs_kn.svg"),
+        &chart(
+            "Rattler fraction against kⁿ at μ = 10",
+            "normal stiffness kⁿ (N/m)",
+            "fraction of grains removed as rattlers",
+            &[Series {
+                name: "rattler fraction".into(),
+                colour: PALETTE[1],
+                points: kn_rows.iter().map(|r| (r.kn, r.rattler_fraction)).collect(),
+            }],
+            true,
+            false,
+            true,
+        ),
+    )?;
     write_text(
         &out.join("fig2_z_vs_kn.svg"),
         &chart(
             "⟨Z⟩ against kⁿ at μ = 10",
             "normal stiffness kⁿ (N/m)",
-            "⟨Z⟩ (and 3 + 10 × rattler fraction)",
+            "⟨Z⟩ = 2k/g",
             &s2,
             true,
             false,

@@ -185,7 +185,11 @@ impl ConeResult {
                 "network re-checked: force residual {:.1e}, torque residual {:.1e}{}",
                 k.force_residual,
                 k.torque_residual,
-                if k.verified { "" } else { " — FAILS the check" }
+                if k.verified {
+                    ""
+                } else {
+                    " — FAILS the check"
+                }
             ),
             (_, Some(z)) => format!(
                 "certificate re-checked: no network with forces below {}{}",

@@ -100,6 +100,8 @@ fn unreadable_file_exits_2_with_its_name() {
         err.contains("fixtures/no-such-file.json: cannot read"),
         "{err}"
     );
+    // The cause is said once (not repeated by the error chain).
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
 }
 
 #[test]
@@ -630,7 +632,8 @@ fn settle_and_sweep_write_analysable_packings() {
     let recs = check_csv(&sw.join("summary.csv"), SUMMARY_COLUMNS);
     assert_eq!(recs.len(), 2);
     assert!(sw.join("checkpoint.json").exists());
-    let first = recs[0][SUMMARY_COLUMNS.len() - 1].to_string();
+    let file_col = SUMMARY_COLUMNS.iter().position(|c| *c == "file").unwrap();
+    let first = recs[0][file_col].to_string();
     let r = report(&[sw.join(first).to_str().unwrap()]);
     assert!(r["grains"].as_u64().unwrap() > 100);
     assert_eq!(
@@ -657,6 +660,8 @@ const SUMMARY_COLUMNS: &[&str] = &[
     "particle_steps_per_s",
     "fill_height_m",
     "file",
+    "sim_time_s",
+    "step_limit",
 ];
 
 /// The quick reproduction writes the seven figures, their data and the claims table.
@@ -676,6 +681,10 @@ fn reproduce_quick_writes_figures_and_claims() {
         ),
         (
             "fig2_z_vs_kn",
+            &["test", "kn", "z_mean", "rattler_fraction"],
+        ),
+        (
+            "fig2b_rattlers_vs_kn",
             &["test", "kn", "z_mean", "rattler_fraction"],
         ),
         ("fig3_zmax_minus_z", &["test", "mu", "zmax_minus_z"]),
@@ -713,7 +722,40 @@ fn reproduce_quick_writes_figures_and_claims() {
             SUMMARY_COLUMNS,
         );
     }
+    // Table 1: one row per preset of the quick kⁿ sweep (tests 1–12), its physical time the
+    // steps times Δt.
+    let t1 = check_csv(
+        &dir.join("table1.csv"),
+        &[
+            "test",
+            "kn",
+            "dt_s",
+            "drop_steps",
+            "drop_sim_time_s",
+            "drop_wall_s",
+            "drop_settled",
+            "mu10_steps",
+            "mu10_sim_time_s",
+            "mu10_wall_s",
+            "mu10_settled",
+            "z_mean",
+            "grains",
+            "rattlers",
+            "rattler_fraction",
+        ],
+    );
+    assert_eq!(t1.len(), 12);
+    for r in &t1 {
+        let (dt, steps, sim): (f64, f64, f64) = (
+            r[2].parse().unwrap(),
+            r[3].parse().unwrap(),
+            r[4].parse().unwrap(),
+        );
+        assert!((steps * dt / sim - 1.0).abs() < 1e-9, "{r:?}");
+    }
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("## Table 1"));
+    assert!(!md.contains("| no data |"), "{md}");
     let verdicts = md
         .lines()
         .filter(|l| {
