@@ -112,7 +112,7 @@ pub fn analyze(
     };
     let mut report = Report::new(input, params, &packing, &network);
     let faces = loops::faces::faces(&packing, &network);
-    let (euler, z_g) = loops::euler(&network, &faces.faces);
+    let (euler, z_g) = loops::euler(&network, &faces, packing.boundary.topology());
     let face_loops = loops::face_report(&network, &faces);
     report.euler = Some(euler);
     report.z_g = Some(z_g);

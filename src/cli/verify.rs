@@ -56,7 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 fails.push(format!(
                     "Euler: k = {} but g + λ − ε = {}",
                     e.k,
-                    e.g + e.lambda - e.epsilon
+                    (e.g + e.lambda) as i64 - e.epsilon
                 ));
             }
             if !r.z_g.as_ref().is_some_and(|z| z.holds) {

@@ -4,7 +4,7 @@
 use super::ContactParams;
 use crate::error::{Error, Result};
 use crate::ids::GrainId;
-use crate::scene::{Body, BoxWalls, ContactForce, Packing, Wall};
+use crate::scene::{Body, ContactForce, Packing, Wall};
 
 /// A contact between grain `i` and body `j` (a grain of higher index, or a wall).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,6 +13,8 @@ pub struct Contact {
     pub j: Body,
     /// Signed gap (m): negative for an overlap.
     pub gap: f64,
+    /// In a periodic cell, the image of `j` that `i` touches: x_j + shift·L (zero otherwise).
+    pub shift: [i32; 2],
     /// Forces from the file, in the convention of [`crate::scene`] (oriented from `i`).
     pub force: Option<ContactForce>,
 }
@@ -32,7 +34,6 @@ fn overlap_error(p: &Packing, i: usize, j: Body, gap: f64, r_small: f64, limit: 
 
 fn wall_contacts(
     p: &Packing,
-    b: &BoxWalls,
     i: usize,
     tol: f64,
     params: &ContactParams,
@@ -40,7 +41,7 @@ fn wall_contacts(
 ) -> Result<()> {
     let d = &p.disks[i];
     for w in Wall::ALL {
-        if let Some(gap) = b.gap(d, w) {
+        if let Some(gap) = p.boundary.gap(d, w) {
             if gap < tol {
                 if -gap > params.max_overlap * d.r {
                     return Err(overlap_error(
@@ -56,6 +57,7 @@ fn wall_contacts(
                     i: GrainId::from(i),
                     j: Body::Wall(w),
                     gap,
+                    shift: [0, 0],
                     force: None,
                 });
             }
@@ -92,16 +94,13 @@ fn check_resolution(p: &Packing, tol: f64) -> Result<()> {
 /// [`super::cells::near_pairs`]. O(n + k) for a packing without large overlaps.
 pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
     params.validate()?;
-    let b = *p.walls().ok_or_else(|| Error::Unsupported {
-        file: p.source.clone(),
-        what: "contact detection in a periodic cell".into(),
-    })?;
     let n = p.disks.len();
     let tol = params.gap_tol * p.mean_radius();
     check_resolution(p, tol)?;
+    check_cell_size(p, tol)?;
     let x: Vec<[f64; 2]> = p.disks.iter().map(|d| [d.x, d.y]).collect();
     let r: Vec<f64> = p.disks.iter().map(|d| d.r).collect();
-    let pairs = super::cells::near_pairs(&x, &r, tol, [None, None]);
+    let pairs = super::cells::near_pairs(&x, &r, tol, p.boundary.period());
     let mut out = Vec::with_capacity(pairs.len() + n / 4);
     let mut k = 0;
     for i in 0..n {
@@ -110,7 +109,8 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
             let j = pairs[k].1;
             k += 1;
             let dj = &p.disks[j as usize];
-            let gap = ((dj.x - di.x).powi(2) + (dj.y - di.y).powi(2)).sqrt() - di.r - dj.r;
+            let (d, shift) = p.boundary.min_image([dj.x - di.x, dj.y - di.y]);
+            let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - di.r - dj.r;
             if gap >= tol {
                 continue;
             }
@@ -129,23 +129,47 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
                 i: GrainId::from(i),
                 j: Body::Grain(GrainId(j)),
                 gap,
+                shift,
                 force: None,
             });
         }
-        wall_contacts(p, &b, i, tol, params, &mut out)?;
+        wall_contacts(p, i, tol, params, &mut out)?;
     }
     Ok(out)
 }
 
-/// Signed gap of a grain–body pair.
-fn gap_of(p: &Packing, b: &BoxWalls, i: GrainId, j: Body) -> f64 {
+/// A periodic cell must be more than two contact reaches across along each periodic axis
+/// (4 r_max + 2 tol): then every pair has one nearest image and the minimum image is the
+/// contact's image.
+fn check_cell_size(p: &Packing, tol: f64) -> Result<()> {
+    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
+    let need = super::cells::min_period(r_max, tol);
+    for (k, per) in p.boundary.period().iter().enumerate() {
+        if let Some(l) = per {
+            if *l <= need {
+                return Err(Error::BadBox {
+                    file: p.source.clone(),
+                    reason: format!(
+                        "the periodic cell is {l:.3e} m along {}, not more than two contact reaches (4 r_max + 2 tol = {need:.3e} m): a grain could touch two images of another",
+                        ["x", "y"][k]
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Signed gap of a grain–body pair and the image shift of `j` (minimum image).
+fn gap_of(p: &Packing, i: GrainId, j: Body) -> (f64, [i32; 2]) {
     let di = &p.disks[i.idx()];
     match j {
         Body::Grain(g) => {
             let dj = &p.disks[g.idx()];
-            ((dj.x - di.x).powi(2) + (dj.y - di.y).powi(2)).sqrt() - di.r - dj.r
+            let (d, shift) = p.boundary.min_image([dj.x - di.x, dj.y - di.y]);
+            ((d[0] * d[0] + d[1] * d[1]).sqrt() - di.r - dj.r, shift)
         }
-        Body::Wall(w) => b.gap(di, w).unwrap_or(f64::INFINITY),
+        Body::Wall(w) => (p.boundary.gap(di, w).unwrap_or(f64::INFINITY), [0, 0]),
     }
 }
 
@@ -154,10 +178,7 @@ fn gap_of(p: &Packing, b: &BoxWalls, i: GrainId, j: Body) -> f64 {
 /// checked against the overlap limit; gaps are recorded but not filtered (the file is trusted).
 pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
     params.validate()?;
-    let b = *p.walls().ok_or_else(|| Error::Unsupported {
-        file: p.source.clone(),
-        what: "contact lists in a periodic cell".into(),
-    })?;
+    check_cell_size(p, params.gap_tol * p.mean_radius())?;
     let listed = p.contacts.as_deref().unwrap_or(&[]);
     let mut out = Vec::with_capacity(listed.len() + p.disks.len() / 4);
     for c in listed {
@@ -174,7 +195,7 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
             ),
             _ => (c.i, c.j, c.force),
         };
-        let gap = gap_of(p, &b, i, j);
+        let (gap, shift) = gap_of(p, i, j);
         let small = match j {
             Body::Grain(g) => p.disks[i.idx()].r.min(p.disks[g.idx()].r),
             Body::Wall(_) => p.disks[i.idx()].r,
@@ -182,12 +203,18 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
         if -gap > params.max_overlap * small {
             return Err(overlap_error(p, i.idx(), j, gap, small, params.max_overlap));
         }
-        out.push(Contact { i, j, gap, force });
+        out.push(Contact {
+            i,
+            j,
+            gap,
+            shift,
+            force,
+        });
     }
     if !p.walls_listed {
         let tol = params.gap_tol * p.mean_radius();
         for i in 0..p.disks.len() {
-            wall_contacts(p, &b, i, tol, params, &mut out)?;
+            wall_contacts(p, i, tol, params, &mut out)?;
         }
     }
     out.sort_by_key(|c| (c.i, c.j));
@@ -218,17 +245,16 @@ mod tests {
 
     /// O(n²) reference: every pair and every wall.
     fn brute(p: &Packing, params: &ContactParams) -> Vec<(GrainId, Body)> {
-        let b = *p.walls().unwrap();
         let tol = params.gap_tol * p.mean_radius();
         let mut out = Vec::new();
         for i in 0..p.len() {
             for j in i + 1..p.len() {
-                if gap_of(p, &b, GrainId::from(i), Body::Grain(GrainId::from(j))) < tol {
+                if gap_of(p, GrainId::from(i), Body::Grain(GrainId::from(j))).0 < tol {
                     out.push((GrainId::from(i), Body::Grain(GrainId::from(j))));
                 }
             }
             for w in Wall::ALL {
-                if b.gap(&p.disks[i], w).is_some_and(|g| g < tol) {
+                if p.boundary.gap(&p.disks[i], w).is_some_and(|g| g < tol) {
                     out.push((GrainId::from(i), Body::Wall(w)));
                 }
             }

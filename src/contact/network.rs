@@ -7,17 +7,19 @@ use petgraph::unionfind::UnionFind;
 use serde::Serialize;
 
 /// A contact of the network, between vertex `a` (an active grain) and vertex `b` (an active
-/// grain of higher index or the wall vertex `g`).
+/// grain of higher index, or a boundary body's vertex `g + body`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NetContact {
     /// The grain end (network vertex index, `< g`).
     pub a: u32,
-    /// The other end (`< g`: a grain; `== g`: the wall vertex).
+    /// The other end (`< g`: a grain; `≥ g`: a boundary body).
     pub b: u32,
     /// Which wall, for a wall contact.
     pub wall: Option<Wall>,
     /// Signed gap (m).
     pub gap: f64,
+    /// In a periodic cell, the image of `b` that `a` touches (x_b + shift·L); zero otherwise.
+    pub shift: [i32; 2],
     /// Forces from the file, oriented from `a`.
     pub force: Option<ContactForce>,
 }
@@ -33,11 +35,13 @@ pub struct Components {
     pub sizes: Vec<usize>,
 }
 
-/// The contact graph of the active grains with the wall as one vertex.
+/// The contact graph of the active grains with each boundary body as one vertex.
 #[derive(Clone, Debug)]
 pub struct ContactNetwork {
-    /// Number of active grains g; the wall vertex is `g`.
+    /// Number of active grains g; the boundary bodies are the vertices `g..g + bodies.len()`.
     pub g: usize,
+    /// The boundary bodies (the box frame, a cell's separate walls; none for a torus).
+    pub bodies: Vec<crate::scene::BoundaryBody>,
     /// Active vertex → packing grain.
     pub grain: Vec<GrainId>,
     /// The contacts, in canonical order.
@@ -132,7 +136,14 @@ impl ContactNetwork {
             }
         }
         let g = grain.len();
-        let wall = g as u32;
+        let bodies = p.boundary.bodies();
+        let body_of = |w: Wall| -> u32 {
+            let b = bodies
+                .iter()
+                .position(|b| b.walls.contains(&w))
+                .expect("a validated wall contact belongs to a boundary body");
+            (g + b) as u32
+        };
         let net: Vec<NetContact> = contacts
             .iter()
             .filter(|c| alive[c.i.idx()] && !matches!(c.j, Body::Grain(j) if !alive[j.idx()]))
@@ -140,20 +151,22 @@ impl ContactNetwork {
                 a: local[c.i.idx()],
                 b: match c.j {
                     Body::Grain(j) => local[j.idx()],
-                    Body::Wall(_) => wall,
+                    Body::Wall(w) => body_of(w),
                 },
                 wall: match c.j {
                     Body::Wall(w) => Some(w),
                     Body::Grain(_) => None,
                 },
                 gap: c.gap,
+                shift: c.shift,
                 force: c.force,
             })
             .collect();
-        let (offsets, half) = csr(g + 1, &net);
-        let components = components(p, &grain, &net);
+        let (offsets, half) = csr(g + bodies.len(), &net);
+        let components = components(p, &grain, &net, bodies.len());
         ContactNetwork {
             g,
+            bodies,
             grain,
             contacts: net,
             rattlers,
@@ -164,9 +177,24 @@ impl ContactNetwork {
         }
     }
 
-    /// The wall vertex.
-    pub fn wall(&self) -> u32 {
-        self.g as u32
+    /// Whether vertex `v` is a boundary body (not a grain).
+    pub fn is_body(&self, v: u32) -> bool {
+        v as usize >= self.g
+    }
+
+    /// Number of vertices: the grains and the boundary bodies.
+    pub fn vertices(&self) -> usize {
+        self.g + self.bodies.len()
+    }
+
+    /// The name of vertex `v` in reports: a grain's file id, or a body's name (`wall` for the box
+    /// frame).
+    pub fn vertex_name(&self, p: &Packing, v: u32) -> serde_json::Value {
+        if self.is_body(v) {
+            serde_json::Value::from(self.bodies[v as usize - self.g].name)
+        } else {
+            serde_json::Value::from(p.disks[self.grain[v as usize].idx()].id)
+        }
     }
 
     /// Number of contacts k (wall contacts included).
@@ -221,29 +249,60 @@ fn csr(nv: usize, net: &[NetContact]) -> (Vec<u32>, Vec<(u32, ContactId)>) {
     (offsets, half)
 }
 
-fn components(p: &Packing, grain: &[GrainId], net: &[NetContact]) -> Components {
+/// Components of the graph on the grains and the bodies. The grains are held when their
+/// component holds a boundary body (for a fully periodic cell, which has none: when it is the
+/// largest component); the others are "off the wall". The held components come first in
+/// `sizes`.
+fn components(p: &Packing, grain: &[GrainId], net: &[NetContact], bodies: usize) -> Components {
     let g = grain.len();
-    let mut uf = UnionFind::<u32>::new(g + 1);
+    let nv = g + bodies;
+    let mut uf = UnionFind::<u32>::new(nv.max(1));
     for c in net {
         uf.union(c.a, c.b);
     }
     let labels = uf.into_labeling();
-    let wall_label = labels[g];
     let mut sizes = std::collections::BTreeMap::<u32, usize>::new();
-    let mut off_wall = Vec::new();
-    for (v, &l) in labels.iter().take(g).enumerate() {
+    for &l in labels.iter().take(g) {
         *sizes.entry(l).or_default() += 1;
-        if l != wall_label {
-            off_wall.push(p.disks[grain[v].idx()].id);
-        }
     }
-    let wall_size = sizes.remove(&wall_label).unwrap_or(0);
-    let mut rest: Vec<usize> = sizes.into_values().collect();
+    let held: std::collections::BTreeSet<u32> = if bodies > 0 {
+        labels[g..nv].iter().copied().collect()
+    } else {
+        // The largest component (the lowest label among equals).
+        sizes
+            .iter()
+            .max_by_key(|(l, n)| (**n, std::cmp::Reverse(**l)))
+            .map(|(l, _)| *l)
+            .into_iter()
+            .collect()
+    };
+    let off_wall: Vec<i64> = (0..g)
+        .filter(|&v| !held.contains(&labels[v]))
+        .map(|v| p.disks[grain[v].idx()].id)
+        .collect();
+    // Component count over every vertex (an isolated body is a component, as Euler counts it).
+    let mut all_labels: std::collections::BTreeSet<u32> = labels.iter().take(nv).copied().collect();
+    let count = all_labels.len();
+    let mut held_sizes: Vec<usize> = held
+        .iter()
+        .map(|l| sizes.get(l).copied().unwrap_or(0))
+        .collect();
+    held_sizes.sort_unstable_by(|a, b| b.cmp(a));
+    for l in &held {
+        all_labels.remove(l);
+    }
+    let mut rest: Vec<usize> = all_labels
+        .iter()
+        .filter_map(|l| sizes.get(l).copied())
+        .collect();
     rest.sort_unstable_by(|a, b| b.cmp(a));
-    let mut all = vec![wall_size];
+    let mut all = held_sizes;
+    if all.is_empty() {
+        all.push(0);
+    }
     all.extend(rest);
     Components {
-        count: all.len(),
+        count,
         off_wall,
         sizes: all,
     }

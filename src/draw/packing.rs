@@ -1,7 +1,7 @@
 //! Plain SVG drawings (no dependency): the packing with its loops coloured by parity.
 
 use crate::contact::ContactNetwork;
-use crate::scene::{Packing, Wall};
+use crate::scene::{Boundary, Packing, Wall};
 use std::fmt::Write as _;
 
 /// Fill colours: odd loops, even loops, loops through the wall.
@@ -21,38 +21,62 @@ impl Frame {
     }
 }
 
+/// The drawn extent: x from, x to, y from, y to.
+fn extent(p: &Packing) -> [f64; 4] {
+    match &p.boundary {
+        Boundary::Box(b) => [
+            b.xmin,
+            b.xmax,
+            b.ymin,
+            b.ymax.unwrap_or(b.ymin + p.fill_height()),
+        ],
+        Boundary::Periodic(c) => [c.x0, c.x0 + c.lx, c.y0, c.y0 + c.ly],
+    }
+}
+
 /// Where a wall contact touches the wall.
 fn wall_point(p: &Packing, net: &ContactNetwork, c: usize) -> (f64, f64, Wall) {
-    let b = p.walls().expect("box");
+    let [x0, x1, y0, y1] = extent(p);
     let con = &net.contacts[c];
     let d = &p.disks[net.grain[con.a as usize].idx()];
     let w = con.wall.expect("wall contact");
     match w {
-        Wall::Left => (b.xmin, d.y, w),
-        Wall::Right => (b.xmax, d.y, w),
-        Wall::Bottom => (d.x, b.ymin, w),
-        Wall::Top => (d.x, b.ymax.unwrap_or(d.y + d.r), w),
+        Wall::Left => (x0, d.y, w),
+        Wall::Right => (x1, d.y, w),
+        Wall::Bottom => (d.x, y0, w),
+        Wall::Top => (d.x, y1.max(d.y + d.r), w),
     }
 }
 
+/// The branch vector of contact `c` from its grain `a` (through its image).
+fn branch(p: &Packing, net: &ContactNetwork, c: usize) -> [f64; 2] {
+    let con = &net.contacts[c];
+    let (da, db) = (
+        &p.disks[net.grain[con.a as usize].idx()],
+        &p.disks[net.grain[con.b as usize].idx()],
+    );
+    p.boundary.min_image([db.x - da.x, db.y - da.y]).0
+}
+
 /// Draw the packing, its contacts and its loops (the outer face along the free surface, named
-/// by [`crate::loops::faces::Faces::outer`], is left out).
+/// by [`crate::loops::faces::Faces::outer`], is left out). In a periodic cell the grains are
+/// drawn wrapped into it, contacts and loops through their images (so they may cross the
+/// cell's edge), and a face that winds around the cell is outlined, not filled.
 pub fn loops_svg(
     p: &Packing,
     net: &ContactNetwork,
     faces: &crate::loops::faces::Faces,
     title: &str,
 ) -> String {
-    let b = p.walls().expect("box");
-    let top = b.ymax.unwrap_or(b.ymin + p.fill_height());
+    let [xlo, xhi, ylo, top] = extent(p);
     let width_px = 900.0;
-    let s = width_px / b.width();
+    let s = width_px / (xhi - xlo);
     let f = Frame {
-        x0: b.xmin,
+        x0: xlo,
         y1: top,
         s,
     };
-    let h_px = (top - b.ymin) * s;
+    let h_px = (top - ylo) * s;
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -63,17 +87,21 @@ pub fn loops_svg(
         h_px + 50.0
     );
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let wall = net.wall();
+    let wall = net.g as u32;
     for (fi, cycles) in faces.cycles.iter().enumerate() {
         if Some(fi) == faces.outer {
             continue;
         }
+        let winds = faces.winding.get(fi).copied().unwrap_or(false);
         for l in cycles {
             let n = l.len();
             let mut pts: Vec<(f64, f64)> = Vec::new();
+            // Grain positions accumulate along the walk through the contacts' images.
+            let mut here: Option<[f64; 2]> = None;
             for k in 0..n {
                 let v = l.vertices[k];
-                if v == wall {
+                if v >= wall {
+                    here = None;
                     // Enter the wall along contacts[k-1], leave along contacts[k].
                     let cin = l.contacts[(k + n - 1) % n].idx();
                     let cout = l.contacts[k].idx();
@@ -83,19 +111,25 @@ pub fn loops_svg(
                     if wa != wb {
                         // Pass the corner between the two walls (counter-clockwise along the box).
                         let corner = match (wa, wb) {
-                            (Wall::Bottom, Wall::Right) | (Wall::Right, Wall::Bottom) => {
-                                (b.xmax, b.ymin)
-                            }
-                            (Wall::Right, Wall::Top) | (Wall::Top, Wall::Right) => (b.xmax, top),
-                            (Wall::Top, Wall::Left) | (Wall::Left, Wall::Top) => (b.xmin, top),
-                            _ => (b.xmin, b.ymin),
+                            (Wall::Bottom, Wall::Right) | (Wall::Right, Wall::Bottom) => (xhi, ylo),
+                            (Wall::Right, Wall::Top) | (Wall::Top, Wall::Right) => (xhi, top),
+                            (Wall::Top, Wall::Left) | (Wall::Left, Wall::Top) => (xlo, top),
+                            _ => (xlo, ylo),
                         };
                         pts.push(corner);
                     }
                     pts.push((xb, yb));
                 } else {
                     let d = &p.disks[net.grain[v as usize].idx()];
-                    pts.push((d.x, d.y));
+                    let at = here.unwrap_or([d.x, d.y]);
+                    pts.push((at[0], at[1]));
+                    let c = l.contacts[k].idx();
+                    let con = &net.contacts[c];
+                    if con.wall.is_none() {
+                        let b = branch(p, net, c);
+                        let sg = if con.a == v { 1.0 } else { -1.0 };
+                        here = Some([at[0] + sg * b[0], at[1] + sg * b[1]]);
+                    }
                 }
             }
             let colour = if l.wall_visits(wall) > 0 {
@@ -112,11 +146,19 @@ pub fn loops_svg(
                     format!("{a:.2},{b:.2}")
                 })
                 .collect();
-            let _ = writeln!(
-                out,
-                r#"<polygon points="{}" fill="{colour}" fill-opacity="0.55" stroke="none"><title>G = {n}</title></polygon>"#,
-                pts.join(" ")
-            );
+            if winds {
+                let _ = writeln!(
+                    out,
+                    r#"<polygon points="{}" fill="none" stroke="{colour}" stroke-width="2" stroke-dasharray="6 3"><title>G = {n}, winds around the cell</title></polygon>"#,
+                    pts.join(" ")
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    r#"<polygon points="{}" fill="{colour}" fill-opacity="0.55" stroke="none"><title>G = {n}</title></polygon>"#,
+                    pts.join(" ")
+                );
+            }
         }
     }
     for d in &p.disks {
@@ -127,30 +169,67 @@ pub fn loops_svg(
             d.r * s
         );
     }
-    for c in &net.contacts {
-        if c.wall.is_some() {
+    for (c, con) in net.contacts.iter().enumerate() {
+        if con.wall.is_some() {
             continue;
         }
-        let (da, db) = (
-            &p.disks[net.grain[c.a as usize].idx()],
-            &p.disks[net.grain[c.b as usize].idx()],
-        );
+        let da = &p.disks[net.grain[con.a as usize].idx()];
+        let b = branch(p, net, c);
         let (x1, y1) = f.p(da.x, da.y);
-        let (x2, y2) = f.p(db.x, db.y);
+        let (x2, y2) = f.p(da.x + b[0], da.y + b[1]);
         let _ = writeln!(
             out,
             r##"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="#000" stroke-width="0.8"/>"##
         );
     }
-    let (bx0, by0) = f.p(b.xmin, b.ymin);
-    let (bx1, by1) = f.p(b.xmax, top);
+    let (bx0, by0) = f.p(xlo, ylo);
+    let (bx1, by1) = f.p(xhi, top);
+    match &p.boundary {
+        Boundary::Box(_) => {
+            let _ = writeln!(
+                out,
+                r##"<polyline points="{bx0:.1},{by1:.1} {bx0:.1},{by0:.1} {bx1:.1},{by0:.1} {bx1:.1},{by1:.1}" fill="none" stroke="#000" stroke-width="2"/>"##
+            );
+        }
+        Boundary::Periodic(c) => {
+            // Periodic edges dashed, walls solid.
+            let edge = |x1: f64, y1: f64, x2: f64, y2: f64, solid: bool| {
+                format!(
+                    r##"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}" stroke="#000" stroke-width="{}"{}/>"##,
+                    if solid { 2 } else { 1 },
+                    if solid {
+                        ""
+                    } else {
+                        r#" stroke-dasharray="4 4""#
+                    }
+                )
+            };
+            let walls = c.walls();
+            let _ = writeln!(
+                out,
+                "{}",
+                edge(bx0, by0, bx1, by0, walls.contains(&Wall::Bottom))
+            );
+            let _ = writeln!(
+                out,
+                "{}",
+                edge(bx0, by1, bx1, by1, walls.contains(&Wall::Top))
+            );
+            let _ = writeln!(
+                out,
+                "{}",
+                edge(bx0, by0, bx0, by1, walls.contains(&Wall::Left))
+            );
+            let _ = writeln!(
+                out,
+                "{}",
+                edge(bx1, by0, bx1, by1, walls.contains(&Wall::Right))
+            );
+        }
+    }
     let _ = writeln!(
         out,
-        r##"<polyline points="{bx0:.1},{by1:.1} {bx0:.1},{by0:.1} {bx1:.1},{by0:.1} {bx1:.1},{by1:.1}" fill="none" stroke="#000" stroke-width="2"/>"##
-    );
-    let _ = writeln!(
-        out,
-        r##"<text x="10" y="{:.0}" font-family="sans-serif" font-size="14">{} — loops: <tspan fill="{ODD}">odd</tspan>, <tspan fill="{EVEN}">even</tspan>, <tspan fill="#888">through the wall</tspan></text>"##,
+        r##"<text x="10" y="{:.0}" font-family="sans-serif" font-size="14">{} — loops: <tspan fill="{ODD}">odd</tspan>, <tspan fill="{EVEN}">even</tspan>, <tspan fill="#888">through the wall</tspan>; dashed outline: winds around the cell</text>"##,
         h_px + 38.0,
         xml_escape(title)
     );

@@ -17,7 +17,7 @@
 use super::Loop;
 use crate::contact::ContactNetwork;
 use crate::ids::ContactId;
-use crate::scene::{Packing, Wall};
+use crate::scene::{Boundary, Packing, Wall};
 
 /// The faces of a network, with the half-edge → face map.
 #[derive(Clone, Debug)]
@@ -29,6 +29,10 @@ pub struct Faces {
     /// The loops of each face ([`Loop::cycles`]): one simple cycle, or several (degenerate
     /// faces), or none (a walk around a tree).
     pub cycles: Vec<Vec<Loop>>,
+    /// Per face: whether its walk winds around a periodic direction (a nonzero sum of image
+    /// shifts, on a walk that does not pass through a boundary body): such a face is not a disk
+    /// on the torus.
+    pub winding: Vec<bool>,
     /// The outer face: the face along the free surface of an open box (named from the wall
     /// vertex's rotation: the face across the stretch of boundary that holds the middle of the top);
     /// `None` when no contact-free stretch of the boundary is open (the lid is touched) or no
@@ -57,8 +61,13 @@ impl Faces {
 
 /// Position of a wall contact along the box boundary, counter-clockwise from the lower-left
 /// corner (bottom, right, top, left), used to order the wall vertex's rotation.
-fn boundary_position(p: &Packing, net: &ContactNetwork, c: ContactId, height: f64) -> f64 {
-    let b = p.walls().expect("faces need a box");
+fn boundary_position(
+    b: &crate::scene::BoxWalls,
+    p: &Packing,
+    net: &ContactNetwork,
+    c: ContactId,
+    height: f64,
+) -> f64 {
     let con = &net.contacts[c.idx()];
     let d = &p.disks[net.grain[con.a as usize].idx()];
     let (w, h) = (b.width(), height);
@@ -109,16 +118,54 @@ fn outer_face(
     Some(face_of[after as usize] as usize)
 }
 
+/// The key that orders a body's rotation: its contacts along the body, clockwise seen from the
+/// packing (the body is on the far side: its orientation is the opposite of the grains'). The
+/// box frame: decreasing position along the boundary (floor, right wall, lid, left wall). A
+/// cell's separate walls: along the periodic axis — the floor by decreasing x, the lid by
+/// increasing x, the left wall by increasing y, the right wall by decreasing y.
+fn body_key(p: &Packing, net: &ContactNetwork, c: ContactId, height: f64) -> f64 {
+    let con = &net.contacts[c.idx()];
+    let d = &p.disks[net.grain[con.a as usize].idx()];
+    match &p.boundary {
+        Boundary::Box(b) => -boundary_position(b, p, net, c, height),
+        Boundary::Periodic(_) => match con.wall.expect("a body contact is a wall contact") {
+            Wall::Bottom => -d.x,
+            Wall::Top => d.x,
+            Wall::Left => d.y,
+            Wall::Right => -d.y,
+        },
+    }
+}
+
+/// The branch vector from vertex `v`'s centre along contact `c` (through the contact's image in
+/// a periodic cell; for a wall, the outward normal).
+fn branch(p: &Packing, net: &ContactNetwork, v: u32, c: ContactId) -> [f64; 2] {
+    let con = &net.contacts[c.idx()];
+    if let Some(w) = con.wall {
+        return w.outward_normal();
+    }
+    let (da, db) = (
+        &p.disks[net.grain[con.a as usize].idx()],
+        &p.disks[net.grain[con.b as usize].idx()],
+    );
+    let (d, _) = p.boundary.min_image([db.x - da.x, db.y - da.y]);
+    if v == con.a {
+        d
+    } else {
+        [-d[0], -d[1]]
+    }
+}
+
 /// The faces of the physical embedding. O(k log d).
 pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
-    let nv = net.g + 1;
-    let wall = net.wall();
-    let b = p.walls().expect("faces need a box");
-    // A height above every grain, so the top and left walls sort after the bottom and right.
-    let height = b
-        .ymax
-        .map_or(0.0, |t| t - b.ymin)
-        .max(p.fill_height() + 1.0);
+    let nv = net.vertices();
+    // A height above every grain, so the box's top and left walls sort after the bottom and
+    // right.
+    let height = match &p.boundary {
+        Boundary::Box(b) => b.ymax.map_or(0.0, |t| t - b.ymin),
+        Boundary::Periodic(c) => c.ly,
+    }
+    .max(p.fill_height() + 1.0);
     // Rotation: per vertex, its half-edge indices (into net.half) sorted counter-clockwise.
     let mut rot: Vec<u32> = (0..net.half.len() as u32).collect();
     let mut key = vec![0.0f64; net.half.len()];
@@ -126,21 +173,11 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
         let lo = net.offsets[v as usize] as usize;
         let hi = net.offsets[v as usize + 1] as usize;
         for (h, k) in key.iter_mut().enumerate().take(hi).skip(lo) {
-            let (other, c) = net.half[h];
-            *k = if v == wall {
-                // Clockwise along the boundary = decreasing boundary position.
-                -boundary_position(p, net, c, height)
+            let c = net.half[h].1;
+            *k = if net.is_body(v) {
+                body_key(p, net, c, height)
             } else {
-                let dv = &p.disks[net.grain[v as usize].idx()];
-                let n = if other == wall {
-                    net.contacts[c.idx()]
-                        .wall
-                        .expect("wall contact")
-                        .outward_normal()
-                } else {
-                    let du = &p.disks[net.grain[other as usize].idx()];
-                    [du.x - dv.x, du.y - dv.y]
-                };
+                let n = branch(p, net, v, c);
                 n[1].atan2(n[0])
             };
         }
@@ -214,28 +251,98 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
         .iter()
         .map(|e| [face_of[e[0] as usize], face_of[e[1] as usize]])
         .collect();
-    let wall = net.wall();
-    let centre = |v: u32| -> Option<[f64; 2]> {
-        (v != wall).then(|| {
-            let d = &p.disks[net.grain[v as usize].idx()];
-            [d.x, d.y]
-        })
+    // Positions along each walk (unwrapped through the contacts' images), for the orientation
+    // test of degenerate faces; a body restarts the accumulation at the next grain.
+    let centre = |v: u32| -> [f64; 2] {
+        let d = &p.disks[net.grain[v as usize].idx()];
+        [d.x, d.y]
     };
-    let cycles = out.iter().map(|f| f.cycles(&centre)).collect();
-    let wall_lo = net.offsets[wall as usize] as usize;
-    let wall_hi = net.offsets[wall as usize + 1] as usize;
-    let position = |c: ContactId| boundary_position(p, net, c, height);
-    let outer = outer_face(
-        net,
-        &rot[wall_lo..wall_hi],
-        &position,
-        b.width() + height + 0.5 * b.width(),
-        &face_of,
-    );
+    let mut winding = Vec::with_capacity(out.len());
+    let mut cycles = Vec::with_capacity(out.len());
+    for f in &out {
+        let n = f.len();
+        let mut pts: Vec<Option<[f64; 2]>> = Vec::with_capacity(n);
+        let mut here: Option<[f64; 2]> = None;
+        let mut shift = [0i64; 2];
+        let mut through_body = false;
+        for i in 0..n {
+            let v = f.vertices[i];
+            if net.is_body(v) {
+                through_body = true;
+                pts.push(None);
+                here = None;
+                continue;
+            }
+            let at = here.unwrap_or_else(|| centre(v));
+            pts.push(Some(at));
+            let c = f.contacts[i];
+            let con = &net.contacts[c.idx()];
+            let sgn = if v == con.a { 1 } else { -1 };
+            shift[0] += sgn * con.shift[0] as i64;
+            shift[1] += sgn * con.shift[1] as i64;
+            let l = branch(p, net, v, c);
+            here = Some([at[0] + l[0], at[1] + l[1]]);
+        }
+        winding.push(!through_body && shift != [0, 0]);
+        cycles.push(f.cycles(&|i| pts[i]));
+    }
+    let outer = match &p.boundary {
+        Boundary::Box(b) => {
+            let wall = net.g as u32;
+            let wall_lo = net.offsets[wall as usize] as usize;
+            let wall_hi = net.offsets[wall as usize + 1] as usize;
+            let position = |c: ContactId| boundary_position(b, p, net, c, height);
+            outer_face(
+                net,
+                &rot[wall_lo..wall_hi],
+                &position,
+                b.width() + height + 0.5 * b.width(),
+                &face_of,
+            )
+        }
+        Boundary::Periodic(c) => outer_face_of_cell(p, net, c, &out, &winding),
+    };
     Faces {
         faces: out,
         sides,
         cycles,
         outer,
+        winding,
     }
+}
+
+/// The outer face of a cell with one periodic axis and no touched upper wall: the face along
+/// the free surface — among the faces that hold the grain farthest from the lower wall, the one
+/// that winds around the periodic direction (else the longest). None for a torus or when the
+/// upper wall is touched.
+fn outer_face_of_cell(
+    p: &Packing,
+    net: &ContactNetwork,
+    c: &crate::scene::Cell,
+    faces: &[Loop],
+    winding: &[bool],
+) -> Option<usize> {
+    let axis = c.bounded_axis()?;
+    let upper = if axis == 0 { Wall::Right } else { Wall::Top };
+    if net.contacts.iter().any(|k| k.wall == Some(upper)) {
+        return None;
+    }
+    let reach = |v: u32| {
+        let d = &p.disks[net.grain[v as usize].idx()];
+        if axis == 0 {
+            d.x + d.r
+        } else {
+            d.y + d.r
+        }
+    };
+    let top = (0..net.g as u32).max_by(|&a, &b| reach(a).total_cmp(&reach(b)))?;
+    let holding: Vec<usize> = (0..faces.len())
+        .filter(|&f| faces[f].vertices.contains(&top))
+        .collect();
+    holding.iter().copied().find(|&f| winding[f]).or_else(|| {
+        holding
+            .iter()
+            .copied()
+            .max_by_key(|&f| (faces[f].len(), std::cmp::Reverse(f)))
+    })
 }

@@ -60,9 +60,9 @@ impl Loop {
         self.contacts.is_empty()
     }
 
-    /// Number of visits to the wall vertex `wall`.
-    pub fn wall_visits(&self, wall: u32) -> usize {
-        self.vertices.iter().filter(|&&v| v == wall).count()
+    /// Number of visits to boundary bodies: vertices `≥ g` (the box frame, a cell's walls).
+    pub fn wall_visits(&self, g: u32) -> usize {
+        self.vertices.iter().filter(|&&v| v >= g).count()
     }
 
     /// The simple cycles of a face walk: drop the contacts it uses twice (bridges and dangling
@@ -74,7 +74,9 @@ impl Loop {
     /// centre of a grain vertex and `None` for the wall) are the outlines of islands or lobes
     /// seen from outside, and are themselves faces on their other side: they are dropped, so no
     /// cycle is counted twice. A piece through the wall is kept.
-    pub fn cycles(&self, centre: &dyn Fn(u32) -> Option<[f64; 2]>) -> Vec<Loop> {
+    /// `point(i)` is the position of the walk's i-th vertex (unwrapped along the walk in a
+    /// periodic cell; `None` for a boundary body).
+    pub fn cycles(&self, point: &dyn Fn(usize) -> Option<[f64; 2]>) -> Vec<Loop> {
         let mut count: HashMap<ContactId, u32> = HashMap::with_capacity(self.len());
         for &c in &self.contacts {
             *count.entry(c).or_default() += 1;
@@ -112,36 +114,40 @@ impl Loop {
                 None => pieces.push((root, vec![i])),
             }
         }
-        let mut out: Vec<Loop> = Vec::new();
+        // Each piece with the walk positions of its vertices.
+        let mut out: Vec<(Loop, Vec<usize>)> = Vec::new();
+        let piece = |st: &[(u32, ContactId, usize)]| {
+            (
+                Loop {
+                    vertices: st.iter().map(|x| x.0).collect(),
+                    contacts: st.iter().map(|x| x.1).collect(),
+                },
+                st.iter().map(|x| x.2).collect::<Vec<usize>>(),
+            )
+        };
         for (_, steps) in pieces {
             // Split the closed piece at repeated vertices with a stack.
-            let mut stack: Vec<(u32, ContactId)> = Vec::new();
+            let mut stack: Vec<(u32, ContactId, usize)> = Vec::new();
             let mut at: HashMap<u32, usize> = HashMap::new();
             for &i in &steps {
                 let (v, c) = (self.vertices[i], self.contacts[i]);
                 if let Some(&p) = at.get(&v) {
-                    let cyc: Vec<(u32, ContactId)> = stack.drain(p..).collect();
-                    for (u, _) in &cyc {
+                    let cyc: Vec<(u32, ContactId, usize)> = stack.drain(p..).collect();
+                    for (u, _, _) in &cyc {
                         at.remove(u);
                     }
-                    out.push(Loop {
-                        vertices: cyc.iter().map(|x| x.0).collect(),
-                        contacts: cyc.iter().map(|x| x.1).collect(),
-                    });
+                    out.push(piece(&cyc));
                 }
                 at.insert(v, stack.len());
-                stack.push((v, c));
+                stack.push((v, c, i));
             }
             if !stack.is_empty() {
-                out.push(Loop {
-                    vertices: stack.iter().map(|x| x.0).collect(),
-                    contacts: stack.iter().map(|x| x.1).collect(),
-                });
+                out.push(piece(&stack));
             }
         }
         if out.len() > 1 {
-            out.retain(|l| {
-                let pts: Option<Vec<[f64; 2]>> = l.vertices.iter().map(|&v| centre(v)).collect();
+            out.retain(|(_, idx)| {
+                let pts: Option<Vec<[f64; 2]>> = idx.iter().map(|&i| point(i)).collect();
                 match pts {
                     None => true,
                     Some(p) if p.len() < 3 => true,
@@ -157,7 +163,7 @@ impl Loop {
                 }
             });
         }
-        out
+        out.into_iter().map(|(l, _)| l).collect()
     }
 
     /// Whether the walk repeats a vertex or a contact.
@@ -276,13 +282,30 @@ pub struct EulerCheck {
     pub g: usize,
     /// λ: the number of faces.
     pub lambda: usize,
-    /// 1 for the box (the wall a vertex of the sphere), 0 for a periodic cell (torus).
-    pub epsilon: usize,
-    /// Whether k = g + λ − ε.
+    /// ε = χ − B in k = g + λ − ε: χ the Euler characteristic of the closed surface (2: the
+    /// sphere of a box or a cell with one periodic axis; 0: the torus), B the boundary bodies of
+    /// the network's component (1 for the box frame; 0 on the torus; 1 or 2 for a cell's floor
+    /// and lid).
+    pub epsilon: i64,
+    /// Whether V − E + F = χ holds on every component (its own sphere for an island; on a torus
+    /// the main component may be planar instead, see `cellular`).
     pub holds: bool,
-    /// Connected components; with C > 1 the check is V − E + F = 2C − I (V = g + 1, I the vertices
-    /// without contacts), i.e. k = g + λ − ε − 2(C − 1) + I.
+    /// Connected components (an isolated vertex is one).
     pub components: usize,
+    /// The surface: `box (sphere)`, `torus`, `periodic x (cylinder capped: sphere)`, ….
+    pub topology: String,
+    /// χ of the surface.
+    pub chi: i64,
+    /// V − E + F of the traced faces, on the main component (the one with the bodies, or the
+    /// largest on a torus).
+    pub chi_traced: i64,
+    /// Boundary bodies in the main component.
+    pub bodies: usize,
+    /// Whether the main component's faces are disks (χ traced = χ): on a torus, false when the
+    /// network does not fill the cell (a chain spanning it, a gap around it).
+    pub cellular: bool,
+    /// Faces whose walk winds around a periodic direction (not disks).
+    pub winding: usize,
 }
 
 /// The Z–G identity (JSON key `z_g`).
@@ -308,20 +331,70 @@ pub struct ZgCheck {
     pub z_from_g_grains_only: f64,
 }
 
-/// Euler and Z–G checks of a face set.
-pub fn euler(net: &ContactNetwork, faces: &[Loop]) -> (EulerCheck, ZgCheck) {
-    let (k, g, lambda, eps) = (net.k(), net.g, faces.len(), 1usize);
-    // Each connected component lies on its own sphere: V − E + F = 2C, V = g + 1. A vertex
-    // without contacts (possible only without rattler removal) is a component with no face.
-    let c = net.components.count;
-    let isolated = (0..=net.g as u32).filter(|&v| net.degree(v) == 0).count();
-    let holds = g + 1 + lambda + isolated == k + 2 * c;
+/// Euler and Z–G checks of the faces, component by component, on the surface of the
+/// packing's boundary (`topology` and its χ, from [`crate::scene::Boundary::topology`]).
+pub fn euler(
+    net: &ContactNetwork,
+    f: &faces::Faces,
+    topology: (&str, i64),
+) -> (EulerCheck, ZgCheck) {
+    let faces = &f.faces;
+    let (k, g, lambda) = (net.k(), net.g, faces.len());
+    let nv = net.vertices();
+    let mut uf = petgraph::unionfind::UnionFind::<u32>::new(nv.max(1));
+    for c in &net.contacts {
+        uf.union(c.a, c.b);
+    }
+    let labels = uf.into_labeling();
+    // Per component (by label): V, E, F, bodies, grains.
+    let mut per: BTreeMap<u32, [i64; 5]> = BTreeMap::new();
+    for v in 0..nv as u32 {
+        if net.degree(v) == 0 {
+            continue;
+        }
+        let e = per.entry(labels[v as usize]).or_default();
+        e[0] += 1;
+        if net.is_body(v) {
+            e[3] += 1;
+        } else {
+            e[4] += 1;
+        }
+    }
+    for c in &net.contacts {
+        per.entry(labels[c.a as usize]).or_default()[1] += 1;
+    }
+    for face in faces {
+        if let Some(&v) = face.vertices.first() {
+            per.entry(labels[v as usize]).or_default()[2] += 1;
+        }
+    }
+    // The main component: the one with the most bodies, then the most grains.
+    let main = per
+        .iter()
+        .max_by_key(|(l, e)| (e[3], e[4], std::cmp::Reverse(**l)))
+        .map(|(l, _)| *l);
+    let (name, chi) = topology;
+    // Every component but the main one is an island on its own sphere. The main one has the
+    // surface's χ — or, on a torus, 2 when it does not fill the cell (it lies in an annulus or
+    // a disk of the torus: its faces are those of a planar embedding, `cellular` is false).
+    let fits = |l: u32, x: i64| {
+        if Some(l) == main {
+            x == chi || (chi == 0 && x == 2)
+        } else {
+            x == 2
+        }
+    };
+    let holds = per.iter().all(|(l, e)| fits(*l, e[0] - e[1] + e[2]));
+    let (chi_traced, bodies) = main
+        .and_then(|l| per.get(&l))
+        .map_or((0, 0), |e| (e[0] - e[1] + e[2], e[3]));
+    let eps = chi - bodies;
     let sum_walk: usize = faces.iter().map(Loop::len).sum();
     let g_walk = sum_walk as f64 / lambda as f64;
     let z = 2.0 * k as f64 / g as f64;
     let grains: usize = faces
         .iter()
-        .map(|f| f.len() - f.wall_visits(net.wall()))
+        .map(|f| f.len() - f.wall_visits(net.g as u32))
         .sum();
     let g_grains = grains as f64 / lambda as f64;
     (
@@ -332,6 +405,12 @@ pub fn euler(net: &ContactNetwork, faces: &[Loop]) -> (EulerCheck, ZgCheck) {
             epsilon: eps,
             holds,
             components: net.components.count,
+            topology: name.to_string(),
+            chi,
+            chi_traced,
+            bodies: bodies as usize,
+            cellular: chi_traced == chi,
+            winding: f.winding.iter().filter(|w| **w).count(),
         },
         ZgCheck {
             identity: "1/<Z> + 1/<G> = 1/2 + eps/(2k), <Z> = 2k/g, <G> = sum of face walk lengths / lambda",
@@ -437,7 +516,7 @@ pub fn mcb_report(
         .flatten()
         .map(|c| c.edge_set())
         .collect();
-    let wall = net.wall();
+    let wall = net.g as u32;
     let mut not_faces = Vec::new();
     for c in &mcb.cycles {
         if !face_sets.contains(&c.edge_set()) {
@@ -502,7 +581,7 @@ pub fn face_report(net: &ContactNetwork, f: &faces::Faces) -> LoopsReport {
     let per_face = &f.cycles;
     LoopsReport {
         source: "faces",
-        stats: LoopStats::of(per_face.iter().flatten(), net.wall()),
+        stats: LoopStats::of(per_face.iter().flatten(), net.g as u32),
         faces: f.faces.len(),
         degenerate: f.faces.iter().filter(|l| l.is_degenerate()).count(),
         empty: per_face.iter().filter(|c| c.is_empty()).count(),

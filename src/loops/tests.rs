@@ -87,7 +87,7 @@ fn check_simple(net: &ContactNetwork, loops: &[Loop]) {
 fn euler_holds(p: &Packing, net: &ContactNetwork) {
     let f = faces(p, net);
     check_walks(net, &f);
-    let (e, z) = euler(net, &f.faces);
+    let (e, z) = euler(net, &f, p.boundary.topology());
     assert!(e.holds, "Euler fails: {e:?}");
     if net.components.count == 1 {
         assert!(z.holds, "Z-G fails: {z:?}");
@@ -239,7 +239,10 @@ fn mcb_matches_exhaustive_search_on_small_graphs() {
 fn face_hist(p: &Packing, rattler_min: u32) -> (LoopsReport, EulerCheck) {
     let net = network(p, rattler_min);
     let f = faces(p, &net);
-    (face_report(&net, &f), euler(&net, &f.faces).0)
+    (
+        face_report(&net, &f),
+        euler(&net, &f, p.boundary.topology()).0,
+    )
 }
 
 /// Faces counted by hand.
@@ -292,7 +295,7 @@ fn corner_loop_has_length_two() {
     let f = faces(&p, &net);
     let two: Vec<&Loop> = f.cycles.iter().flatten().filter(|l| l.len() == 2).collect();
     assert_eq!(two.len(), 1);
-    assert_eq!(two[0].wall_visits(net.wall()), 1);
+    assert_eq!(two[0].wall_visits(net.g as u32), 1);
     assert!(horton(&net).cycles.iter().any(|l| l.len() == 2));
     assert!(planar_mcb(&net, &f).cycles.iter().any(|l| l.len() == 2));
 }
@@ -315,7 +318,7 @@ proptest! {
             })
             .unwrap();
         prop_assert!(f.faces[o].vertices.contains(&top), "topmost grain not on the outer face");
-        prop_assert!(f.faces[o].wall_visits(net.wall()) > 0);
+        prop_assert!(f.faces[o].wall_visits(net.g as u32) > 0);
         let longest = f.faces.iter().map(Loop::len).max().unwrap();
         prop_assert_eq!(f.faces[o].len(), longest);
     }

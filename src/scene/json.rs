@@ -13,7 +13,7 @@
 //! `mu_roll`, `density`, `gravity` (default `[0, -9.81]`), per-grain `mass` and `meta` are
 //! optional. `ymax: null` (or absent) is a box without a lid.
 
-use super::{Body, Boundary, BoxWalls, ContactForce, Disk, ListedContact, Packing, Wall};
+use super::{Body, Boundary, BoxWalls, Cell, ContactForce, Disk, ListedContact, Packing, Wall};
 use crate::error::{Error, Result};
 use crate::ids::GrainId;
 use serde::{Deserialize, Serialize};
@@ -21,8 +21,8 @@ use std::collections::HashMap;
 
 /// The value of the `format` field.
 pub const FORMAT_NAME: &str = "hyperstat-packing";
-/// The version this build reads and writes.
-pub const FORMAT_VERSION: u64 = 1;
+/// The version this build writes (version 2: periodic cells); it reads 1 and 2.
+pub const FORMAT_VERSION: u64 = 2;
 
 #[derive(Deserialize)]
 struct Header {
@@ -62,9 +62,35 @@ enum RawBoundary {
         ymax: Option<f64>,
     },
     Periodic {
+        #[serde(default)]
+        x0: f64,
+        #[serde(default)]
+        y0: f64,
         lx: f64,
         ly: f64,
+        /// The periodic axes: "xy" (the torus, default), "x" or "y".
+        #[serde(default = "both_axes", skip_serializing_if = "is_both")]
+        axes: String,
+        /// Whether the bounded axis has its upper wall (default true).
+        #[serde(default = "yes", skip_serializing_if = "is_yes")]
+        lid: bool,
     },
+}
+
+fn both_axes() -> String {
+    "xy".into()
+}
+
+fn is_both(s: &String) -> bool {
+    s == "xy"
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_yes(b: &bool) -> bool {
+    *b
 }
 
 #[derive(Serialize, Deserialize)]
@@ -154,13 +180,13 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         }
     }
     match header.version.as_ref().and_then(|v| v.as_u64()) {
-        Some(FORMAT_VERSION) => {}
+        Some(1 | FORMAT_VERSION) => {}
         _ => {
             return Err(Error::UnsupportedVersion {
                 file: file.into(),
                 field: "version",
                 found: header.version.map_or("missing".into(), |v| v.to_string()),
-                expected: "1",
+                expected: "1 or 2",
             })
         }
     }
@@ -177,7 +203,34 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
             ymin,
             ymax,
         }),
-        RawBoundary::Periodic { lx, ly } => Boundary::Periodic { lx, ly },
+        RawBoundary::Periodic {
+            x0,
+            y0,
+            lx,
+            ly,
+            axes,
+            lid,
+        } => {
+            let periodic = match axes.as_str() {
+                "xy" | "yx" => [true, true],
+                "x" => [true, false],
+                "y" => [false, true],
+                other => {
+                    return Err(Error::BadBox {
+                        file: file.into(),
+                        reason: format!("field `axes`: {other:?} is not \"xy\", \"x\" or \"y\""),
+                    })
+                }
+            };
+            Boundary::Periodic(Cell {
+                x0,
+                y0,
+                lx,
+                ly,
+                periodic,
+                upper_wall: lid,
+            })
+        }
     };
     let disks: Vec<Disk> = raw
         .grains
@@ -258,7 +311,19 @@ pub fn to_string(p: &Packing) -> String {
             ymin: b.ymin,
             ymax: b.ymax,
         },
-        Boundary::Periodic { lx, ly } => RawBoundary::Periodic { lx, ly },
+        Boundary::Periodic(c) => RawBoundary::Periodic {
+            x0: c.x0,
+            y0: c.y0,
+            lx: c.lx,
+            ly: c.ly,
+            axes: match c.periodic {
+                [true, true] => "xy",
+                [true, false] => "x",
+                _ => "y",
+            }
+            .into(),
+            lid: c.upper_wall,
+        },
     };
     let raw = Raw {
         format: FORMAT_NAME.into(),

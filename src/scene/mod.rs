@@ -124,13 +124,185 @@ impl BoxWalls {
     }
 }
 
+/// A periodic cell: the rectangle [x0, x0 + lx) × [y0, y0 + ly), periodic along the flagged
+/// axes (the minimum-image convention). An axis that is not periodic is bounded by rigid walls
+/// at its two ends — the floor and, when `upper_wall`, the lid (or the left and right walls when
+/// x is the bounded axis) — and they are **separate bodies** (two vertices of the contact graph:
+/// a shear cell's floor and lid move independently).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    pub x0: f64,
+    pub y0: f64,
+    pub lx: f64,
+    pub ly: f64,
+    /// Periodic along x, along y.
+    pub periodic: [bool; 2],
+    /// For a bounded axis: whether its upper wall (the lid) exists.
+    pub upper_wall: bool,
+}
+
+impl Cell {
+    /// The periods of the axes (`None`: bounded), for the cell lists.
+    pub fn period(&self) -> [Option<f64>; 2] {
+        [
+            self.periodic[0].then_some(self.lx),
+            self.periodic[1].then_some(self.ly),
+        ]
+    }
+
+    /// The bounded axis (0: x, 1: y), if one is.
+    pub fn bounded_axis(&self) -> Option<usize> {
+        (0..2).find(|&k| !self.periodic[k])
+    }
+
+    /// The minimum image of `d` = x_b − x_a and the image shift s of b (x_b + s·L − x_a = the
+    /// minimum image): `(image, s)`.
+    pub fn min_image(&self, d: [f64; 2]) -> ([f64; 2], [i32; 2]) {
+        let mut out = d;
+        let mut shift = [0i32; 2];
+        for k in 0..2 {
+            if self.periodic[k] {
+                let l = if k == 0 { self.lx } else { self.ly };
+                let n = (d[k] / l).round();
+                out[k] = d[k] - n * l;
+                shift[k] = -(n as i32);
+            }
+        }
+        (out, shift)
+    }
+
+    /// A point moved into the cell along the periodic axes.
+    pub fn wrap(&self, p: [f64; 2]) -> [f64; 2] {
+        let w = |v: f64, lo: f64, l: f64| lo + (v - lo).rem_euclid(l);
+        [
+            if self.periodic[0] {
+                w(p[0], self.x0, self.lx)
+            } else {
+                p[0]
+            },
+            if self.periodic[1] {
+                w(p[1], self.y0, self.ly)
+            } else {
+                p[1]
+            },
+        ]
+    }
+
+    /// The cell's area (m², per metre of thickness).
+    pub fn area(&self) -> f64 {
+        self.lx * self.ly
+    }
+
+    /// The walls of the bounded axis (lower first), if any.
+    pub fn walls(&self) -> Vec<Wall> {
+        match self.bounded_axis() {
+            None => vec![],
+            Some(0) if self.upper_wall => vec![Wall::Left, Wall::Right],
+            Some(0) => vec![Wall::Left],
+            Some(_) if self.upper_wall => vec![Wall::Bottom, Wall::Top],
+            Some(_) => vec![Wall::Bottom],
+        }
+    }
+
+    /// Signed gap between a disk and a wall of the bounded axis; `None` for a wall it does not
+    /// have.
+    pub fn gap(&self, d: &Disk, w: Wall) -> Option<f64> {
+        if !self.walls().contains(&w) {
+            return None;
+        }
+        Some(match w {
+            Wall::Left => d.x - d.r - self.x0,
+            Wall::Right => self.x0 + self.lx - d.x - d.r,
+            Wall::Bottom => d.y - d.r - self.y0,
+            Wall::Top => self.y0 + self.ly - d.y - d.r,
+        })
+    }
+}
+
 /// The boundary of a packing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Boundary {
     /// Four rigid walls, counted as one vertex of the contact graph (ε = 1 in Euler's relation).
     Box(BoxWalls),
-    /// A periodic cell `[0, lx) × [0, ly)` (ε = 0). Reserved: readers reject it for now.
-    Periodic { lx: f64, ly: f64 },
+    /// A cell periodic along one or both axes (see [`Cell`]).
+    Periodic(Cell),
+}
+
+/// A boundary body: a rigid body that is one vertex of the contact graph.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BoundaryBody {
+    /// Its name in reports (`wall` for the box frame; `bottom`, `top`, `left`, `right` for the
+    /// separate walls of a cell's bounded axis).
+    pub name: &'static str,
+    /// The walls it is made of.
+    pub walls: Vec<Wall>,
+}
+
+impl Boundary {
+    /// The boundary bodies: the box frame (all its walls), or the separate walls of a cell's
+    /// bounded axis, or none (a fully periodic cell).
+    pub fn bodies(&self) -> Vec<BoundaryBody> {
+        match self {
+            Boundary::Box(_) => vec![BoundaryBody {
+                name: "wall",
+                walls: Wall::ALL.to_vec(),
+            }],
+            Boundary::Periodic(c) => c
+                .walls()
+                .into_iter()
+                .map(|w| BoundaryBody {
+                    name: w.name(),
+                    walls: vec![w],
+                })
+                .collect(),
+        }
+    }
+
+    /// The periods of the axes (none for a box).
+    pub fn period(&self) -> [Option<f64>; 2] {
+        match self {
+            Boundary::Box(_) => [None, None],
+            Boundary::Periodic(c) => c.period(),
+        }
+    }
+
+    /// The cell, for a periodic boundary.
+    pub fn cell(&self) -> Option<&Cell> {
+        match self {
+            Boundary::Box(_) => None,
+            Boundary::Periodic(c) => Some(c),
+        }
+    }
+
+    /// The minimum image of x_b − x_a and b's image shift (identity for a box).
+    pub fn min_image(&self, d: [f64; 2]) -> ([f64; 2], [i32; 2]) {
+        match self {
+            Boundary::Box(_) => (d, [0, 0]),
+            Boundary::Periodic(c) => c.min_image(d),
+        }
+    }
+
+    /// Signed gap between a disk and a wall (`None` for a wall the boundary does not have).
+    pub fn gap(&self, d: &Disk, w: Wall) -> Option<f64> {
+        match self {
+            Boundary::Box(b) => b.gap(d, w),
+            Boundary::Periodic(c) => c.gap(d, w),
+        }
+    }
+
+    /// The topology of the closed surface the contact graph is embedded in, with the boundary
+    /// bodies as vertices: `(name, χ)`. A box (its frame one vertex on the far side of the
+    /// sphere) and a cell with one periodic axis (its walls' circles each collapsed to a
+    /// vertex, the open side to a point at infinity) are spheres, χ = 2; a fully periodic cell
+    /// is a torus, χ = 0.
+    pub fn topology(&self) -> (&'static str, i64) {
+        match self {
+            Boundary::Box(_) => ("box (sphere)", 2),
+            Boundary::Periodic(c) if c.periodic == [true, true] => ("torus", 0),
+            Boundary::Periodic(c) if c.periodic[0] => ("periodic x (cylinder capped: sphere)", 2),
+            Boundary::Periodic(_) => ("periodic y (cylinder capped: sphere)", 2),
+        }
+    }
 }
 
 /// The other body of a contact.
@@ -203,7 +375,7 @@ impl Packing {
     pub fn walls(&self) -> Option<&BoxWalls> {
         match &self.boundary {
             Boundary::Box(b) => Some(b),
-            Boundary::Periodic { .. } => None,
+            Boundary::Periodic(_) => None,
         }
     }
 
@@ -227,7 +399,10 @@ impl Packing {
 
     /// Height of the top of the highest grain above the floor (m): the fill height.
     pub fn fill_height(&self) -> f64 {
-        let ymin = self.walls().map_or(0.0, |b| b.ymin);
+        let ymin = match &self.boundary {
+            Boundary::Box(b) => b.ymin,
+            Boundary::Periodic(c) => c.y0,
+        };
         self.disks
             .iter()
             .map(|d| d.y + d.r)
@@ -422,5 +597,12 @@ pub fn parse(file: &str, content: &str, format: Format, opts: &ReadOptions) -> R
         p.mu = opts.mu;
     }
     validate(&p)?;
+    // Along periodic axes every centre is moved into the cell (unwrapped coordinates, such as
+    // LAMMPS' `xu`, are allowed in files).
+    if let Boundary::Periodic(c) = p.boundary {
+        for d in &mut p.disks {
+            [d.x, d.y] = c.wrap([d.x, d.y]);
+        }
+    }
     Ok(p)
 }

@@ -54,6 +54,35 @@ pub fn check_box(file: &str, b: &BoxWalls) -> Result<()> {
     Ok(())
 }
 
+/// Check a periodic cell: finite corner, lengths positive and within the supported range.
+pub fn check_cell(file: &str, c: &super::Cell) -> Result<()> {
+    for (field, v, zero_ok) in [
+        ("x0", c.x0, true),
+        ("y0", c.y0, true),
+        ("lx", c.lx, false),
+        ("ly", c.ly, false),
+    ] {
+        if !v.is_finite() || (!zero_ok && v <= 0.0) {
+            return Err(Error::BadBox {
+                file: file.into(),
+                reason: format!(
+                    "field `boundary.{field}` must be finite{}, got {v}",
+                    if zero_ok { "" } else { " and > 0" }
+                ),
+            });
+        }
+        if !length_ok(v, zero_ok) {
+            return Err(Error::OutOfRange {
+                file: file.into(),
+                what: format!("field `boundary.{field}`"),
+                value: v,
+                range: LENGTH_RANGE_TEXT,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Check a packing: at least one grain; finite centres; radii and masses > 0 and within the
 /// supported range; unique ids; a valid box; every grain inside it; μ, μ_r ≥ 0; finite gravity;
 /// listed contacts between distinct bodies with finite forces.
@@ -155,11 +184,25 @@ pub fn validate(p: &Packing) -> Result<()> {
         }
     }
     match &p.boundary {
-        Boundary::Periodic { .. } => {
-            return Err(Error::Unsupported {
-                file: file.clone(),
-                what: "a periodic cell (boundary type \"periodic\")".into(),
-            })
+        Boundary::Periodic(c) => {
+            check_cell(file, c)?;
+            // Along the bounded axis the grains must be between the walls, as in a box.
+            for d in &p.disks {
+                for w in c.walls() {
+                    let Some(gap) = c.gap(d, w) else { continue };
+                    if gap < -HARD_WALL_PENETRATION * d.r {
+                        return Err(Error::OutsideBox {
+                            file: file.clone(),
+                            grain: d.id,
+                            x: d.x,
+                            y: d.y,
+                            r: d.r,
+                            wall: w.name(),
+                            by: -gap,
+                        });
+                    }
+                }
+            }
         }
         Boundary::Box(b) => {
             check_box(file, b)?;
@@ -192,12 +235,19 @@ pub fn validate(p: &Packing) -> Result<()> {
                     reason: format!("grain {} is in contact with itself", p.disks[c.i.idx()].id),
                 });
             }
-            if let (Body::Wall(Wall::Top), Boundary::Box(b)) = (c.j, &p.boundary) {
-                if b.ymax.is_none() {
+            if let Body::Wall(w) = c.j {
+                let has = match &p.boundary {
+                    Boundary::Box(b) => w != Wall::Top || b.ymax.is_some(),
+                    Boundary::Periodic(cell) => cell.walls().contains(&w),
+                };
+                if !has {
                     return Err(Error::BadContact {
                         file: cfile.clone(),
                         index,
-                        reason: "contact with the top wall, but the box has no lid (ymax)".into(),
+                        reason: format!(
+                            "contact with the {} wall, which this boundary does not have",
+                            w.name()
+                        ),
                     });
                 }
             }

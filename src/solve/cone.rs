@@ -300,14 +300,14 @@ fn pose(net: &ContactNetwork, sys: &StabilitySystem, model: Model) -> Problem {
         };
         for (c, con) in net.contacts.iter().enumerate() {
             for v in [con.a, con.b] {
-                if v != net.wall() {
+                if !net.is_body(v) {
                     a.push((row + v as usize, k + c, cs));
                 }
             }
             if nvar == 3 * k && cq > 0.0 {
                 let ra = sys.radius[con.a as usize];
                 a.push((row + con.a as usize, 2 * k + c, cq * sys.r_eff[c] / ra));
-                if con.b != net.wall() {
+                if !net.is_body(con.b) {
                     let rb = sys.radius[con.b as usize];
                     a.push((row + con.b as usize, 2 * k + c, -cq * sys.r_eff[c] / rb));
                 }

@@ -89,7 +89,7 @@ pub fn tangential_system(
             let mo = con.force.map_or(0.0, |f| f.moment);
             if mo != 0.0 {
                 b[con.a as usize] -= mo / p.disks[net.grain[con.a as usize].idx()].r;
-                if con.b != net.wall() {
+                if !net.is_body(con.b) {
                     b[con.b as usize] += mo / p.disks[net.grain[con.b as usize].idx()].r;
                 }
             }
@@ -151,7 +151,7 @@ pub fn tangential(
         let mut per = vec![0.0f64; net.g];
         for (c, con) in net.contacts.iter().enumerate() {
             for v in [con.a, con.b] {
-                if v != net.wall() {
+                if !net.is_body(v) {
                     per[v as usize] += given[c];
                 }
             }

@@ -72,9 +72,10 @@ pub fn normals(p: &Packing, net: &ContactNetwork) -> Vec<[f64; 2]> {
                     &p.disks[net.grain[c.a as usize].idx()],
                     &p.disks[net.grain[c.b as usize].idx()],
                 );
-                let (dx, dy) = (db.x - da.x, db.y - da.y);
-                let d = (dx * dx + dy * dy).sqrt();
-                [dx / d, dy / d]
+                // Through the contact's image in a periodic cell.
+                let (v, _) = p.boundary.min_image([db.x - da.x, db.y - da.y]);
+                let d = (v[0] * v[0] + v[1] * v[1]).sqrt();
+                [v[0] / d, v[1] / d]
             }
         })
         .collect()
@@ -99,7 +100,7 @@ pub fn assemble(p: &Packing, net: &ContactNetwork) -> StabilitySystem {
         let n = normals[c];
         let t = [-n[1], n[0]];
         for (v, s) in [(con.a, 1.0), (con.b, -1.0)] {
-            if v == net.wall() {
+            if net.is_body(v) {
                 continue;
             }
             let r = p.disks[net.grain[v as usize].idx()].r;
@@ -117,7 +118,7 @@ pub fn assemble(p: &Packing, net: &ContactNetwork) -> StabilitySystem {
         .iter()
         .map(|c| {
             let ra = radius[c.a as usize];
-            if c.b == net.wall() {
+            if net.is_body(c.b) {
                 ra
             } else {
                 let rb = radius[c.b as usize];
@@ -149,7 +150,7 @@ pub fn moment_incidence(net: &ContactNetwork) -> IntMatrix {
     let mut rows = vec![Vec::new(); net.g];
     for (c, con) in net.contacts.iter().enumerate() {
         rows[con.a as usize].push((c as u32, 1));
-        if con.b != net.wall() {
+        if !net.is_body(con.b) {
             rows[con.b as usize].push((c as u32, -1));
         }
     }
@@ -164,7 +165,7 @@ pub fn incidence(net: &ContactNetwork) -> IntMatrix {
     let mut rows = vec![Vec::new(); net.g];
     for (c, con) in net.contacts.iter().enumerate() {
         for v in [con.a, con.b] {
-            if v != net.wall() {
+            if !net.is_body(v) {
                 rows[v as usize].push((c as u32, 1));
             }
         }

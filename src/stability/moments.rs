@@ -156,7 +156,7 @@ pub fn corrected_ft(net: &ContactNetwork, f_t: &[f64]) -> Option<Vec<f64>> {
     for con in &net.contacts {
         let ends: Vec<usize> = [con.a, con.b]
             .iter()
-            .filter(|&&v| v != net.wall())
+            .filter(|&&v| !net.is_body(v))
             .map(|&v| v as usize)
             .collect();
         for &i in &ends {

@@ -155,7 +155,7 @@ impl<'a> LoopRows<'a> {
                     dropped: pick.map(|i| Dropped {
                         index: i,
                         length: loops[i].len(),
-                        through_wall: loops[i].wall_visits(net.wall()) > 0,
+                        through_wall: loops[i].wall_visits(net.g as u32) > 0,
                         outer: outer[i],
                     }),
                     loops,
@@ -188,7 +188,7 @@ fn loop_centre(p: &Packing, net: &ContactNetwork, l: &Loop) -> [f64; 2] {
     let pts: Vec<[f64; 2]> = l
         .vertices
         .iter()
-        .filter(|&&v| v != net.wall())
+        .filter(|&&v| !net.is_body(v))
         .map(|&v| {
             let d = &p.disks[net.grain[v as usize].idx()];
             [d.x, d.y]

@@ -189,7 +189,7 @@ fn null_vector(
             let con = &net.contacts[c as usize];
             [con.a, con.b]
         })
-        .filter(|&v| v != net.wall())
+        .filter(|&v| !net.is_body(v))
         .map(|v| p.disks[net.grain[v as usize].idx()].id)
         .collect();
     grains.sort_unstable();
@@ -217,7 +217,7 @@ pub fn single_loops(net: &ContactNetwork, loops: &[&Loop]) -> SingleLoops {
         through_wall_skipped: 0,
     };
     for l in loops {
-        if l.wall_visits(net.wall()) > 0 {
+        if l.wall_visits(net.g as u32) > 0 {
             s.through_wall_skipped += 1;
             continue;
         }
