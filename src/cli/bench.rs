@@ -63,7 +63,8 @@ fn network(p: &Packing) -> ContactNetwork {
 /// The augmented system of a packing with a safe drop and random loop sums.
 fn system(p: &Packing, net: &ContactNetwork, seed: u64, spread: f64) -> System {
     let f = faces(p, net);
-    let rows = LoopRows::build(p, net, &f, LoopChoice::Faces(None)).row_loops();
+    let lr = LoopRows::build(p, net, &f, LoopChoice::Faces(None));
+    let rows = lr.row_loops();
     let mut sys = forces::tangential_system(p, net, &rows, forces::LoopSums::Zero, None);
     let mut rng = hyperstat::rng::Rng::new(seed);
     for v in sys.b.iter_mut().skip(net.g) {

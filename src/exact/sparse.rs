@@ -114,6 +114,49 @@ impl IntMatrix {
     }
 }
 
+impl IntMatrix {
+    /// Greedy independence modulo `field.p`: the rows are inserted in their order (not by first
+    /// column), and row i is kept when it is independent of the rows kept before it. Returns
+    /// which rows were kept and the echelon form of the kept rows. A kept row is proved
+    /// independent of the earlier kept rows over ℚ (nonzero modulo p); a dropped row is
+    /// dependent modulo p only.
+    pub fn greedy_rows(&self, field: Field, order: Option<&[u32]>) -> (Vec<bool>, Echelon) {
+        let n = self.ncols;
+        let order: Vec<u32> = order.map_or_else(|| (0..n as u32).collect(), <[u32]>::to_vec);
+        let mut pos = vec![0u32; n];
+        for (k, &c) in order.iter().enumerate() {
+            pos[c as usize] = k as u32;
+        }
+        let mut e = Echelon {
+            field,
+            order,
+            rows: Vec::new(),
+            pivot: vec![u32::MAX; n],
+            dependent: Vec::new(),
+            origin: Vec::new(),
+            fill: 0,
+        };
+        let mut scratch = Vec::new();
+        let mut kept = Vec::with_capacity(self.rows.len());
+        for (i, r) in self.rows.iter().enumerate() {
+            let mut v: Vec<(u32, u64)> = r
+                .iter()
+                .map(|&(c, x)| (pos[c as usize], field.from_i64(x)))
+                .filter(|(_, x)| *x != 0)
+                .collect();
+            v.sort_unstable_by_key(|e| e.0);
+            let ok = e.insert(v, &mut scratch);
+            if ok {
+                e.origin.push(i);
+            } else {
+                e.dependent.push(i);
+            }
+            kept.push(ok);
+        }
+        (kept, e)
+    }
+}
+
 /// A row echelon form modulo a prime.
 #[derive(Clone, Debug)]
 pub struct Echelon {

@@ -32,6 +32,7 @@
 
 pub mod faces;
 pub mod gf2;
+pub mod homology;
 pub mod horton;
 pub mod planar_mcb;
 

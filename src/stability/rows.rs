@@ -18,6 +18,15 @@
 //! costs milliseconds (a sparse elimination mod p), so it is always computed: a drop is never
 //! unchecked, whether or not the theorem checks run.
 //!
+//! # Periodic cells: a greedy choice, certified
+//! In a cell with a periodic axis the relation count differs (on the torus g + λ = k, so the
+//! face rows alone make the system square, but they can be dependent: when every face is odd,
+//! Σ_faces α = Σ_grains (A₃/r) row, since each contact lies on two faces and joins two grains).
+//! The rows are then chosen greedily modulo p: the rows of A₃/r, then the faces in order (the
+//! outer face last), then the cycles that wind around the cell ([`crate::loops::homology`]),
+//! each kept when it is independent of those kept before; the faces left out are reported. The
+//! choice is proved by the final rank: k modulo p proves the augmented matrix nonsingular.
+//!
 //! # A given basis
 //! With a minimum cycle basis (λ − 1 cycles for a connected network) every cycle is a row and
 //! nothing is dropped; whether the system is nonsingular is then the theorems' rank check.
@@ -94,8 +103,12 @@ pub struct LoopRows<'a> {
     pub set: &'static str,
     /// The loops the rows come from (face loops, or the basis).
     pub loops: Vec<&'a Loop>,
-    /// Indices into `loops` of the rows, in order.
+    /// Cycles winding around a periodic cell, added after the faces (index `loops.len() + i`).
+    pub extra: Vec<Loop>,
+    /// Indices into `loops` (then `extra`) of the rows, in order.
     pub rows: Vec<usize>,
+    /// Every face loop left out (the one `dropped`, or several in a periodic cell).
+    pub dropped_faces: Vec<usize>,
     /// The dropped loop (faces).
     pub dropped: Option<Dropped>,
     /// The relation between the face rows (faces).
@@ -118,12 +131,15 @@ impl<'a> LoopRows<'a> {
             LoopChoice::Basis(ls) => LoopRows {
                 set: "mcb",
                 loops: ls.iter().collect(),
+                extra: Vec::new(),
+                dropped_faces: Vec::new(),
                 rows: (0..ls.len()).collect(),
                 dropped: None,
                 safe_drops: None,
                 safety: DropSafety::NoDrop,
                 time_ms: 0.0,
             },
+            LoopChoice::Faces(_) if p.boundary.cell().is_some() => Self::greedy(net, faces, t0),
             LoopChoice::Faces(force) => {
                 let indexed = faces.loops();
                 let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
@@ -151,6 +167,8 @@ impl<'a> LoopRows<'a> {
                 };
                 LoopRows {
                     set: "faces",
+                    extra: Vec::new(),
+                    dropped_faces: pick.into_iter().collect(),
                     rows: (0..loops.len()).filter(|&i| Some(i) != pick).collect(),
                     dropped: pick.map(|i| Dropped {
                         index: i,
@@ -168,8 +186,76 @@ impl<'a> LoopRows<'a> {
     }
 
     /// The loops of the rows, in order.
-    pub fn row_loops(&self) -> Vec<&'a Loop> {
-        self.rows.iter().map(|&i| self.loops[i]).collect()
+    pub fn row_loops(&self) -> Vec<&Loop> {
+        self.rows
+            .iter()
+            .map(|&i| {
+                if i < self.loops.len() {
+                    self.loops[i]
+                } else {
+                    &self.extra[i - self.loops.len()]
+                }
+            })
+            .collect()
+    }
+
+    /// The greedy, certified choice of a periodic cell (see the module docs).
+    fn greedy(net: &ContactNetwork, faces: &'a Faces, t0: Instant) -> LoopRows<'a> {
+        let indexed = faces.loops();
+        let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
+        let outer = faces.outer_loops();
+        let extra: Vec<Loop> = crate::loops::homology::winding_cycles(net)
+            .into_iter()
+            .map(|w| w.cycle)
+            .collect();
+        // Candidate order: the faces (the outer face last), then the winding cycles.
+        let mut cand: Vec<usize> = (0..loops.len()).filter(|&i| !outer[i]).collect();
+        cand.extend((0..loops.len()).filter(|&i| outer[i]));
+        cand.extend(loops.len()..loops.len() + extra.len());
+        let get = |i: usize| {
+            if i < loops.len() {
+                loops[i]
+            } else {
+                &extra[i - loops.len()]
+            }
+        };
+        let mut m = super::incidence(net);
+        let g = m.rows.len();
+        m.rows.extend(cand.iter().map(|&i| super::loop_row(get(i))));
+        let (kept, e) = m.greedy_rows(Field::new(P61), None);
+        let rows: Vec<usize> = cand
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| kept[g + j])
+            .map(|(_, &i)| i)
+            .collect();
+        let dropped_faces: Vec<usize> = cand
+            .iter()
+            .enumerate()
+            .filter(|(j, &i)| i < loops.len() && !kept[g + j])
+            .map(|(_, &i)| i)
+            .collect();
+        let full = e.rank() == net.k();
+        LoopRows {
+            set: "faces",
+            dropped: dropped_faces.first().map(|&i| Dropped {
+                index: i,
+                length: loops[i].len(),
+                through_wall: loops[i].wall_visits(net.g as u32) > 0,
+                outer: outer[i],
+            }),
+            safe_drops: None,
+            safety: if full {
+                DropSafety::Proven
+            } else {
+                DropSafety::NoSafeDrop
+            },
+            loops,
+            extra,
+            rows,
+            dropped_faces,
+            time_ms: t0.elapsed().as_secs_f64() * 1e3,
+        }
     }
 }
 

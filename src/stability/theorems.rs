@@ -72,8 +72,14 @@ pub struct Theorems {
     pub loop_rows: usize,
     /// With `faces`: the dropped loop.
     pub dropped: Option<Dropped>,
-    /// What is known of the drop (`proven`: its coefficient in the relation is nonzero).
+    /// What is known of the drop (`proven`: the rows are independent — the dropped face's
+    /// coefficient in the relation is nonzero, or, in a periodic cell, the greedy choice's rank
+    /// is k).
     pub drop_safety: DropSafety,
+    /// Every face loop left out (one in a box; in a periodic cell, the dependent ones).
+    pub dropped_faces: Vec<usize>,
+    /// Rows of cycles winding around a periodic cell (0 in a box).
+    pub winding_rows: usize,
     /// With `faces`: the safe drops.
     pub safe_drops: Option<SafeDrops>,
     /// Rank of the augmented matrix.
@@ -289,6 +295,8 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
         loop_rows: row_loops.len(),
         dropped: rows.dropped.clone(),
         drop_safety: rows.safety,
+        dropped_faces: rows.dropped_faces.clone(),
+        winding_rows: rows.rows.iter().filter(|&&i| i >= rows.loops.len()).count(),
         safe_drops: rows.safe_drops.clone(),
         augmented_rank: aug,
         nonsingular,
