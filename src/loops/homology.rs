@@ -97,7 +97,8 @@ fn fundamental_cycle(
     let con = &net.contacts[c.idx()];
     let (mut u, mut v) = (con.a, con.b);
     // Walk both ends up to their lowest common ancestor.
-    let (mut up_a, mut up_b): (Vec<(u32, ContactId)>, Vec<(u32, ContactId)>) = (vec![], vec![]);
+    let mut up_a: Vec<(u32, ContactId)> = Vec::new();
+    let mut up_b: Vec<(u32, ContactId)> = Vec::new();
     while depth[u as usize] > depth[v as usize] {
         let (p, e) = parent[u as usize].expect("a non-root vertex");
         up_a.push((u, e));

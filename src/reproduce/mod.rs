@@ -235,16 +235,20 @@ pub struct Table1Row {
     pub rattler_fraction: f64,
 }
 
-/// The measured model of this machine (`hyperstat reproduce`, full mode, 2026-12-15; see the
-/// README): drop steps = a/Δt + b at 1681 disks, and the DEM's rate.
+/// The model measured on this machine (`hyperstat reproduce --jobs 2`, full mode, 2026-12-15,
+/// Table 1 in the README): drop steps = a/Δt + b at 1681 disks.
 const MEASURED: TimeModel = TimeModel {
-    a_s: 0.0981,
-    b_steps: 4.6e5,
-    r2: f64::NAN,
+    a_s: 0.0898,
+    b_steps: 1.282e5,
+    r2: 0.967,
     points: 15,
 };
-/// Particle-steps per second of one sweep on one core (the README's DEM section).
-const RATE: f64 = 3.0e7;
+/// Steps of a later stage of a ladder (measured means 0.97–1.28·10⁵ over tests 1, 2, 3, 7).
+const LATER_STAGE_STEPS: f64 = 1.1e5;
+/// Particle-steps per second in a drop and in a dense later stage (measured: 3.0–5.2·10⁷ over
+/// the drops, 2.75·10⁷ over the later stages of test 1's ladder).
+const RATE_DROP: f64 = 3.5e7;
+const RATE_DENSE: f64 = 2.75e7;
 
 /// Expected wall time (s) of a reproduction on this machine, from the measured model: every
 /// sweep's steps (the drop from the model, later stages as measured fractions of it) times its
@@ -293,9 +297,8 @@ fn jobs_in(out: &Path, p: &ReproduceParams) -> Vec<Job> {
     let cost = |test: u32, n: usize, stages: usize| {
         let dp = crate::dem::params::DemParams::preset(test, 1e6).expect("a preset");
         let drop = MEASURED.steps(dp.dt());
-        // Later stages took 0.1–0.5 of the drop's steps each (README); 0.3 is the planning figure.
-        let steps = drop * (1.0 + 0.3 * (stages as f64 - 1.0));
-        steps * n as f64 / RATE
+        let later = LATER_STAGE_STEPS * (stages as f64 - 1.0);
+        n as f64 * (drop / RATE_DROP + later / RATE_DENSE)
     };
     let mut v = Vec::new();
     for test in 1..=3u32 {

@@ -1,8 +1,9 @@
-//! The native JSON packing format, version 1 (schema: `schema/hyperstat-packing.schema.json`).
+//! The native JSON packing format, version 2 (schema: `schema/hyperstat-packing.schema.json`);
+//! version 1 files (the box only) are read unchanged.
 //!
 //! ```json
 //! {
-//!   "format": "hyperstat-packing", "version": 1,
+//!   "format": "hyperstat-packing", "version": 2,
 //!   "boundary": {"type": "box", "xmin": 0, "xmax": 0.01, "ymin": 0, "ymax": null},
 //!   "gravity": [0, -9.81], "mu": 0.5, "density": 2650,
 //!   "grains": [{"id": 1, "x": 0.001, "y": 0.001, "r": 0.001}],
@@ -12,6 +13,13 @@
 //! `j` is a grain id or a wall name (`left`, `right`, `bottom`, `top`). `contacts`, `mu`,
 //! `mu_roll`, `density`, `gravity` (default `[0, -9.81]`), per-grain `mass` and `meta` are
 //! optional. `ymax: null` (or absent) is a box without a lid.
+//!
+//! Version 2 adds the periodic cell:
+//! `{"type": "periodic", "x0": 0, "y0": 0, "lx": 0.01, "ly": 0.01, "axes": "xy", "lid": true}`
+//! (`x0`, `y0` default 0; `axes` is `"xy"` (the torus, default), `"x"` or `"y"`; a bounded axis
+//! has a wall at its lower end and, when `lid` (default true), one at its upper end, each a
+//! rigid body of its own: `left`/`right` or `bottom`/`top` (`floor`/`lid`)). Positions are
+//! wrapped into the cell on reading.
 
 use super::{Body, Boundary, BoxWalls, Cell, ContactForce, Disk, ListedContact, Packing, Wall};
 use crate::error::{Error, Result};

@@ -297,7 +297,7 @@ fn schema_accepts_every_good_fixture() {
 fn schema_rejects_bad_shapes() {
     let (schemas, idx) = schema();
     for name in [
-        "version-2.json",
+        "version-3.json",
         "wrong-format.json",
         "negative-radius.json",
         "unknown-field.json",
