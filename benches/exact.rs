@@ -9,7 +9,7 @@ use hyperstat::contact::{self, ContactNetwork, ContactParams};
 use hyperstat::exact::modp::{Field, P61};
 use hyperstat::loops::faces::faces;
 use hyperstat::stability::rows::{LoopChoice, LoopRows};
-use hyperstat::stability::{self, theorems};
+use hyperstat::stability::theorems;
 
 fn main() {
     divan::main();
@@ -30,7 +30,7 @@ fn case(n: usize) -> Case {
     let f = faces(p, &net);
     let m = {
         let rows = LoopRows::build(p, &net, &f, LoopChoice::Faces(None));
-        stability::augmented(&net, &rows.row_loops())
+        rows.matrix(&net)
     };
     let order = theorems::column_order(p, &net);
     Case {

@@ -26,8 +26,16 @@ fn tangential_sparse_lu_1681(bencher: Bencher) {
     let (a, keep) = setup();
     let loops: Vec<&Loop> = a.faces.loops().into_iter().map(|(_, l)| l).collect();
     let rows: Vec<&Loop> = keep.iter().map(|&i| loops[i]).collect();
-    bencher
-        .bench(|| forces::tangential(&a.packing, &a.network, &rows, None, &SolveParams::default()));
+    bencher.bench(|| {
+        forces::tangential(
+            &a.packing,
+            &a.network,
+            &rows,
+            &[],
+            None,
+            &SolveParams::default(),
+        )
+    });
 }
 
 #[divan::bench(sample_count = 10, sample_size = 1)]

@@ -101,10 +101,33 @@ pub fn analyze(
             (true, false) => "file (grain-grain) + geometry (walls)",
         }
         .into(),
+        contact_rule: match (listed, packing.walls_listed) {
+            (true, true) => "listed".into(),
+            (true, false) => "listed (walls: gap)".into(),
+            _ => crate::names::name_of(&contact::rule_used(
+                &contacts,
+                &params.contacts,
+                params.contacts.gap_tol * packing.mean_radius(),
+            )),
+        },
         boundary: match packing.boundary {
             Boundary::Box(_) => "box".into(),
             Boundary::Periodic { .. } => "periodic".into(),
         },
+        cell: packing.boundary.cell().map(|c| crate::report::CellInfo {
+            x0: c.x0,
+            y0: c.y0,
+            lx: c.lx,
+            ly: c.ly,
+            axes: match c.periodic {
+                [true, true] => "xy",
+                [true, false] => "x",
+                _ => "y",
+            }
+            .into(),
+            lid: c.upper_wall,
+            topology: packing.boundary.topology().0.into(),
+        }),
         width: packing.walls().map(|b| b.width()),
         fill_height: packing.fill_height(),
         mu: packing.mu,
@@ -163,6 +186,7 @@ pub fn analyze(
                 mu_min: params.mu_min,
                 mu_roll: params.mu_roll,
                 mu_roll_min: params.mu_roll_min,
+                pressure: params.pressure,
                 solve: params.solve,
                 cone: params.cone,
             };

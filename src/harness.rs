@@ -100,6 +100,7 @@ fn analyze_small(p: scene::Packing) {
             gap_tol: 1e-3,
             max_overlap: 0.5,
             rattler_min: 2,
+            rule: Default::default(),
         },
         ..AnalyzeParams::default()
     };

@@ -42,5 +42,6 @@ mod tests {
         check::<LoopsMode>(LoopsMode::NAMES);
         check::<McbMethod>(McbMethod::NAMES);
         check::<Method>(Method::NAMES);
+        check::<crate::contact::ContactRule>(crate::contact::ContactRule::NAMES);
     }
 }

@@ -28,6 +28,10 @@ pub struct AnalyzeParams {
     pub mu_roll: Option<f64>,
     /// Bisect for the smallest μ_r at μ.
     pub mu_roll_min: bool,
+    /// The pressure of a torus (N/m), which fixes the scale of its forces (else the file's
+    /// forces', else 1 N/m; see `stability`'s module docs). Only for a torus.
+    #[serde(default)]
+    pub pressure: Option<f64>,
     /// The linear solves.
     pub solve: crate::solve::SolveParams,
     /// The cone checks.
@@ -50,6 +54,9 @@ impl AnalyzeParams {
             "mu-roll-min",
             || "needs --mu (the bisection of μ_r runs at a given μ)".into(),
         )?;
+        if let Some(p) = self.pressure {
+            crate::error::in_range_open("pressure", p, 0.0, 1e100)?;
+        }
         self.solve.validate()?;
         self.cone.validate()
     }

@@ -29,6 +29,9 @@ pub struct Args {
     /// Also bisect for the smallest μ_r at --mu.
     #[arg(long)]
     pub mu_roll_min: bool,
+    /// Pressure of a torus in N/m (2D: force per length), which sets the scale of its forces (default: the file's forces', else 1 N/m).
+    #[arg(long, value_name = "P")]
+    pub pressure: Option<f64>,
     /// Write the packing with the force network the cone check found (needs --mu) to PATH.
     #[arg(long, value_name = "PATH")]
     pub write_forces: Option<PathBuf>,
@@ -61,9 +64,12 @@ pub struct InputArgs {
     /// Input format (default: from the extension, then the content).
     #[arg(long, value_parser = super::named::<Format>(Format::NAMES))]
     pub format: Option<Format>,
-    /// Contact when the gap is below X times the mean radius.
+    /// Contact when the gap is below X times the mean radius (the `gap` rule).
     #[arg(long, value_name = "X", default_value_t = ContactParams::default().gap_tol)]
     pub gap_tol: f64,
+    /// What makes a contact when the file lists none: `gap` (below --gap-tol), `overlap` (gap < 0: soft-particle DEM output), or `auto` (overlap when some pair overlaps by more than --gap-tol, else gap).
+    #[arg(long, value_name = "RULE", value_parser = super::named::<hyperstat::contact::ContactRule>(hyperstat::contact::ContactRule::NAMES), default_value = "auto")]
+    pub contact_rule: hyperstat::contact::ContactRule,
     /// Largest overlap accepted, as a fraction of the smaller radius.
     #[arg(long, value_name = "X", default_value_t = ContactParams::default().max_overlap)]
     pub max_overlap: f64,
@@ -93,6 +99,7 @@ pub fn contact_params(a: &InputArgs) -> ContactParams {
         gap_tol: a.gap_tol,
         max_overlap: a.max_overlap,
         rattler_min: a.rattler_min,
+        rule: a.contact_rule,
     }
 }
 
@@ -157,6 +164,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         mu_min: a.mu_min,
         mu_roll: a.mu_roll,
         mu_roll_min: a.mu_roll_min,
+        pressure: a.pressure,
         solve: hyperstat::solve::SolveParams {
             method: a.method,
             ..Default::default()

@@ -65,7 +65,14 @@ fn system(p: &Packing, net: &ContactNetwork, seed: u64, spread: f64) -> System {
     let f = faces(p, net);
     let lr = LoopRows::build(p, net, &f, LoopChoice::Faces(None));
     let rows = lr.row_loops();
-    let mut sys = forces::tangential_system(p, net, &rows, forces::LoopSums::Zero, None);
+    let mut sys = forces::tangential_system(
+        p,
+        net,
+        &rows,
+        &lr.torque_rows_dropped,
+        forces::LoopSums::Zero,
+        None,
+    );
     let mut rng = hyperstat::rng::Rng::new(seed);
     for v in sys.b.iter_mut().skip(net.g) {
         let mag = if spread > 0.0 {
@@ -281,7 +288,7 @@ fn failure_table(p: &SolveParams) -> Vec<Failure> {
     let f = faces(&hex, &net);
     let loops: Vec<&Loop> = f.cycles.iter().flatten().collect();
     let rows: Vec<&Loop> = loops.iter().take(loops.len() - 1).copied().collect();
-    let mut sys = forces::tangential_system(&hex, &net, &rows, forces::LoopSums::Zero, None);
+    let mut sys = forces::tangential_system(&hex, &net, &rows, &[], forces::LoopSums::Zero, None);
     for (i, v) in sys.b.iter_mut().enumerate().skip(net.g) {
         *v = (i % 3) as f64 - 1.0;
     }

@@ -41,6 +41,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             mu_min: false,
             mu_roll: None,
             mu_roll_min: false,
+            pressure: None,
             solve: Default::default(),
             cone: Default::default(),
         };

@@ -1,7 +1,7 @@
 //! Contact detection: near pairs from the cell lists of [`super::cells`], gaps and overlaps
 //! checked, wall contacts from the box; or the contacts a file lists.
 
-use super::ContactParams;
+use super::{ContactParams, ContactRule};
 use crate::error::{Error, Result};
 use crate::ids::GrainId;
 use crate::scene::{Body, ContactForce, Packing, Wall};
@@ -135,7 +135,19 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
         }
         wall_contacts(p, i, tol, params, &mut out)?;
     }
+    if rule_used(&out, params, tol) == ContactRule::Overlap {
+        out.retain(|c| c.gap < 0.0);
+    }
     Ok(out)
+}
+
+/// The rule `detect` applied (see [`ContactRule::Auto`]); `tol` = gap_tol × r̄.
+pub fn rule_used(contacts: &[Contact], params: &ContactParams, tol: f64) -> ContactRule {
+    match params.rule {
+        ContactRule::Auto if contacts.iter().any(|c| c.gap < -tol) => ContactRule::Overlap,
+        ContactRule::Auto => ContactRule::Gap,
+        r => r,
+    }
 }
 
 /// A periodic cell must be more than two contact reaches across along each periodic axis

@@ -10,7 +10,7 @@ pub mod cells;
 mod detect;
 mod network;
 
-pub use detect::{detect, from_listed, Contact};
+pub use detect::{detect, from_listed, rule_used, Contact};
 pub use network::{Components, ContactNetwork, NetContact};
 
 use serde::{Deserialize, Serialize};
@@ -31,6 +31,29 @@ pub struct ContactParams {
     /// Grains with fewer contacts (wall contacts included) are removed, repeatedly (default 2).
     /// 1 removes only isolated grains; 0 removes none.
     pub rattler_min: u32,
+    /// What makes a contact when the file lists none (default `auto`).
+    #[serde(default)]
+    pub rule: ContactRule,
+}
+
+/// What makes a contact of a packing given by its geometry.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactRule {
+    /// `overlap` when some pair or wall overlaps by more than `gap_tol` r̄ (soft-particle DEM
+    /// output: its contacts are its overlaps, and a compressed periodic packing has open pairs
+    /// 3e-8 r apart that a tolerance would count), else `gap` (rigid geometry, exactly
+    /// touching up to rounding).
+    #[default]
+    Auto,
+    /// A contact where the gap is below `gap_tol` × the mean radius.
+    Gap,
+    /// A contact where the bodies overlap (gap < 0).
+    Overlap,
+}
+
+impl ContactRule {
+    pub const NAMES: &'static [&'static str] = &["auto", "gap", "overlap"];
 }
 
 impl Default for ContactParams {
@@ -39,6 +62,7 @@ impl Default for ContactParams {
             gap_tol: 1e-6,
             max_overlap: 0.05,
             rattler_min: 2,
+            rule: ContactRule::Auto,
         }
     }
 }

@@ -182,6 +182,78 @@ impl ContactNetwork {
         v as usize >= self.g
     }
 
+    /// The bipartite components with no boundary body (possible only in a fully periodic
+    /// cell), each as its grain vertices with their colour (0 or 1). On such a component the
+    /// torque rows Σ_c f_t,c = τ_i have one dependency, Σ (−1)^colour row_i = 0, since every
+    /// contact joins the two colours: rank A₃ = g − (number of these components). O(g + k).
+    pub fn free_bipartite_components(&self) -> Vec<Vec<(u32, u8)>> {
+        let n = self.vertices();
+        let mut colour = vec![u8::MAX; n];
+        let mut out = Vec::new();
+        for s in 0..self.g as u32 {
+            if colour[s as usize] != u8::MAX {
+                continue;
+            }
+            colour[s as usize] = 0;
+            let (mut stack, mut comp) = (vec![s], vec![]);
+            let (mut bipartite, mut body) = (true, false);
+            while let Some(v) = stack.pop() {
+                comp.push((v, colour[v as usize]));
+                if self.is_body(v) {
+                    body = true;
+                }
+                let lo = self.offsets[v as usize] as usize;
+                let hi = self.offsets[v as usize + 1] as usize;
+                for &(w, _) in &self.half[lo..hi] {
+                    let want = 1 - colour[v as usize];
+                    if colour[w as usize] == u8::MAX {
+                        colour[w as usize] = want;
+                        stack.push(w);
+                    } else if colour[w as usize] != want {
+                        bipartite = false;
+                    }
+                }
+            }
+            if bipartite && !body {
+                comp.sort_unstable();
+                out.push(comp);
+            }
+        }
+        out
+    }
+
+    /// The highest grain vertex of every component with no boundary body (a torus' components,
+    /// or clusters cut off from every body), in increasing order. O(g + k).
+    pub fn free_component_roots(&self) -> Vec<u32> {
+        let n = self.vertices();
+        let mut seen = vec![false; n];
+        let mut out = Vec::new();
+        for s in 0..n as u32 {
+            if seen[s as usize] {
+                continue;
+            }
+            seen[s as usize] = true;
+            let (mut stack, mut top, mut body) = (vec![s], s, false);
+            while let Some(v) = stack.pop() {
+                top = top.max(v);
+                body |= self.is_body(v);
+                let lo = self.offsets[v as usize] as usize;
+                let hi = self.offsets[v as usize + 1] as usize;
+                for &(w, _) in &self.half[lo..hi] {
+                    if !seen[w as usize] {
+                        seen[w as usize] = true;
+                        stack.push(w);
+                    }
+                }
+            }
+            if !body {
+                out.push(top);
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
     /// Number of vertices: the grains and the boundary bodies.
     pub fn vertices(&self) -> usize {
         self.g + self.bodies.len()

@@ -23,6 +23,12 @@ pub struct InputInfo {
     pub contacts_source: String,
     /// `box` or `periodic`.
     pub boundary: String,
+    /// The rule that made the contacts from geometry (`gap` or `overlap`; `listed` when the file
+    /// lists every contact).
+    pub contact_rule: String,
+    /// The periodic cell (`boundary` = `periodic`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cell: Option<CellInfo>,
     /// Box width (m).
     pub width: Option<f64>,
     /// Height of the highest grain top above the floor (m).
@@ -31,6 +37,21 @@ pub struct InputInfo {
     pub mu: Option<f64>,
     /// Whether the contacts carry forces.
     pub has_forces: bool,
+}
+
+/// A periodic cell as the report gives it.
+#[derive(Clone, Debug, Serialize)]
+pub struct CellInfo {
+    pub x0: f64,
+    pub y0: f64,
+    pub lx: f64,
+    pub ly: f64,
+    /// `xy`, `x` or `y`.
+    pub axes: String,
+    /// Whether a bounded axis has its upper wall.
+    pub lid: bool,
+    /// The surface the contact graph is drawn on: `torus`, or a capped cylinder (a sphere).
+    pub topology: String,
 }
 
 /// The machine report of `hyperstat analyze`.
@@ -167,13 +188,31 @@ impl std::fmt::Display for Report {
         writeln!(s, "hyperstat {} — {}", self.tool.version, i.file)?;
         writeln!(
             s,
-            "  input       {} grains, format {}, contacts from {}{}",
+            "  input       {} grains, format {}, contacts from {} (rule: {}){}",
             i.grains_in_file,
             i.format
                 .map_or("?".into(), |f| format!("{f:?}").to_lowercase()),
             i.contacts_source,
+            i.contact_rule,
             if i.has_forces { " (with forces)" } else { "" }
         )?;
+        if let Some(c) = &i.cell {
+            writeln!(
+                s,
+                "  cell        periodic {}, {:.4} × {:.4} mm from ({:.4}, {:.4}) mm{} — {}",
+                c.axes,
+                c.lx * 1e3,
+                c.ly * 1e3,
+                c.x0 * 1e3,
+                c.y0 * 1e3,
+                match (c.axes.as_str(), c.lid) {
+                    ("xy", _) => "",
+                    (_, true) => ", walls at both ends of the bounded axis",
+                    (_, false) => ", a wall at the lower end of the bounded axis only",
+                },
+                c.topology
+            )?;
+        }
         if let Some(w) = i.width {
             writeln!(
                 s,
@@ -210,7 +249,11 @@ impl std::fmt::Display for Report {
             "  components  {}{}",
             self.components,
             if self.component_detail.off_wall.is_empty() {
-                " (every grain connected to the walls)".to_string()
+                if self.input.cell.as_ref().is_some_and(|c| c.axes == "xy") {
+                    String::new()
+                } else {
+                    " (every grain connected to the walls)".to_string()
+                }
             } else {
                 format!(
                     " — {} grains NOT connected to the walls",
@@ -298,11 +341,20 @@ impl std::fmt::Display for Report {
         }
         if let Some(t) = &self.theorems {
             writeln!(s, "theorems (exact)")?;
+            let g = self.grains;
             writeln!(
                 s,
-                "  rank A₃     {} of g = {}  {}",
+                "  rank A₃     {} of {}  {}",
                 t.a3_rank.rank,
-                t.a3_rank.expected,
+                if t.a3_rank.expected == g {
+                    format!("g = {g}")
+                } else {
+                    format!(
+                        "g − {} = {} (bipartite components with no boundary body: one dependent torque row each)",
+                        g - t.a3_rank.expected,
+                        t.a3_rank.expected
+                    )
+                },
                 if t.a3_rank.holds { "holds" } else { "FAILS" }
             )?;
             let sl = &t.single_loop_det;
@@ -342,7 +394,13 @@ impl std::fmt::Display for Report {
                     }
                 )?;
             }
-            if let Some(d) = &t.dropped {
+            if t.dropped_faces.len() > 1 {
+                writeln!(
+                    s,
+                    "  dropped     faces {:?} (dependent on the rows before them)",
+                    t.dropped_faces
+                )?;
+            } else if let Some(d) = &t.dropped {
                 writeln!(
                     s,
                     "  dropped     loop {} (G = {}{})",
@@ -355,11 +413,17 @@ impl std::fmt::Display for Report {
                     }
                 )?;
             }
+            let mut what = format!("{} {} rows", t.loop_rows, t.loop_set);
+            if t.winding_rows > 0 {
+                what += &format!(" ({} winding around the cell)", t.winding_rows);
+            }
+            if t.torque_rows_dropped > 0 {
+                what += &format!(", {} dependent torque rows left out", t.torque_rows_dropped);
+            }
             writeln!(
                 s,
-                "  augmented   [A₃; {} {} rows]: {} × {}, rank {}  {}",
-                t.loop_rows,
-                t.loop_set,
+                "  augmented   [A₃; {}]: {} × {}, rank {}  {}",
+                what,
                 t.augmented_rank.rows,
                 t.augmented_rank.cols,
                 t.augmented_rank.rank,
@@ -473,6 +537,33 @@ impl std::fmt::Display for Report {
                     "  input forces in the cone: max mobilization {:.4}, {} violations",
                     i.max_mobilization, i.violations
                 )?;
+            }
+            if let Some(cs) = &f.cell_stress {
+                writeln!(
+                    s,
+                    "  cell        pressure row Σ f_n ℓ = 2 A p with p = {:.4e} N/m ({}), A = {:.4e} m²; {} dependent force rows left out",
+                    cs.pressure, cs.pressure_source, cs.area, cs.dropped_force_rows
+                )?;
+                if let (Some(st), Some(n)) = (cs.stress, cs.network) {
+                    writeln!(
+                        s,
+                        "  stress      σ of the {} network [xx xy; yx yy] = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m, tr σ/2 = {:.4e} N/m, |σxy − σyx|/p = {:.1e}",
+                        n,
+                        st[0],
+                        st[1],
+                        st[2],
+                        st[3],
+                        cs.network_pressure.unwrap_or(f64::NAN),
+                        cs.asymmetry.unwrap_or(f64::NAN)
+                    )?;
+                }
+                if let (Some(st), Some("cone")) = (cs.file_stress, cs.network) {
+                    writeln!(
+                        s,
+                        "  stress      σ of the file's forces = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m",
+                        st[0], st[1], st[2], st[3]
+                    )?;
+                }
             }
         }
         if let Some(l) = &self.loop_sums {

@@ -11,7 +11,7 @@
 //! }
 //! ```
 //! `j` is a grain id or a wall name (`left`, `right`, `bottom`, `top`). `contacts`, `mu`,
-//! `mu_roll`, `density`, `gravity` (default `[0, -9.81]`), per-grain `mass` and `meta` are
+//! `mu_roll`, `density`, `gravity` (default `[0, -9.81]`; `[0, 0]` on a torus), per-grain `mass` and `meta` are
 //! optional. `ymax: null` (or absent) is a box without a lid.
 //!
 //! Version 2 adds the periodic cell:
@@ -299,7 +299,12 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         source: file.into(),
         disks,
         boundary,
-        gravity: raw.gravity.unwrap_or([0.0, -super::STANDARD_GRAVITY]),
+        // A torus has no body to carry a weight: its default gravity is zero.
+        gravity: raw.gravity.unwrap_or(if boundary.bodies().is_empty() {
+            [0.0, 0.0]
+        } else {
+            [0.0, -super::STANDARD_GRAVITY]
+        }),
         mu: raw.mu,
         mu_roll: raw.mu_roll,
         density: raw.density,

@@ -4,9 +4,13 @@
 //! <columns>`. Columns are found by their header names, in any order: `id` (optional; else 1..n),
 //! `x`/`xu`/`xs` and `y`/`yu`/`ys` (scaled coordinates are unscaled with the box), `radius` or
 //! `diameter`, optional `mass`; `z` and every other column are ignored (and not parsed). A file
-//! with several snapshots gives its last one. The box bounds become the four walls (`ylo` the
-//! floor, `yhi` the lid); a periodic x or y boundary (`pp`) or a triclinic box is rejected for
-//! now.
+//! with several snapshots gives its last one. The boundary flags of `ITEM: BOX BOUNDS` decide the
+//! boundary: no `pp` on x or y: the box bounds become the four walls (`ylo` the floor, `yhi` the
+//! lid); `pp pp` (`boundary p p p`): a torus of the box bounds, gravity zero; `pp` on one axis
+//! (`boundary p f p`): a cell periodic along it, with a wall at the other axis' lower bound and
+//! one at its upper bound when a grain reaches it (within 1e-6 r̄), gravity −9.81 along y.
+//! Positions are wrapped into the cell (`xu`/`yu` unwrapped coordinates are fine). A triclinic
+//! (tilted, Lees–Edwards) box is not supported yet and is rejected with that message.
 //!
 //! Contacts: `compute property/local patom1 patom2` written with `dump local` has
 //! `ITEM: NUMBER OF ENTRIES` and `ITEM: ENTRIES <columns>`. The two grain-id columns are those
@@ -18,7 +22,7 @@
 //! The reader ([`FrameReader`]) streams: it holds one frame at a time, parses only the columns
 //! asked for, and never allocates from a count in the file before the rows are there.
 
-use super::{Body, Boundary, BoxWalls, Disk, ListedContact, Packing, ReadOptions};
+use super::{Body, Boundary, BoxWalls, Cell, Disk, ListedContact, Packing, ReadOptions};
 use crate::error::{Error, Result};
 use crate::ids::GrainId;
 use std::collections::HashMap;
@@ -399,16 +403,71 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
             ),
         });
     }
-    if h.flags.iter().take(2).any(|f| f.contains('p')) {
-        return Err(Error::Unsupported {
-            file: file.into(),
-            what: format!(
-                "a periodic x or y boundary in BOX BOUNDS ({}): periodic cells",
-                h.flags.join(" ")
-            ),
-        });
-    }
     let [bx, by, _] = h.bounds;
+    let mut disks = disks;
+    let periodic = [0, 1].map(|a| h.flags.get(a).is_some_and(|f| f == "pp"));
+    for (a, f) in h.flags.iter().take(2).enumerate() {
+        if f.contains('p') && f != "pp" {
+            return Err(Error::BadLine {
+                file: file.into(),
+                line: h.line,
+                reason: format!(
+                    "BOX BOUNDS flag `{f}` for {}: a periodic axis is `pp` in LAMMPS",
+                    ["x", "y"][a]
+                ),
+            });
+        }
+    }
+    let boundary = if periodic.contains(&true) {
+        // The bounded axis (if any) has a wall at its lower bound, and one at its upper bound
+        // when a grain reaches it (LAMMPS' `f`/`s`/`m` bounds are the domain, not walls).
+        let r_mean = disks.iter().map(|d| d.r).sum::<f64>() / disks.len().max(1) as f64;
+        let reach = |d: &Disk| {
+            if periodic[0] {
+                d.y + d.r
+            } else {
+                d.x + d.r
+            }
+        };
+        let hi = if periodic[0] { by[1] } else { bx[1] };
+        let upper_wall =
+            !periodic.iter().all(|&p| p) && disks.iter().any(|d| reach(d) >= hi - 1e-6 * r_mean);
+        let cell = Cell {
+            x0: bx[0],
+            y0: by[0],
+            lx: bx[1] - bx[0],
+            ly: by[1] - by[0],
+            periodic,
+            upper_wall,
+        };
+        if !(cell.lx > 0.0 && cell.ly > 0.0) {
+            return Err(Error::BadLine {
+                file: file.into(),
+                line: h.line,
+                reason: format!(
+                    "BOX BOUNDS: the cell is {:e} × {:e} m; both lengths must be positive",
+                    cell.lx, cell.ly
+                ),
+            });
+        }
+        for d in &mut disks {
+            [d.x, d.y] = cell.wrap([d.x, d.y]);
+        }
+        Boundary::Periodic(cell)
+    } else {
+        Boundary::Box(BoxWalls {
+            xmin: bx[0],
+            xmax: bx[1],
+            ymin: by[0],
+            ymax: Some(by[1]),
+        })
+    };
+    // A torus has no body to carry a weight.
+    let gravity = if boundary.bodies().is_empty() {
+        [0.0, 0.0]
+    } else {
+        [0.0, -super::STANDARD_GRAVITY]
+    };
     let (contacts, contacts_file) = match &opts.lammps_local {
         None => (None, None),
         Some(path) => {
@@ -420,13 +479,8 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
     Ok(Packing {
         source: file.into(),
         disks,
-        boundary: Boundary::Box(BoxWalls {
-            xmin: bx[0],
-            xmax: bx[1],
-            ymin: by[0],
-            ymax: Some(by[1]),
-        }),
-        gravity: [0.0, -super::STANDARD_GRAVITY],
+        boundary,
+        gravity,
         mu: None,
         mu_roll: None,
         density: None,

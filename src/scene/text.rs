@@ -1,12 +1,15 @@
 //! Plain text or CSV: one grain per line with columns x y r.
 //!
 //! Separators: commas, semicolons, tabs or spaces. Lines starting with `#` are comments, except
-//! `# box xmin xmax ymin ymax` (`ymax` may be `open`), which sets the box. An optional header
+//! `# box xmin xmax ymin ymax` (`ymax` may be `open`), which sets the box, and
+//! `# box xmin xmax ymin ymax periodic x|y|xy`, which makes it a periodic cell (along x: the
+//! floor and the lid at ymin and ymax are separate bodies; along y: the side walls; along xy: a
+//! torus, gravity zero). An optional header
 //! line names the columns (`x`, `y`, `r`/`radius`/`diameter`, optional `id`, `mass`); without
 //! one, three columns are `x y r` and four are `id x y r`. Without a `# box` line the box comes
 //! from `--box`. Ids default to the line order, from 1.
 
-use super::{Boundary, BoxWalls, Disk, Packing, ReadOptions};
+use super::{Boundary, BoxWalls, Cell, Disk, Packing, ReadOptions};
 use crate::error::{Error, Result};
 
 fn split(line: &str) -> Vec<&str> {
@@ -27,6 +30,7 @@ fn num(file: &str, line: usize, field: &str, s: &str) -> Result<f64> {
 /// Parse the text format.
 pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
     let mut boxed: Option<BoxWalls> = None;
+    let mut cell: Option<Cell> = None;
     let mut cols: Option<Vec<String>> = None;
     let mut disks = Vec::new();
     for (n, raw) in content.lines().enumerate() {
@@ -43,23 +47,45 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
                 .filter(|rest| rest.is_empty() || rest.starts_with(char::is_whitespace));
             if let Some(rest) = box_line {
                 let p = split(rest);
-                if p.len() != 4 {
-                    return Err(Error::BadLine {
-                        file: file.into(),
-                        line: ln,
-                        reason: "`# box` needs xmin xmax ymin ymax".into(),
-                    });
-                }
+                let axes = match (p.len(), p.get(4).copied(), p.get(5).copied()) {
+                    (4, _, _) => None,
+                    (6, Some("periodic"), Some(a @ ("x" | "y" | "xy"))) => Some(a),
+                    _ => {
+                        return Err(Error::BadLine {
+                            file: file.into(),
+                            line: ln,
+                            reason: "`# box` needs xmin xmax ymin ymax, then optionally `periodic x`, `periodic y` or `periodic xy`".into(),
+                        })
+                    }
+                };
                 let ymax = match p[3] {
                     "open" | "none" | "inf" => None,
                     v => Some(num(file, ln, "box ymax", v)?),
                 };
-                boxed = Some(BoxWalls {
+                let b = BoxWalls {
                     xmin: num(file, ln, "box xmin", p[0])?,
                     xmax: num(file, ln, "box xmax", p[1])?,
                     ymin: num(file, ln, "box ymin", p[2])?,
                     ymax,
-                });
+                };
+                if let Some(a) = axes {
+                    let Some(ymax) = b.ymax else {
+                        return Err(Error::BadLine {
+                            file: file.into(),
+                            line: ln,
+                            reason: "`# box ... periodic`: the cell needs a numeric ymax".into(),
+                        });
+                    };
+                    cell = Some(Cell {
+                        x0: b.xmin,
+                        y0: b.ymin,
+                        lx: b.xmax - b.xmin,
+                        ly: ymax - b.ymin,
+                        periodic: [a.contains('x'), a.contains('y')],
+                        upper_wall: true,
+                    });
+                }
+                boxed = Some(b);
             }
             continue;
         }
@@ -124,6 +150,30 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
             y: num(file, ln, "y", parts[cy])?,
             r,
             mass,
+        });
+    }
+    if let Some(c) = cell {
+        for d in &mut disks {
+            [d.x, d.y] = c.wrap([d.x, d.y]);
+        }
+        let boundary = Boundary::Periodic(c);
+        let gravity = if boundary.bodies().is_empty() {
+            [0.0, 0.0]
+        } else {
+            [0.0, -super::STANDARD_GRAVITY]
+        };
+        return Ok(Packing {
+            source: file.into(),
+            disks,
+            boundary,
+            gravity,
+            mu: None,
+            mu_roll: None,
+            density: None,
+            contacts: None,
+            walls_listed: false,
+            contacts_file: None,
+            meta: serde_json::Value::Null,
         });
     }
     let b = boxed.or(opts.boxed).ok_or_else(|| Error::Missing {

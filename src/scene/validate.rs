@@ -159,6 +159,17 @@ pub fn validate(p: &Packing) -> Result<()> {
             });
         }
     }
+    // On a torus every contact force is internal: the grains' forces sum to zero, so no
+    // network can carry a net weight.
+    if p.boundary.bodies().is_empty() && p.gravity != [0.0, 0.0] {
+        return Err(Error::BadParam {
+            name: "gravity",
+            reason: format!(
+                "{file}: field `gravity`: [{:e}, {:e}] in a cell periodic along both axes: no force network carries a net weight there (every contact force is internal); give [0, 0]",
+                p.gravity[0], p.gravity[1]
+            ),
+        });
+    }
     // Masses and weights computed from the density must be normal numbers.
     for (k, d) in p.disks.iter().enumerate() {
         let m = p.mass(crate::ids::GrainId::from(k));

@@ -288,7 +288,8 @@ fn pose(net: &ContactNetwork, sys: &StabilitySystem, model: Model) -> Problem {
             a.push((r as usize, k + c as usize, mu_s * v));
         }
     }
-    let mut row = 2 * g;
+    // The force rows: 2g, less a torus' dependent ones, plus its pressure row.
+    let mut row = sys.a1.nrows;
     let n_force = row;
     if nvar >= 2 * k {
         // Torque rows: (μ (A₃/r) s + μ_r C (R_eff / r) q) / max(μ, μ_r) = 0.

@@ -72,15 +72,17 @@ pub struct Normal {
     pub time_s: f64,
 }
 
-/// The augmented k × k system with its right-hand side.
+/// The augmented k × k system with its right-hand side; the torque rows of `skip` (sorted
+/// grain vertices, dependent on the others: `LoopRows::torque_rows_dropped`) left out.
 pub fn tangential_system(
     p: &Packing,
     net: &ContactNetwork,
     rows: &[&Loop],
+    skip: &[usize],
     sums: LoopSums,
     order: Option<Vec<u32>>,
 ) -> System {
-    let m = stability::augmented(net, rows);
+    let mut m = stability::augmented(net, rows);
     let mut b = vec![0.0; m.nrows()];
     if sums == LoopSums::InputForces {
         // The input's rolling moments enter the torque balance: A₃ f_t = −C M, i.e. row i of
@@ -101,6 +103,8 @@ pub fn tangential_system(
                 .sum();
         }
     }
+    crate::stability::rows::remove_rows(&mut m.rows, skip);
+    crate::stability::rows::remove_rows(&mut b, skip);
     System::from_int(m, b, order)
 }
 
@@ -109,6 +113,7 @@ pub fn tangential(
     p: &Packing,
     net: &ContactNetwork,
     rows: &[&Loop],
+    skip: &[usize],
     order: Option<Vec<u32>>,
     params: &SolveParams,
 ) -> Tangential {
@@ -118,7 +123,7 @@ pub fn tangential(
     } else {
         LoopSums::Zero
     };
-    let sys = tangential_system(p, net, rows, sums, order);
+    let sys = tangential_system(p, net, rows, skip, sums, order);
     let solution = if sys.int.as_ref().is_some_and(|m| m.nrows() != m.ncols) {
         Solution {
             method: params.method,

@@ -63,7 +63,57 @@ pub struct ForcesReport {
     pub counts: crate::stability::moments::Counts,
     /// For input with forces: do they lie in the cone at μ?
     pub input_in_cone: Option<InputCone>,
+    /// A torus: the pressure that fixes the forces' scale, and the stress of the network found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cell_stress: Option<CellStress>,
     pub params: (SolveParams, ConeParams),
+}
+
+/// The stress of a periodic cell's force network (see `stability`'s module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CellStress {
+    /// The pressure row's p (N/m) and where it came from (`given`, `file forces`, `unit`).
+    pub pressure: f64,
+    pub pressure_source: &'static str,
+    /// The cell's area (m²).
+    pub area: f64,
+    /// Force rows left out as dependent (two per component of the torus).
+    pub dropped_force_rows: usize,
+    /// σ = (1/A) Σ_c f_c ⊗ d_c (N/m), row-major [xx, xy, yx, yy], compression positive, of the
+    /// cone's network (`network` = `cone`) or the file's forces (`file`).
+    pub stress: Option<[f64; 4]>,
+    pub network: Option<&'static str>,
+    /// tr σ / 2 of that network: equals `pressure` when the network satisfies the pressure row.
+    pub network_pressure: Option<f64>,
+    /// |σ_xy − σ_yx| / p: zero for a network in torque balance (up to the overlaps).
+    pub asymmetry: Option<f64>,
+    /// σ of the file's own forces (when it has them), as `stress`.
+    pub file_stress: Option<[f64; 4]>,
+}
+
+/// σ = (1/A) Σ_c (f_n n − f_t t) ⊗ ℓ_c n of a torus' forces (the force of a on b times the
+/// branch vector from a to b).
+pub fn cell_stress(
+    p: &Packing,
+    net: &ContactNetwork,
+    sys: &stability::StabilitySystem,
+    f_n: &[f64],
+    f_t: &[f64],
+) -> [f64; 4] {
+    let l = stability::branch_lengths(p, net);
+    let area = p.boundary.cell().map_or(1.0, |c| c.lx * c.ly);
+    let mut s = [0.0; 4];
+    for c in 0..net.k() {
+        let n = sys.normals[c];
+        let t = [-n[1], n[0]];
+        let f = [f_n[c] * n[0] - f_t[c] * t[0], f_n[c] * n[1] - f_t[c] * t[1]];
+        let d = [l[c] * n[0], l[c] * n[1]];
+        s[0] += f[0] * d[0];
+        s[1] += f[0] * d[1];
+        s[2] += f[1] * d[0];
+        s[3] += f[1] * d[1];
+    }
+    s.map(|v| v / area)
 }
 
 /// What the forces section computes.
@@ -77,6 +127,9 @@ pub struct ForcesParams {
     pub mu_roll: Option<f64>,
     /// Bisect for the smallest μ_r at μ.
     pub mu_roll_min: bool,
+    /// The pressure of a torus (N/m; `None`: the file's forces', else 1 N/m).
+    #[serde(default)]
+    pub pressure: Option<f64>,
     pub solve: SolveParams,
     pub cone: ConeParams,
 }
@@ -94,8 +147,9 @@ pub fn forces_report(
     let (mu, want_mu_min, sp, cp) = (fp.mu, fp.mu_min, &fp.solve, &fp.cone);
     let mr = fp.mu_roll.filter(|&m| m > 0.0);
     let (mut cone_rigid, mut mrm) = (None, None);
-    let sys = stability::assemble(p, net);
-    let mut tangential = forces::tangential(p, net, rows, order, sp);
+    let sys = stability::assemble_at(p, net, fp.pressure);
+    let mut tangential =
+        forces::tangential(p, net, rows, &loop_rows.torque_rows_dropped, order, sp);
     tangential.dropped = loop_rows.dropped.clone();
     tangential.drop_safety = Some(loop_rows.safety);
     let normal = tangential
@@ -152,7 +206,40 @@ pub fn forces_report(
             });
         }
     }
+    let cell_stress = sys.pressure.as_ref().map(|pr| {
+        let file: Option<(Vec<f64>, Vec<f64>)> =
+            net.contacts.iter().any(|c| c.force.is_some()).then(|| {
+                net.contacts
+                    .iter()
+                    .map(|c| c.force.map_or((0.0, 0.0), |f| (f.f_n, f.f_t)))
+                    .unzip()
+            });
+        let found = cone
+            .as_ref()
+            .and_then(|c| Some((c.f_n.clone()?, c.f_t.clone().unwrap_or(vec![0.0; net.k()]))));
+        let file_stress = file.as_ref().map(|(n, t)| cell_stress(p, net, &sys, n, t));
+        let (net_name, forces) = match (found, file) {
+            (Some(f), _) => (Some("cone"), Some(f)),
+            (None, Some(f)) => (Some("file"), Some(f)),
+            _ => (None, None),
+        };
+        let stress = forces
+            .as_ref()
+            .map(|(n, t)| cell_stress(p, net, &sys, n, t));
+        CellStress {
+            pressure: pr.value,
+            pressure_source: pr.source,
+            area: pr.area,
+            dropped_force_rows: 2 * sys.dropped_force_rows.len(),
+            network: net_name,
+            network_pressure: stress.map(|s| (s[0] + s[3]) / 2.0),
+            asymmetry: stress.map(|s| (s[1] - s[2]).abs() / pr.value),
+            stress,
+            file_stress,
+        }
+    });
     ForcesReport {
+        cell_stress,
         model: if mr.is_some() || tangential.moments_included {
             "rigid+moments"
         } else {

@@ -16,6 +16,20 @@
 //! with s = +1 if i = a and −1 if i = b, and w_i = −m_i g (the support the contacts must give:
 //! (0, m_i · 9.81) under standard gravity).
 //!
+//! # A torus: two dependent force rows per component, and the pressure row
+//! In a cell periodic along both axes every contact force is internal, so the 2g force rows
+//! of a component sum to zero along x and along y (a rigid translation does no work): two
+//! rows per component are dependent, and they are left out (the last grain's, the component's
+//! highest vertex; `dropped_force_rows`). What the rows then leave free is the scale: with no
+//! weight, f = 0 balances, and any multiple of a network does. The cell's pressure fixes it.
+//! The stress of a periodic cell of area A is σ = (1/A) Σ_c f_c ⊗ d_c, d_c the branch vector
+//! of contact c through its image (the virial; Christoffersen, Mehrabadi and Nemat-Nasser,
+//! J. Appl. Mech. 48, 339, 1981); for disks d_c = ℓ_c n_c (ℓ_c = |d_c|, the sum of the radii
+//! less the overlap), so f_c · d_c = f_n ℓ_c and the 2D pressure p = tr σ / 2 gives one more
+//! row, **Σ_c f_n ℓ_c = 2 A p** (p a force per length, N/m), stored divided by the mean ℓ so
+//! its coefficients are about 1 (`pressure`). p is the one given, else the one the file's
+//! contact forces have, else 1 N/m: feasibility and mobilization do not depend on it.
+//!
 //! # Loop rows
 //! For an odd loop the row is α = Σ f_t (+1 on each contact), for an even loop β = Σ (−1)^n f_t
 //! along its walk (+1 on the walk's first contact, the walk starting at the loop's lowest
@@ -59,6 +73,123 @@ pub struct StabilitySystem {
     /// R_eff = r_a r_b / (r_a + r_b) of each contact (r_a for a wall contact): the lever of the
     /// rolling resistance, |M| ≤ μ_r R_eff f_n.
     pub r_eff: Vec<f64>,
+    /// A torus: the pressure row, the last row of A₁ (and of w; A₂ has none there).
+    pub pressure: Option<PressureRow>,
+    /// A torus: the grains whose two force rows were left out (one per component).
+    pub dropped_force_rows: Vec<u32>,
+}
+
+/// The pressure row of a torus (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PressureRow {
+    /// p (N/m).
+    pub value: f64,
+    /// `given`, `file forces` or `unit` (1 N/m: the scale only).
+    pub source: &'static str,
+    /// The cell's area A (m²).
+    pub area: f64,
+    /// Mean ℓ_c (m): the row is Σ f_n ℓ_c/ℓ̄ = 2Ap/ℓ̄.
+    pub mean_branch: f64,
+    /// Its index in A₁ and w.
+    pub row: u32,
+}
+
+/// Branch length ℓ_c = |d_c| of each contact through its image (0 for a wall contact).
+pub fn branch_lengths(p: &Packing, net: &ContactNetwork) -> Vec<f64> {
+    net.contacts
+        .iter()
+        .map(|c| match c.wall {
+            Some(_) => 0.0,
+            None => {
+                let (da, db) = (
+                    &p.disks[net.grain[c.a as usize].idx()],
+                    &p.disks[net.grain[c.b as usize].idx()],
+                );
+                let (v, _) = p.boundary.min_image([db.x - da.x, db.y - da.y]);
+                (v[0] * v[0] + v[1] * v[1]).sqrt()
+            }
+        })
+        .collect()
+}
+
+/// The pressure of a torus' contact forces, Σ f_n ℓ_c / 2A (N/m); `None` off a torus or
+/// without forces.
+pub fn pressure_of_forces(p: &Packing, net: &ContactNetwork) -> Option<f64> {
+    let c = p
+        .boundary
+        .cell()
+        .filter(|_| p.boundary.bodies().is_empty())?;
+    if !net.contacts.iter().any(|c| c.force.is_some()) {
+        return None;
+    }
+    let l = branch_lengths(p, net);
+    let s: f64 = net
+        .contacts
+        .iter()
+        .zip(&l)
+        .map(|(c, l)| c.force.map_or(0.0, |f| f.f_n) * l)
+        .sum();
+    Some(s / (2.0 * c.lx * c.ly))
+}
+
+/// [`assemble`] with the pressure of a torus given (N/m; `None`: the file's, else 1 N/m).
+pub fn assemble_at(p: &Packing, net: &ContactNetwork, pressure: Option<f64>) -> StabilitySystem {
+    let mut s = assemble(p, net);
+    let Some(cell) = p.boundary.cell().filter(|_| net.bodies.is_empty()) else {
+        return s;
+    };
+    // Two dependent force rows per component: drop its highest grain's.
+    let drop = net.free_component_roots();
+    let removed: std::collections::HashSet<u32> =
+        drop.iter().flat_map(|&v| [2 * v, 2 * v + 1]).collect();
+    let mut map = vec![u32::MAX; s.a1.nrows];
+    let mut next = 0u32;
+    for (r, m) in map.iter_mut().enumerate() {
+        if !removed.contains(&(r as u32)) {
+            *m = next;
+            next += 1;
+        }
+    }
+    for t in [&mut s.a1, &mut s.a2] {
+        t.entries.retain(|e| map[e.0 as usize] != u32::MAX);
+        for e in &mut t.entries {
+            e.0 = map[e.0 as usize];
+        }
+        t.nrows = next as usize;
+    }
+    s.w = (0..map.len())
+        .filter(|&r| map[r] != u32::MAX)
+        .map(|r| s.w[r])
+        .collect();
+    s.dropped_force_rows = drop;
+    // The pressure row.
+    let l = branch_lengths(p, net);
+    let mean = if l.is_empty() {
+        1.0
+    } else {
+        (l.iter().sum::<f64>() / l.len() as f64).max(f64::MIN_POSITIVE)
+    };
+    let (value, source) = match (pressure, pressure_of_forces(p, net)) {
+        (Some(v), _) => (v, "given"),
+        (None, Some(v)) if v > 0.0 && v.is_finite() => (v, "file forces"),
+        _ => (1.0, "unit"),
+    };
+    let area = cell.lx * cell.ly;
+    let row = next;
+    for (c, lc) in l.iter().enumerate() {
+        s.a1.entries.push((row, c as u32, lc / mean));
+    }
+    s.a1.nrows += 1;
+    s.a2.nrows += 1;
+    s.w.push(2.0 * area * value / mean);
+    s.pressure = Some(PressureRow {
+        value,
+        source,
+        area,
+        mean_branch: mean,
+        row,
+    });
+    s
 }
 
 /// Unit normal of each contact, from `a` towards `b`.
@@ -81,7 +212,8 @@ pub fn normals(p: &Packing, net: &ContactNetwork) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// Assemble A₁, A₂, A₃ and w. O(k).
+/// Assemble A₁, A₂, A₃ and w: all 2g force rows, no pressure row (a torus needs
+/// [`assemble_at`]). O(k).
 pub fn assemble(p: &Packing, net: &ContactNetwork) -> StabilitySystem {
     let (g, k) = (net.g, net.k());
     let normals = normals(p, net);
@@ -140,6 +272,8 @@ pub fn assemble(p: &Packing, net: &ContactNetwork) -> StabilitySystem {
         normals,
         radius,
         r_eff,
+        pressure: None,
+        dropped_force_rows: Vec::new(),
     }
 }
 

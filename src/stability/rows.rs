@@ -111,6 +111,10 @@ pub struct LoopRows<'a> {
     pub dropped_faces: Vec<usize>,
     /// The dropped loop (faces).
     pub dropped: Option<Dropped>,
+    /// Torque rows (grain vertices) left out because they depend on the others: one per
+    /// bipartite component with no boundary body, which only a fully periodic cell has (see
+    /// [`ContactNetwork::free_bipartite_components`]). Empty in a box.
+    pub torque_rows_dropped: Vec<usize>,
     /// The relation between the face rows (faces).
     pub safe_drops: Option<SafeDrops>,
     pub safety: DropSafety,
@@ -133,6 +137,7 @@ impl<'a> LoopRows<'a> {
                 loops: ls.iter().collect(),
                 extra: Vec::new(),
                 dropped_faces: Vec::new(),
+                torque_rows_dropped: Vec::new(),
                 rows: (0..ls.len()).collect(),
                 dropped: None,
                 safe_drops: None,
@@ -169,6 +174,7 @@ impl<'a> LoopRows<'a> {
                     set: "faces",
                     extra: Vec::new(),
                     dropped_faces: pick.into_iter().collect(),
+                    torque_rows_dropped: Vec::new(),
                     rows: (0..loops.len()).filter(|&i| Some(i) != pick).collect(),
                     dropped: pick.map(|i| Dropped {
                         index: i,
@@ -183,6 +189,13 @@ impl<'a> LoopRows<'a> {
                 }
             }
         }
+    }
+
+    /// The augmented matrix of these rows: [A₃/r without the dropped torque rows; loop rows].
+    pub fn matrix(&self, net: &ContactNetwork) -> crate::exact::IntMatrix {
+        let mut m = augmented(net, &self.row_loops());
+        remove_rows(&mut m.rows, &self.torque_rows_dropped);
+        m
     }
 
     /// The loops of the rows, in order.
@@ -235,8 +248,10 @@ impl<'a> LoopRows<'a> {
             .filter(|(j, &i)| i < loops.len() && !kept[g + j])
             .map(|(_, &i)| i)
             .collect();
+        let torque_rows_dropped: Vec<usize> = (0..g).filter(|&i| !kept[i]).collect();
         let full = e.rank() == net.k();
         LoopRows {
+            torque_rows_dropped,
             set: "faces",
             dropped: dropped_faces.first().map(|&i| Dropped {
                 index: i,
@@ -257,6 +272,19 @@ impl<'a> LoopRows<'a> {
             time_ms: t0.elapsed().as_secs_f64() * 1e3,
         }
     }
+}
+
+/// Remove the entries at the sorted indices `skip` from `v`.
+pub fn remove_rows<T>(v: &mut Vec<T>, skip: &[usize]) {
+    if skip.is_empty() {
+        return;
+    }
+    let mut i = 0;
+    v.retain(|_| {
+        let keep = skip.binary_search(&i).is_err();
+        i += 1;
+        keep
+    });
 }
 
 /// A point per grain (its centre): the column order of the relation.

@@ -6,8 +6,8 @@
 //! determinants with big integers. The loop rows and the safe drops come from
 //! [`super::rows`].
 
+use super::incidence;
 use super::rows::{DropSafety, Dropped, LoopRows, SafeDrops};
-use super::{augmented, incidence};
 use crate::contact::ContactNetwork;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::exact_null_vector;
@@ -86,6 +86,9 @@ pub struct Theorems {
     pub augmented_rank: RankCheck,
     /// Whether the augmented matrix is square and nonsingular.
     pub nonsingular: bool,
+    /// Torque rows left out as dependent (one per bipartite component without a boundary body:
+    /// a fully periodic cell only; see `LoopRows::torque_rows_dropped`).
+    pub torque_rows_dropped: usize,
     /// When singular: an exact null vector and what it touches.
     pub null_vector: Option<NullVector>,
     /// det = 2 (odd) or 0 (even) for every loop's own matrix.
@@ -273,14 +276,16 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     time.insert("single_loops".into(), t0.elapsed().as_secs_f64() * 1e3);
 
     let t = Instant::now();
-    let (a3_rank, _) = rank_check(&incidence(net), &order, g);
+    // A bipartite component with no boundary body (a torus only) loses one rank.
+    let free_bipartite = net.free_bipartite_components().len();
+    let (a3_rank, _) = rank_check(&incidence(net), &order, g - free_bipartite);
     time.insert("a3_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     if rows.set == "faces" {
         time.insert("relation".into(), rows.time_ms);
     }
     let row_loops = rows.row_loops();
     let t = Instant::now();
-    let m = augmented(net, &row_loops);
+    let m = rows.matrix(net);
     let (aug, e) = rank_check(&m, &order, k);
     let nonsingular = aug.holds && m.nrows() == k;
     let null = if aug.rank < k {
@@ -297,6 +302,7 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
         drop_safety: rows.safety,
         dropped_faces: rows.dropped_faces.clone(),
         winding_rows: rows.rows.iter().filter(|&&i| i >= rows.loops.len()).count(),
+        torque_rows_dropped: rows.torque_rows_dropped.len(),
         safe_drops: rows.safe_drops.clone(),
         augmented_rank: aug,
         nonsingular,
@@ -312,6 +318,7 @@ mod tests {
     use crate::contact::{detect, ContactParams};
     use crate::loops::faces::faces;
     use crate::scene::generate;
+    use crate::stability::augmented;
     use crate::stability::rows::LoopChoice;
     use proptest::prelude::*;
 

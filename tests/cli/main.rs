@@ -5,6 +5,7 @@ use std::process::{Command, Output};
 
 mod adversarial;
 mod fuzz_replay;
+mod periodic;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -281,8 +282,9 @@ fn json_files(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn schema_accepts_every_good_fixture() {
     let (schemas, idx) = schema();
-    let files = json_files(&root().join("fixtures"));
-    assert!(files.len() >= 6);
+    let mut files = json_files(&root().join("fixtures"));
+    files.extend(json_files(&root().join("fixtures/periodic")));
+    assert!(files.len() >= 10);
     for f in files {
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();

@@ -1,0 +1,201 @@
+//! Periodic cells end to end: hand-made lattices on the torus, whose counts and ranks follow
+//! from their structure, and the LAMMPS peer's 500-disk packing compressed in a periodic cell
+//! (`fixtures/periodic/`, made by `../shared/peers/lammps/periodic/in.torus`), whose contact
+//! count, rattlers and pressure tensor LAMMPS printed.
+
+use super::{hyperstat, report};
+
+/// LAMMPS' `compute pressure NULL virial` at the end of the run (STAGE_END line): P, Pxx, Pyy,
+/// Pxy in N/m.
+const LAMMPS_P: [f64; 4] = [9.99927005868, 10.0590166911, 9.93952342621, -0.161220236541];
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs().max(1e-300)
+}
+
+/// Euler on the torus: k = g + λ (ε = 0), and the faces alone make a square, nonsingular
+/// augmented system on a disordered packing; the counts are LAMMPS' own.
+#[test]
+fn torus_euler_has_epsilon_zero_and_the_faces_make_a_square_system() {
+    for args in [
+        vec!["fixtures/periodic/torus-500.dump"],
+        vec![
+            "fixtures/periodic/torus-500.dump",
+            "--lammps-local",
+            "fixtures/periodic/torus-500-local.dump",
+        ],
+        vec!["fixtures/periodic/torus-500.json"],
+    ] {
+        let r = report(&args);
+        let e = &r["euler"];
+        assert_eq!(e["topology"], "torus", "{args:?}");
+        assert_eq!(e["epsilon"], 0);
+        assert_eq!(e["holds"], true);
+        // LAMMPS: Npp = 839 contacts, Nratt = 43 grains with fewer than 2 contacts.
+        assert_eq!(r["contacts"], 839, "{args:?}");
+        assert_eq!(r["rattlers"], 43, "{args:?}");
+        let k = e["k"].as_u64().unwrap();
+        assert_eq!(k, e["g"].as_u64().unwrap() + e["lambda"].as_u64().unwrap());
+        let t = &r["theorems"];
+        assert_eq!(t["nonsingular"], true, "{args:?}");
+        assert_eq!(t["augmented_rank"]["rank"].as_u64().unwrap(), k);
+        assert_eq!(t["dropped_faces"], serde_json::json!([]));
+    }
+}
+
+/// Positions only: the contacts of DEM output are its overlaps (the `auto` rule), and the
+/// report says so; the gap rule is what a hand-made lattice gets.
+#[test]
+fn dem_output_gets_the_overlap_rule_and_exact_geometry_the_gap_rule() {
+    let r = report(&["fixtures/periodic/torus-500.dump"]);
+    assert_eq!(r["input"]["contact_rule"], "overlap");
+    assert_eq!(r["params"]["contacts"]["rule"], "auto");
+    let r = report(&["fixtures/periodic/square-4x4.json"]);
+    assert_eq!(r["input"]["contact_rule"], "gap");
+    // Forcing the overlap rule on exactly touching disks leaves no contact at all.
+    let out = hyperstat(&[
+        "analyze",
+        "fixtures/periodic/square-4x4.json",
+        "--contact-rule",
+        "overlap",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+/// The pressure of the file's forces, Σ f_n ℓ / 2A, and their stress tensor are LAMMPS' virial
+/// pressure; the cone's network satisfies the pressure row and is in torque balance.
+#[test]
+fn the_stress_of_the_file_forces_is_the_lammps_virial() {
+    let r = report(&["fixtures/periodic/torus-500.json", "--mu", "0.1"]);
+    let cs = &r["forces"]["cell_stress"];
+    assert_eq!(cs["pressure_source"], "file forces");
+    assert!(
+        close(cs["pressure"].as_f64().unwrap(), LAMMPS_P[0], 1e-9),
+        "{cs}"
+    );
+    let fs: Vec<f64> = cs["file_stress"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(close(fs[0], LAMMPS_P[1], 1e-9), "{fs:?}");
+    assert!(close(fs[3], LAMMPS_P[2], 1e-9), "{fs:?}");
+    assert!(close(fs[1], LAMMPS_P[3], 1e-8), "{fs:?}");
+    assert!(close(fs[2], LAMMPS_P[3], 1e-8), "{fs:?}");
+    assert_eq!(r["forces"]["feasible"], "feasible");
+    assert!(close(
+        cs["network_pressure"].as_f64().unwrap(),
+        LAMMPS_P[0],
+        1e-9
+    ));
+    assert!(cs["asymmetry"].as_f64().unwrap() < 1e-6);
+    assert_eq!(cs["dropped_force_rows"], 2);
+    // The input's own forces lie in the cone at the μ LAMMPS used.
+    assert_eq!(r["forces"]["input_in_cone"]["violations"], 0);
+}
+
+/// `--pressure` sets the scale: the cone network's pressure is the one given.
+#[test]
+fn a_given_pressure_sets_the_scale_of_the_network() {
+    let r = report(&[
+        "fixtures/periodic/torus-500.dump",
+        "--mu",
+        "0.1",
+        "--pressure",
+        "250",
+    ]);
+    let cs = &r["forces"]["cell_stress"];
+    assert_eq!(cs["pressure_source"], "given");
+    assert!(
+        close(cs["network_pressure"].as_f64().unwrap(), 250.0, 1e-9),
+        "{cs}"
+    );
+    let out = hyperstat(&[
+        "analyze",
+        "fixtures/periodic/torus-500.dump",
+        "--pressure=-1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pressure"));
+}
+
+/// A square lattice of 4 × 4 on the torus is bipartite with no boundary body: the torque rows
+/// have one dependency (rank g − 1), one is left out, and with the two winding cycles the
+/// system is square and nonsingular. The 3 × 3 lattice is not bipartite (its winding cycles
+/// are odd): rank g, and the faces alone make it square.
+#[test]
+fn a_bipartite_torus_loses_one_torque_rank_and_the_windings_restore_it() {
+    let r = report(&["fixtures/periodic/square-4x4.json"]);
+    let t = &r["theorems"];
+    assert_eq!(r["grains"], 16);
+    assert_eq!(r["contacts"], 32);
+    assert_eq!(t["a3_rank"]["rank"], 15);
+    assert_eq!(t["a3_rank"]["expected"], 15);
+    assert_eq!(t["torque_rows_dropped"], 1);
+    assert_eq!(t["winding_rows"], 2);
+    assert_eq!(t["augmented_rank"]["rows"], 32);
+    assert_eq!(t["nonsingular"], true);
+    let r = report(&["fixtures/periodic/square-3x3.json"]);
+    let t = &r["theorems"];
+    assert_eq!(t["a3_rank"]["rank"], 9);
+    assert_eq!(t["torque_rows_dropped"], 0);
+    assert_eq!(t["winding_rows"], 0);
+    assert_eq!(t["nonsingular"], true);
+}
+
+/// The triangular lattice on a 4 × 4 torus is a true exception: even with every independent
+/// face and both winding cycles the augmented system is singular (the lattice's three contact
+/// directions carry a uniform f_t = (a, b, −a − b) with zero torque and zero loop sums), and
+/// the report proves it with an exact null vector.
+#[test]
+fn the_triangular_torus_is_singular_with_an_exact_null_vector() {
+    let r = report(&["fixtures/periodic/triangular-4x4.json"]);
+    let t = &r["theorems"];
+    assert_eq!(r["contacts"], 48);
+    assert_eq!(r["euler"]["lambda"], 32);
+    assert_eq!(t["nonsingular"], false);
+    assert!(t["augmented_rank"]["rank"].as_u64().unwrap() < 48);
+    assert_eq!(t["null_vector"]["exact"], true);
+}
+
+/// A torus carries no net weight: explicit gravity is refused with one line naming the field.
+#[test]
+fn gravity_on_a_torus_is_refused() {
+    let dir = std::env::temp_dir().join(format!("hs-torus-g-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("g.json");
+    let src = std::fs::read_to_string(super::root().join("fixtures/periodic/square-4x4.json"))
+        .unwrap()
+        .replace("\"gravity\": [0, 0]", "\"gravity\": [0, -9.81]");
+    assert!(src.contains("-9.81"));
+    std::fs::write(&f, src).unwrap();
+    let out = hyperstat(&["analyze", f.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("gravity") && e.lines().count() == 1, "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A text file's `# box ... periodic xy` line makes the same torus as the JSON cell.
+#[test]
+fn a_text_box_line_makes_a_periodic_cell() {
+    let j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(super::root().join("fixtures/periodic/square-4x4.json")).unwrap(),
+    )
+    .unwrap();
+    let b = &j["boundary"];
+    let mut txt = format!("# box 0 {} 0 {} periodic xy\n", b["lx"], b["ly"]);
+    for g in j["grains"].as_array().unwrap() {
+        txt += &format!("{} {} {}\n", g["x"], g["y"], g["r"]);
+    }
+    let dir = std::env::temp_dir().join(format!("hs-torus-t-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("sq.txt");
+    std::fs::write(&f, txt).unwrap();
+    let r = report(&[f.to_str().unwrap()]);
+    assert_eq!(r["euler"]["topology"], "torus");
+    assert_eq!(r["contacts"], 32);
+    assert_eq!(r["theorems"]["nonsingular"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}
