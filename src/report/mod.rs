@@ -455,8 +455,20 @@ impl std::fmt::Display for Report {
             let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2e}"));
             writeln!(
                 s,
-                "forces (model: {}; h = 2k − 3g = {}, with moments 3k − 3g = {})",
-                f.model, f.counts.hyperstaticity_rigid, f.counts.hyperstaticity_with_moments
+                "forces (model: {}; h = 2k − 3g = {}, with moments 3k − 3g = {}{})",
+                f.model,
+                f.counts.hyperstaticity_rigid,
+                f.counts.hyperstaticity_with_moments,
+                if f.counts.dependent_rows + f.counts.pressure_rows > 0 {
+                    format!(
+                        "; {} dependent rows, {} pressure row: force networks form a {}-dimensional affine set",
+                        f.counts.dependent_rows,
+                        f.counts.pressure_rows,
+                        f.counts.affine_dimension_rigid
+                    )
+                } else {
+                    String::new()
+                }
             )?;
             writeln!(
                 s,

@@ -1011,3 +1011,23 @@ pub fn figures(
         claims::gibbs(fit5.as_ref()),
     ])
 }
+
+#[cfg(test)]
+mod time_model_tests {
+    use super::*;
+
+    /// The expected time of full mode with two jobs is the measured run's (884 s,
+    /// `reproduce --jobs 2`, README) within 25 %: the model's constants are the measured ones.
+    #[test]
+    fn expected_time_of_full_mode_matches_the_measured_run() {
+        let mut p = ReproduceParams::new(false);
+        p.jobs = 2;
+        let t = expected_seconds(&p);
+        assert!(
+            (884.0 / 1.25..=884.0 * 1.25).contains(&t),
+            "expected {t:.0} s"
+        );
+        p.jobs = 1;
+        assert!(expected_seconds(&p) > 1.5 * t);
+    }
+}

@@ -51,17 +51,33 @@ pub struct Counts {
     pub hyperstaticity_rigid: i64,
     /// 3k − 3g.
     pub hyperstaticity_with_moments: i64,
+    /// Rows of the 3g that depend on the others whatever the geometry: two force rows per
+    /// component with no boundary body (a rigid translation does no work) and one torque row
+    /// per such component that is bipartite. Zero in a box.
+    pub dependent_rows: usize,
+    /// Rows added to fix the scale: the pressure row of a torus (1), else 0.
+    pub pressure_rows: usize,
+    /// 2k − (3g − dependent_rows + pressure_rows): the dimension of the rigid model's affine
+    /// set of force networks when the remaining rows are independent (2k − 3g in a box;
+    /// 2k − 3g + 1 on a non-bipartite torus at a fixed pressure).
+    pub affine_dimension_rigid: i64,
 }
 
 /// The counts of a network.
 pub fn counts(net: &ContactNetwork) -> Counts {
     let (g, k) = (net.g as i64, net.k() as i64);
+    let free = net.free_component_roots().len();
+    let dependent = 2 * free + net.free_bipartite_components().len();
+    let pressure = usize::from(free > 0 && net.bodies.is_empty());
     Counts {
         unknowns_rigid: (2 * k) as usize,
         unknowns_with_moments: (3 * k) as usize,
         equations: (3 * g) as usize,
         hyperstaticity_rigid: 2 * k - 3 * g,
         hyperstaticity_with_moments: 3 * k - 3 * g,
+        dependent_rows: dependent,
+        pressure_rows: pressure,
+        affine_dimension_rigid: 2 * k - (3 * g - dependent as i64 + pressure as i64),
     }
 }
 

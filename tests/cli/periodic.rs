@@ -199,3 +199,23 @@ fn a_text_box_line_makes_a_periodic_cell() {
     assert_eq!(r["theorems"]["nonsingular"], true);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// LAMMPS `boundary p f p` (the peer's `in.mixed`: 800 disks settled on a granular floor,
+/// periodic in x, μ = 0.5 with rolling resistance) loads with no conversion: a cell periodic in
+/// x with the floor as one body, ε = 1, and LAMMPS' own counts (Npp = 1334 pairs, Nfloor = 24
+/// floor contacts, 7 rattlers) from positions alone by the overlap rule.
+#[test]
+fn a_lammps_p_f_p_dump_is_a_cell_with_a_floor() {
+    let r = report(&["fixtures/periodic/pfp-800.dump"]);
+    assert_eq!(r["input"]["cell"]["axes"], "x");
+    assert_eq!(r["input"]["cell"]["lid"], false);
+    assert_eq!(r["input"]["contact_rule"], "overlap");
+    assert_eq!(r["raw"]["contacts"], 1334 + 24);
+    assert_eq!(r["rattlers"], 7);
+    let e = &r["euler"];
+    assert_eq!(e["epsilon"], 1);
+    assert_eq!(e["bodies"], 1);
+    assert_eq!(e["chi"], 2);
+    assert_eq!(e["holds"], true);
+    assert_eq!(r["theorems"]["nonsingular"], true);
+}
