@@ -575,6 +575,9 @@ pub struct LoopsReport {
     pub empty: usize,
     /// Contacts with the same face on both sides (bridges and dangling chains).
     pub bridges: usize,
+    /// Faces whose walk winds around a periodic direction (not disks on the cell's surface: a
+    /// chain spanning the cell, or the free surface of a cell with an open top). 0 in a box.
+    pub winding: usize,
 }
 
 /// The loops of a network: faces, their statistics, Euler.
@@ -587,6 +590,7 @@ pub fn face_report(net: &ContactNetwork, f: &faces::Faces) -> LoopsReport {
         degenerate: f.faces.iter().filter(|l| l.is_degenerate()).count(),
         empty: per_face.iter().filter(|c| c.is_empty()).count(),
         bridges: f.sides.iter().filter(|s| s[0] == s[1]).count(),
+        winding: f.winding.iter().filter(|w| **w).count(),
     }
 }
 

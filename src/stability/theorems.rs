@@ -348,6 +348,49 @@ mod tests {
         }
     }
 
+    /// The LAMMPS peer's 500-disk packing in a periodic cell (`fixtures/periodic/`).
+    fn torus_500() -> Packing {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/periodic/torus-500.dump");
+        crate::scene::load(&path, None, &Default::default())
+            .unwrap()
+            .0
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// On random subnetworks of a jammed torus (each contact kept with probability `keep`,
+        /// then rattlers removed): Euler holds with the torus' ε; rank A₃ = g − (bipartite
+        /// components with no body); the certified greedy rows give a square nonsingular system,
+        /// or the deficiency is proved by an exact null vector.
+        #[test]
+        fn torus_rows_are_square_and_nonsingular_or_an_exact_null_vector_proves_otherwise(keep in 0.7f64..1.0, seed in 0u64..5000) {
+            let p = torus_500();
+            let params = ContactParams::default();
+            let mut rng = crate::rng::Rng::new(seed);
+            let c: Vec<_> = detect(&p, &params).unwrap().into_iter().filter(|_| rng.uniform() < keep).collect();
+            let net = ContactNetwork::build(&p, &c, &params);
+            prop_assume!(net.g > 0);
+            let f = faces(&p, &net);
+            let (e, _) = crate::loops::euler(&net, &f, p.boundary.topology());
+            prop_assert!(e.holds);
+            if e.cellular && e.components == 1 {
+                prop_assert_eq!(e.k as i64, (e.g + e.lambda) as i64 - e.epsilon);
+                prop_assert_eq!(e.epsilon, 0);
+            }
+            let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+            let t = theorems(&p, &net, &f, &rows);
+            prop_assert!(t.a3_rank.holds);
+            prop_assert_eq!(t.torque_rows_dropped, net.free_bipartite_components().len());
+            prop_assert_eq!(t.single_loop_det.failures, 0);
+            if t.nonsingular {
+                prop_assert_eq!(t.augmented_rank.rows, net.k());
+            } else {
+                prop_assert!(t.null_vector.as_ref().is_some_and(|v| v.exact));
+            }
+        }
+    }
+
     /// The rank does not depend on the column order (nested dissection or natural).
     #[test]
     fn rank_is_independent_of_the_column_order() {
