@@ -25,6 +25,7 @@ macro_rules! note {
 mod analyze;
 mod bench;
 mod dem;
+mod jam;
 mod reproduce;
 mod ring;
 mod verify;
@@ -63,6 +64,8 @@ enum Command {
     Settle(dem::SettleArgs),
     /// The μ ladder of one stiffness preset: one packing per stage, a summary CSV, resumable.
     Sweep(dem::SweepArgs),
+    /// Compress disks in a periodic cell to a target pressure (no gravity) and write the packing.
+    Jam(jam::JamArgs),
     /// Run the seed's protocol and write its seven figures, their data and a claims table.
     Reproduce(reproduce::Args),
 }
@@ -98,6 +101,7 @@ pub fn run() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Settle(a) => dem::run_settle(a),
         Command::Sweep(a) => dem::run_sweep(a),
+        Command::Jam(a) => jam::run(a),
         Command::Reproduce(a) => reproduce::run(a),
     };
     match result {

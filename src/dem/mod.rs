@@ -15,6 +15,7 @@
 //! vibration, so it cannot be used alone (the LAMMPS peer's finding).
 
 pub mod force;
+pub mod jam;
 pub mod params;
 pub mod sweep;
 pub mod team;

@@ -219,3 +219,54 @@ fn a_lammps_p_f_p_dump_is_a_cell_with_a_floor() {
     assert_eq!(e["holds"], true);
     assert_eq!(r["theorems"]["nonsingular"], true);
 }
+
+/// `hyperstat jam` makes a packing `analyze` reads: a torus at the target pressure (the pressure
+/// of the written forces is the one the run reports), its forces in the cone at its μ, Euler with
+/// ε = 0; bad parameters are one line and exit 2.
+#[test]
+fn jam_writes_a_periodic_packing_at_its_pressure() {
+    let dir = std::env::temp_dir().join(format!("hs-jam-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("jam.json");
+    let out = hyperstat(&[
+        "jam",
+        "--grains",
+        "60",
+        "--mu",
+        "0.5",
+        "--pressure",
+        "20",
+        "--out",
+        f.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("jammed"), "{text}");
+    let pk: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let p_run = pk["meta"]["outcome"]["pressure"].as_f64().unwrap();
+    assert!((p_run - 20.0).abs() <= 0.01 * 20.0, "{p_run}");
+    let r = report(&[f.to_str().unwrap(), "--mu", "0.5"]);
+    assert_eq!(r["euler"]["epsilon"], 0);
+    assert_eq!(r["euler"]["holds"], true);
+    let cs = &r["forces"]["cell_stress"];
+    assert_eq!(cs["pressure_source"], "file forces");
+    assert!(close(cs["pressure"].as_f64().unwrap(), p_run, 1e-9), "{cs}");
+    assert_eq!(r["forces"]["input_in_cone"]["violations"], 0);
+    assert_eq!(r["forces"]["feasible"], "feasible");
+    let bad = hyperstat(&[
+        "jam",
+        "--mu",
+        "0.5",
+        "--pressure=-3",
+        "--out",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("pressure"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,702 @@
+//! Jamming in a periodic cell: frictional disks compressed to a target pressure, with no
+//! gravity and no wall (the protocol of the frictional-jamming literature).
+//!
+//! # The protocol
+//! N disks (radii U[r_lo, r_hi], or the 1 : 1.4 bidisperse mixture) are placed at random in a
+//! square periodic cell at packing fraction φ₀ (random sequential addition, no overlap), at rest.
+//! The contact law, the presets, the damping and Δt are those of `settle` ([`super::force`],
+//! [`super::params`]). The cell is then driven by a barostat on its side L, in three phases —
+//! the scheme of the LAMMPS peer (`../shared/peers/lammps/periodic/in.torus`: `fix deform`, then
+//! `fix deform/pressure`, then a fixed box):
+//! - **A, compression**: L shrinks at the true strain rate `rate` (1/s), positions scaled
+//!   affinely with it, until the pressure reaches `fa` × p.
+//! - **B, pressure control**: dL/dt = L · gain · (P − p)/p, the rate capped at `max_rate`, until
+//!   the mean P over the last `window` steps is within `p_tol` of p and ⟨E*⟩ < `e_tol_b`.
+//! - **C, relaxation**: the cell fixed, until ⟨E*⟩ < `e_tol`.
+//!
+//! P is the 2D virial pressure of the contact forces, P = Σ_c F_n ℓ_c / (2 L²) (N/m; ℓ_c the
+//! centre distance through the image), what `analyze` computes from the written forces. A
+//! background viscous damping (force −γ v, torque −γ_r ω, with a damping time of `damping_steps`
+//! steps for a mean disk, as the peer) drains the energy the barostat injects; it vanishes in the
+//! static final state, so the written forces are contact forces in balance. E* uses g = 9.81 m/s²
+//! as its energy scale only (there is no gravity).
+//!
+//! Determinism: one thread, forces summed in canonical pair order; the same parameters and seed
+//! give the same bits.
+//!
+//! Cost: O(N) per step (the cell lists of [`crate::contact::cells`] with periodic axes).
+
+use super::force::{contact, History, Law, Side};
+use super::params::DemParams;
+use super::Pair;
+use crate::error::{in_range, in_range_open, require, Result};
+use crate::rng::Rng;
+use crate::scene::{Body, Boundary, Cell, ContactForce, Disk, ListedContact, Packing};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of a jamming run (one place, serialised into the output's `meta`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JamParams {
+    /// Number of disks.
+    pub grains: usize,
+    /// Target pressure p (N/m: the 2D pressure, a force per length).
+    pub pressure: f64,
+    /// Sliding friction μ.
+    pub mu: f64,
+    /// Rolling friction μ_r (0: no rolling resistance, the literature's model).
+    pub mu_roll: f64,
+    /// Stiffness preset (1–15).
+    pub test: u32,
+    pub seed: u64,
+    /// The 1 : 1.4 bidisperse mixture (half small, r = r_lo; half large, r = 1.4 r_lo) instead
+    /// of radii U[r_lo, r_hi].
+    pub bidisperse: bool,
+    /// Radii (m): U[r_lo, r_hi] (the seed's 0.1–0.15 mm).
+    pub r_lo: f64,
+    pub r_hi: f64,
+    /// Initial packing fraction φ₀ (random sequential addition; at most 0.5).
+    pub phi0: f64,
+    /// Phase A: true strain rate of the compression (1/s).
+    pub rate: f64,
+    /// Phase A ends at this fraction of p.
+    pub fa: f64,
+    /// Phase B: gain of the barostat (1/s) and the largest strain rate (1/s).
+    pub gain: f64,
+    pub max_rate: f64,
+    /// Phase B ends when the mean P over the window is within this fraction of p.
+    pub p_tol: f64,
+    /// ⟨E*⟩ bound that ends phase B, and the one that ends phase C.
+    pub e_tol_b: f64,
+    pub e_tol: f64,
+    /// Averaging window (steps) of ⟨P⟩ and ⟨E*⟩.
+    pub window: u64,
+    /// Background damping time, in steps, for a disk of the mean mass.
+    pub damping_steps: f64,
+    /// Step limit of the whole run.
+    pub max_steps: u64,
+}
+
+impl JamParams {
+    /// The defaults: the seed's radii, preset `test`, μ_r = 0, the peer's protocol constants.
+    pub fn new(grains: usize, pressure: f64, mu: f64, test: u32, seed: u64) -> JamParams {
+        JamParams {
+            grains,
+            pressure,
+            mu,
+            mu_roll: 0.0,
+            test,
+            seed,
+            bidisperse: false,
+            r_lo: 1e-4,
+            r_hi: 1.5e-4,
+            phi0: 0.4,
+            rate: 1.0,
+            fa: 0.5,
+            gain: 0.02,
+            max_rate: 0.05,
+            p_tol: 0.01,
+            e_tol_b: 1e-8,
+            e_tol: 1e-14,
+            window: 10_000,
+            damping_steps: 1000.0,
+            max_steps: 20_000_000,
+        }
+    }
+
+    /// Check every parameter.
+    pub fn validate(&self) -> Result<()> {
+        super::check_grains(self.grains)?;
+        in_range_open("pressure", self.pressure, 0.0, 1e30)?;
+        in_range("mu", self.mu, 0.0, 1e12)?;
+        in_range("mu-roll", self.mu_roll, 0.0, 1e12)?;
+        require((1..=15).contains(&self.test), "test", || {
+            format!("stiffness presets are 1 to 15, got {}", self.test)
+        })?;
+        in_range_open("r-lo", self.r_lo, 1e-100, 1e100)?;
+        in_range("r-hi", self.r_hi, self.r_lo, 1e100)?;
+        in_range_open("phi0", self.phi0, 0.0, 0.5)?;
+        in_range_open("rate", self.rate, 0.0, 1e12)?;
+        in_range_open("fa", self.fa, 0.0, 1.0)?;
+        in_range_open("gain", self.gain, 0.0, 1e12)?;
+        in_range_open("max-rate", self.max_rate, 0.0, 1e12)?;
+        in_range_open("p-tol", self.p_tol, 0.0, 1.0)?;
+        in_range_open("e-tol", self.e_tol, 0.0, 1e6)?;
+        in_range_open("e-tol-b", self.e_tol_b, 0.0, 1e6)?;
+        in_range_open("damping-steps", self.damping_steps, 0.0, 1e12)?;
+        require(self.window >= 100, "window", || {
+            format!(
+                "the averaging window must be at least 100 steps, got {}",
+                self.window
+            )
+        })?;
+        require(self.max_steps > 0, "max-steps", || {
+            "must be positive".into()
+        })
+    }
+
+    /// The DEM parameters of the contact law (the preset at μ, with μ_r).
+    pub fn dem(&self) -> DemParams {
+        let mut d = DemParams::preset(self.test, self.mu).expect("a validated preset");
+        d.mu_roll = self.mu_roll;
+        d
+    }
+}
+
+/// The phase of the protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    Compress,
+    Control,
+    Relax,
+    Done,
+}
+
+/// The state of a jamming run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Jam {
+    pub params: JamParams,
+    /// Side of the square cell (m).
+    pub l: f64,
+    pub r: Vec<f64>,
+    pub x: Vec<[f64; 2]>,
+    pub v: Vec<[f64; 2]>,
+    pub w: Vec<f64>,
+    f: Vec<[f64; 2]>,
+    tq: Vec<f64>,
+    pairs: Vec<Pair>,
+    x_build: Vec<[f64; 2]>,
+    l_build: f64,
+    pub phase: Phase,
+    pub step: u64,
+    /// The pressure of the last force evaluation (N/m).
+    pub p: f64,
+    /// Sums over the current window: P and E* (sampled every step).
+    sum_p: f64,
+    sum_e: f64,
+    in_window: u64,
+    /// The last window's means.
+    pub mean_p: f64,
+    pub mean_e: f64,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JamOutcome {
+    /// `done` when phase C ended; `compress`, `control` or `relax` when the step limit came
+    /// first (the run did not jam to the target).
+    pub phase: Phase,
+    pub steps: u64,
+    pub physical_time_s: f64,
+    /// Final pressure (N/m), its ratio to the target and whether it is within `p_tol`.
+    pub pressure: f64,
+    pub pressure_ratio: f64,
+    pub pressure_reached: bool,
+    /// p / kⁿ.
+    pub pressure_over_kn: f64,
+    pub phi: f64,
+    pub l: f64,
+    /// ⟨E*⟩ of the last window.
+    pub e_star: f64,
+    pub contacts: usize,
+}
+
+impl Jam {
+    /// Disks placed at random in the cell at φ₀ (random sequential addition with a hashed grid,
+    /// expected O(N)), at rest.
+    pub fn new(p: JamParams) -> Result<Jam> {
+        p.validate()?;
+        let mut rng = Rng::new(p.seed);
+        let n = p.grains;
+        let mut r: Vec<f64> = (0..n)
+            .map(|k| {
+                if p.bidisperse {
+                    if k % 2 == 0 {
+                        p.r_lo
+                    } else {
+                        1.4 * p.r_lo
+                    }
+                } else {
+                    rng.range(p.r_lo, p.r_hi)
+                }
+            })
+            .collect();
+        // Place the large disks first: sequential addition jams early on small gaps.
+        r.sort_by(|a, b| b.total_cmp(a));
+        let area: f64 = r.iter().map(|r| std::f64::consts::PI * r * r).sum();
+        let l = (area / p.phi0).sqrt();
+        let r_max = r.iter().copied().fold(0.0, f64::max);
+        let h = 2.0 * r_max;
+        let cells = ((l / h).floor() as usize).max(1);
+        let cs = l / cells as f64;
+        let mut grid: std::collections::HashMap<(usize, usize), Vec<usize>> = Default::default();
+        let mut x: Vec<[f64; 2]> = Vec::with_capacity(n);
+        let wrap = |d: f64| d - l * (d / l).round();
+        for (k, &rk) in r.iter().enumerate() {
+            let mut tries = 0u64;
+            loop {
+                tries += 1;
+                require(tries <= 100_000, "phi0", || {
+                    format!(
+                        "random sequential addition found no room for disk {k} of {n} at φ₀ = {}: lower --phi0",
+                        p.phi0
+                    )
+                })?;
+                let c = [rng.range(0.0, l), rng.range(0.0, l)];
+                let (gx, gy) = (
+                    ((c[0] / cs) as usize).min(cells - 1),
+                    ((c[1] / cs) as usize).min(cells - 1),
+                );
+                let mut free = true;
+                'scan: for dx in [cells - 1, 0, 1] {
+                    for dy in [cells - 1, 0, 1] {
+                        let key = ((gx + dx) % cells, (gy + dy) % cells);
+                        for &o in grid.get(&key).map_or(&[][..], |v| &v[..]) {
+                            let (ex, ey) = (wrap(x[o][0] - c[0]), wrap(x[o][1] - c[1]));
+                            let s = r[o] + rk;
+                            if ex * ex + ey * ey < s * s {
+                                free = false;
+                                break 'scan;
+                            }
+                        }
+                    }
+                }
+                if free {
+                    grid.entry((gx, gy)).or_default().push(k);
+                    x.push(c);
+                    break;
+                }
+            }
+        }
+        Ok(Jam {
+            params: p,
+            l,
+            v: vec![[0.0; 2]; n],
+            w: vec![0.0; n],
+            f: vec![[0.0; 2]; n],
+            tq: vec![0.0; n],
+            pairs: Vec::new(),
+            x_build: x.clone(),
+            l_build: l,
+            x,
+            r,
+            phase: Phase::Compress,
+            step: 0,
+            p: 0.0,
+            sum_p: 0.0,
+            sum_e: 0.0,
+            in_window: 0,
+            mean_p: 0.0,
+            mean_e: f64::INFINITY,
+        })
+    }
+
+    fn mass(&self, i: usize) -> f64 {
+        self.params.dem().density * std::f64::consts::PI * self.r[i] * self.r[i]
+    }
+
+    /// Packing fraction.
+    pub fn phi(&self) -> f64 {
+        self.r
+            .iter()
+            .map(|r| std::f64::consts::PI * r * r)
+            .sum::<f64>()
+            / (self.l * self.l)
+    }
+
+    /// E* = KE / (N m̄ g d̄), g = 9.81 m/s² as the scale.
+    pub fn e_star(&self) -> f64 {
+        let n = self.r.len() as f64;
+        let (mut ke, mut m_sum) = (0.0, 0.0);
+        for i in 0..self.r.len() {
+            let m = self.mass(i);
+            m_sum += m;
+            ke += 0.5 * m * (self.v[i][0].powi(2) + self.v[i][1].powi(2))
+                + 0.25 * m * self.r[i].powi(2) * self.w[i].powi(2);
+        }
+        let dbar = 2.0 * self.r.iter().sum::<f64>() / n;
+        ke / (m_sum * 9.81 * dbar)
+    }
+
+    /// The pairs closer than r_i + r_j + skin through the minimum image, histories kept.
+    fn rebuild(&mut self, skin: f64) {
+        let near =
+            crate::contact::cells::near_pairs(&self.x, &self.r, skin, [Some(self.l), Some(self.l)]);
+        let old = std::mem::take(&mut self.pairs);
+        let mut oi = 0usize;
+        let mut pairs = Vec::with_capacity(near.len());
+        for (i, j) in near {
+            while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
+                oi += 1;
+            }
+            if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
+                pairs.push(old[oi]);
+            } else {
+                pairs.push(Pair {
+                    i,
+                    j,
+                    ..Default::default()
+                });
+            }
+        }
+        self.pairs = pairs;
+        self.x_build.clone_from(&self.x);
+        self.l_build = self.l;
+    }
+
+    /// Forces, torques (contacts in canonical pair order, then the background damping) and the
+    /// virial pressure.
+    fn forces(&mut self, law: &Law, gamma: f64, gamma_r: f64) {
+        let n = self.r.len();
+        let l = self.l;
+        let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
+        let (f, tq) = (&mut self.f, &mut self.tq);
+        for i in 0..n {
+            f[i] = [-gamma * v[i][0], -gamma * v[i][1]];
+            tq[i] = -gamma_r * w[i];
+        }
+        let mut virial = 0.0;
+        for p in self.pairs.iter_mut() {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let mut dx = x[j][0] - x[i][0];
+            let mut dy = x[j][1] - x[i][1];
+            dx -= l * (dx / l).round();
+            dy -= l * (dy / l).round();
+            let sum = r[i] + r[j];
+            let d2 = dx * dx + dy * dy;
+            if d2 >= sum * sum {
+                p.h = History::default();
+                p.touching = false;
+                continue;
+            }
+            let d = d2.sqrt();
+            let nn = [dx / d, dy / d];
+            let si = Side {
+                v: v[i],
+                w: w[i],
+                r: r[i],
+            };
+            let sj = Side {
+                v: v[j],
+                w: w[j],
+                r: r[j],
+            };
+            let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
+            p.last = [pf.f_n, pf.f_t, pf.m];
+            p.touching = true;
+            f[i][0] += pf.f[0];
+            f[i][1] += pf.f[1];
+            f[j][0] -= pf.f[0];
+            f[j][1] -= pf.f[1];
+            tq[i] += r[i] * pf.f_t + pf.m;
+            tq[j] += r[j] * pf.f_t - pf.m;
+            virial += pf.f_n * d;
+        }
+        self.p = virial / (2.0 * l * l);
+    }
+
+    /// Run until phase C ends or the step limit; `tick` is called every `every` steps.
+    pub fn run(&mut self, every: u64, mut tick: impl FnMut(&Jam)) -> JamOutcome {
+        let dp = self.params.dem();
+        let law = Law::of(&dp);
+        let dt = law.dt;
+        let n = self.r.len();
+        let mbar = (0..n).map(|i| self.mass(i)).sum::<f64>() / n as f64;
+        let r2bar = self.r.iter().map(|r| r * r).sum::<f64>() / n as f64;
+        let tdamp = self.params.damping_steps * dt;
+        let gamma = mbar / tdamp;
+        let gamma_r = 0.5 * mbar * r2bar / tdamp;
+        let pt = self.params.pressure;
+        let window = self.params.window;
+        if self.pairs.is_empty() && self.step == 0 {
+            self.rebuild(dp.skin);
+            self.forces(&law, gamma, gamma_r);
+        }
+        while self.phase != Phase::Done && self.step < self.params.max_steps {
+            // First half kick and drift.
+            for i in 0..n {
+                let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];
+                let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
+                self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
+                self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
+                self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
+                self.x[i][0] += dt * self.v[i][0];
+                self.x[i][1] += dt * self.v[i][1];
+            }
+            // The barostat: an affine change of the cell (positions scaled, as `remap x`).
+            let rate = match self.phase {
+                Phase::Compress => -self.params.rate,
+                Phase::Control => (self.params.gain * (self.p - pt) / pt)
+                    .clamp(-self.params.max_rate, self.params.max_rate),
+                _ => 0.0,
+            };
+            if rate != 0.0 {
+                let s = 1.0 + rate * dt;
+                self.l *= s;
+                for xi in &mut self.x {
+                    xi[0] *= s;
+                    xi[1] *= s;
+                }
+            }
+            let l = self.l;
+            let mut max_d2 = 0.0f64;
+            for (xi, b) in self.x.iter_mut().zip(&self.x_build) {
+                xi[0] = xi[0].rem_euclid(l);
+                xi[1] = xi[1].rem_euclid(l);
+                let (mut ex, mut ey) = (xi[0] - b[0], xi[1] - b[1]);
+                ex -= l * (ex / l).round();
+                ey -= l * (ey / l).round();
+                max_d2 = max_d2.max(ex * ex + ey * ey);
+            }
+            // Rebuild when a grain moved half the skin, counting the cell's own change.
+            let moved = max_d2.sqrt() + (self.l_build - self.l).abs();
+            if moved > 0.5 * dp.skin {
+                self.rebuild(dp.skin);
+            }
+            self.forces(&law, gamma, gamma_r);
+            for i in 0..n {
+                let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];
+                let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
+                self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
+                self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
+                self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
+            }
+            self.step += 1;
+            self.sum_p += self.p;
+            self.sum_e += self.e_star();
+            self.in_window += 1;
+            if self.phase == Phase::Compress && self.p >= self.params.fa * pt {
+                self.phase = Phase::Control;
+                self.reset_window();
+            }
+            if self.in_window >= window {
+                self.mean_p = self.sum_p / self.in_window as f64;
+                self.mean_e = self.sum_e / self.in_window as f64;
+                self.reset_window();
+                match self.phase {
+                    Phase::Control
+                        if (self.mean_p - pt).abs() <= self.params.p_tol * pt
+                            && self.mean_e < self.params.e_tol_b =>
+                    {
+                        self.phase = Phase::Relax
+                    }
+                    Phase::Relax if self.mean_e < self.params.e_tol => self.phase = Phase::Done,
+                    _ => {}
+                }
+            }
+            if every > 0 && self.step % every == 0 {
+                tick(self);
+            }
+        }
+        let contacts = self.pairs.iter().filter(|p| p.touching).count();
+        JamOutcome {
+            phase: self.phase,
+            steps: self.step,
+            physical_time_s: self.step as f64 * dt,
+            pressure: self.p,
+            pressure_ratio: self.p / pt,
+            pressure_reached: (self.p - pt).abs() <= self.params.p_tol * pt,
+            pressure_over_kn: self.p / dp.kn,
+            phi: self.phi(),
+            l: self.l,
+            e_star: self.mean_e,
+            contacts,
+        }
+    }
+
+    fn reset_window(&mut self) {
+        self.sum_p = 0.0;
+        self.sum_e = 0.0;
+        self.in_window = 0;
+    }
+
+    /// The packing: the periodic cell [0, L)², the disks (ids 1..N in the order placed, largest
+    /// first) and every touching pair with its forces (f_n, f_t, moment; the crate's convention).
+    pub fn to_packing(&self, meta: serde_json::Value) -> Packing {
+        let dp = self.params.dem();
+        let disks = (0..self.r.len())
+            .map(|i| Disk {
+                id: i as i64 + 1,
+                x: self.x[i][0],
+                y: self.x[i][1],
+                r: self.r[i],
+                mass: None,
+            })
+            .collect();
+        let contacts = self
+            .pairs
+            .iter()
+            .filter(|p| p.touching)
+            .map(|p| ListedContact {
+                i: crate::ids::GrainId(p.i),
+                j: Body::Grain(crate::ids::GrainId(p.j)),
+                force: Some(ContactForce {
+                    f_n: p.last[0],
+                    f_t: p.last[1],
+                    moment: p.last[2],
+                }),
+            })
+            .collect();
+        Packing {
+            source: "<jam>".into(),
+            disks,
+            boundary: Boundary::Periodic(Cell {
+                x0: 0.0,
+                y0: 0.0,
+                lx: self.l,
+                ly: self.l,
+                periodic: [true, true],
+                upper_wall: false,
+            }),
+            gravity: [0.0, 0.0],
+            mu: Some(dp.mu),
+            mu_roll: Some(dp.mu_roll),
+            density: Some(dp.density),
+            contacts: Some(contacts),
+            walls_listed: true,
+            contacts_file: None,
+            meta,
+        }
+    }
+
+    /// A hash of the state's bits (positions, velocities, spins, the cell).
+    pub fn hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: f64| {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        eat(self.l);
+        for i in 0..self.r.len() {
+            eat(self.x[i][0]);
+            eat(self.x[i][1]);
+            eat(self.v[i][0]);
+            eat(self.v[i][1]);
+            eat(self.w[i]);
+        }
+        h
+    }
+}
+
+/// A contact is fully mobilized when |f_t| ≥ this fraction of μ f_n: a sliding contact of the
+/// DEM sits at μ f_n and relaxes below it by about 10⁻⁶ once it stops (measured: the largest
+/// ratio of a 500-disk packing is 0.9999998), so 10⁻³ below the cone counts it.
+pub const MOBILIZED: f64 = 0.999;
+
+/// The contact statistics of a jammed packing, as `analyze` finds them (rattlers removed).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JamSummary {
+    pub grains: usize,
+    pub rattlers: usize,
+    pub contacts: usize,
+    /// ⟨Z⟩ = 2k/g over the non-rattlers.
+    pub z: f64,
+    /// Contacts with |f_t| ≥ [`MOBILIZED`] μ f_n, and their fraction n_m of all contacts.
+    pub mobilized: usize,
+    pub n_m: f64,
+}
+
+/// [`JamSummary`] of a packing with listed contact forces at friction `mu`.
+pub fn summary(pk: &Packing, mu: f64) -> Result<JamSummary> {
+    let cp = crate::contact::ContactParams::default();
+    let c = crate::contact::from_listed(pk, &cp)?;
+    let net = crate::contact::ContactNetwork::build(pk, &c, &cp);
+    let mobilized = net
+        .contacts
+        .iter()
+        .filter_map(|c| c.force)
+        .filter(|f| f.f_n > 0.0 && f.f_t.abs() >= MOBILIZED * mu * f.f_n)
+        .count();
+    Ok(JamSummary {
+        grains: net.g,
+        rattlers: net.rattlers.len(),
+        contacts: net.k(),
+        z: 2.0 * net.k() as f64 / net.g.max(1) as f64,
+        mobilized,
+        n_m: mobilized as f64 / net.k().max(1) as f64,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(mu: f64) -> JamParams {
+        let mut p = JamParams::new(64, 10.0, mu, 1, 3);
+        p.rate = 20.0;
+        p.gain = 2.0;
+        p.max_rate = 2.0;
+        p.window = 2000;
+        p.e_tol = 1e-14;
+        p.max_steps = 3_000_000;
+        p
+    }
+
+    /// The placement has no overlap through the images, at the asked packing fraction.
+    #[test]
+    fn random_sequential_addition_places_disks_without_overlap_at_phi0() {
+        let j = Jam::new(small(0.5)).unwrap();
+        assert!((j.phi() - 0.4).abs() < 1e-12);
+        for a in 0..j.r.len() {
+            for b in a + 1..j.r.len() {
+                let mut d = [j.x[b][0] - j.x[a][0], j.x[b][1] - j.x[a][1]];
+                for v in &mut d {
+                    *v -= j.l * (*v / j.l).round();
+                }
+                assert!(d[0].hypot(d[1]) >= j.r[a] + j.r[b]);
+            }
+        }
+    }
+
+    /// A run jams at the target pressure, and its written forces carry that pressure (the
+    /// virial Σ F_n ℓ / 2A that `analyze` computes from the file) and balance every grain.
+    #[test]
+    fn a_jammed_packing_has_the_target_pressure_and_balanced_forces() {
+        let mut j = Jam::new(small(0.5)).unwrap();
+        let out = j.run(0, |_| {});
+        assert_eq!(out.phase, Phase::Done, "{out:?}");
+        assert!(out.pressure_reached, "{out:?}");
+        let pk = j.to_packing(serde_json::Value::Null);
+        let params = crate::contact::ContactParams::default();
+        let c = crate::contact::from_listed(&pk, &params).unwrap();
+        let net = crate::contact::ContactNetwork::build(&pk, &c, &params);
+        let p_file = crate::stability::pressure_of_forces(&pk, &net).unwrap();
+        assert!(
+            (p_file - out.pressure).abs() <= 1e-9 * out.pressure,
+            "{p_file} vs {out:?}"
+        );
+        // Force balance of every grain from the written forces.
+        let sys = crate::stability::assemble(&pk, &net);
+        let mut res = vec![0.0; sys.a1.nrows];
+        for &(row, col, v) in &sys.a1.entries {
+            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_n;
+        }
+        for &(row, col, v) in &sys.a2.entries {
+            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_t;
+        }
+        let fmax = net
+            .contacts
+            .iter()
+            .map(|c| c.force.unwrap().f_n)
+            .fold(0.0, f64::max);
+        let worst = res.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-6 * fmax, "force imbalance {worst} of {fmax}");
+    }
+
+    /// The same parameters give the same bits.
+    #[test]
+    fn the_same_seed_gives_the_same_bits() {
+        let mut p = small(0.3);
+        p.max_steps = 20_000;
+        let (mut a, mut b) = (Jam::new(p).unwrap(), Jam::new(p).unwrap());
+        a.run(0, |_| {});
+        b.run(0, |_| {});
+        assert_eq!(a.hash(), b.hash());
+        p.seed = 4;
+        let mut c = Jam::new(p).unwrap();
+        c.run(0, |_| {});
+        assert_ne!(a.hash(), c.hash());
+    }
+}
