@@ -115,3 +115,90 @@ pub fn run(a: JamArgs) -> anyhow::Result<ExitCode> {
         ExitCode::from(1)
     })
 }
+
+/// Arguments of `jam-sweep`.
+#[derive(clap::Args)]
+pub struct JamSweepArgs {
+    /// Number of disks.
+    #[arg(long, default_value_t = 500)]
+    pub grains: usize,
+    /// A μ ladder at this pressure (N/m).
+    #[arg(long, conflicts_with = "pressures")]
+    pub pressure: Option<f64>,
+    /// The μ values of the ladder, comma-separated (default 10, 3, 1, 0.3, 0.1, 0.03, 0.01,
+    /// 0.003, 0.001).
+    #[arg(long, value_delimiter = ',', conflicts_with = "pressures")]
+    pub mus: Option<Vec<f64>>,
+    /// A pressure ladder (N/m, comma-separated) at --mu.
+    #[arg(long, value_delimiter = ',', requires = "mu")]
+    pub pressures: Option<Vec<f64>>,
+    /// Friction of a pressure ladder.
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Rolling friction μ_r (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    pub mu_roll: f64,
+    /// Stiffness preset (1–15).
+    #[arg(long, default_value_t = 1)]
+    pub test: u32,
+    /// Seed of the random initial placement.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The 1 : 1.4 bidisperse mixture.
+    #[arg(long)]
+    pub bidisperse: bool,
+    /// Step limit of each stage.
+    #[arg(long, default_value_t = 20_000_000)]
+    pub max_steps: u64,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue from the folder's checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// Run `jam-sweep`.
+pub fn run_sweep(a: JamSweepArgs) -> anyhow::Result<ExitCode> {
+    use hyperstat::dem::jam_sweep::{jam_sweep, JamSweepParams, MU_LADDER};
+    let (mu0, p0) = match (&a.pressures, a.pressure) {
+        (Some(ps), _) => (a.mu.unwrap_or(0.0), ps.first().copied().unwrap_or(f64::NAN)),
+        (None, Some(p)) => (
+            a.mus
+                .as_ref()
+                .and_then(|m| m.first().copied())
+                .unwrap_or(MU_LADDER[0]),
+            p,
+        ),
+        (None, None) => anyhow::bail!(hyperstat::Error::BadParam {
+            name: "pressure",
+            reason:
+                "give --pressure P (a μ ladder) or --mu M --pressures P1,P2,... (a pressure ladder)"
+                    .into(),
+        }),
+    };
+    let mut j = JamParams::new(a.grains, p0, mu0, a.test, a.seed);
+    j.mu_roll = a.mu_roll;
+    j.bidisperse = a.bidisperse;
+    j.max_steps = a.max_steps;
+    let sp = match &a.pressures {
+        Some(ps) => JamSweepParams::pressure_ladder(j, mu0, ps),
+        None => JamSweepParams::mu_ladder(j, a.mus.as_deref().unwrap_or(&MU_LADDER), p0),
+    };
+    let t0 = std::time::Instant::now();
+    let records = jam_sweep(&a.out, &sp, a.resume, |m| note!("{m}"))?;
+    let done = records.len() == sp.stages.len();
+    outln!(
+        "{} of {} stages in {:.1} s; all jammed: {} → {}",
+        records.len(),
+        sp.stages.len(),
+        t0.elapsed().as_secs_f64(),
+        records.iter().all(|r| r.jammed),
+        a.out.join("summary.csv").display()
+    );
+    Ok(if done && records.iter().all(|r| r.jammed) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

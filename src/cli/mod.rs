@@ -66,6 +66,8 @@ enum Command {
     Sweep(dem::SweepArgs),
     /// Compress disks in a periodic cell to a target pressure (no gravity) and write the packing.
     Jam(jam::JamArgs),
+    /// A μ ladder (at a pressure) or a pressure ladder (at a μ) of jammed periodic packings, resumable.
+    JamSweep(jam::JamSweepArgs),
     /// Run the seed's protocol and write its seven figures, their data and a claims table.
     Reproduce(reproduce::Args),
 }
@@ -102,6 +104,7 @@ pub fn run() -> ExitCode {
         Command::Settle(a) => dem::run_settle(a),
         Command::Sweep(a) => dem::run_sweep(a),
         Command::Jam(a) => jam::run(a),
+        Command::JamSweep(a) => jam::run_sweep(a),
         Command::Reproduce(a) => reproduce::run(a),
     };
     match result {

@@ -396,7 +396,91 @@ impl Jam {
     }
 
     /// Run until phase C ends or the step limit; `tick` is called every `every` steps.
-    pub fn run(&mut self, every: u64, mut tick: impl FnMut(&Jam)) -> JamOutcome {
+    pub fn run(&mut self, every: u64, tick: impl FnMut(&Jam)) -> JamOutcome {
+        self.run_until(self.params.max_steps, every, tick)
+    }
+
+    /// A new stage of a ladder at friction `mu` and pressure `pressure`, from the current state
+    /// (positions, velocities, contact history and cell kept): the barostat phase again, then the
+    /// relaxation; the step counter and the windows restart.
+    pub fn new_stage(&mut self, mu: f64, pressure: f64) {
+        self.params.mu = mu;
+        self.params.pressure = pressure;
+        self.phase = Phase::Control;
+        self.step = 0;
+        self.reset_window();
+        self.mean_e = f64::INFINITY;
+        self.mean_p = 0.0;
+    }
+
+    /// Whether a state (read from a checkpoint) is consistent: one entry per grain in every
+    /// vector, finite values, positive radii and cell, positions inside the cell, pairs sorted.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        self.params
+            .validate()
+            .map_err(|e| format!("`params`: {e}"))?;
+        let n = self.r.len();
+        if n != self.params.grains {
+            return Err(format!("{} radii for {} grains", n, self.params.grains));
+        }
+        for (name, len) in [
+            ("x", self.x.len()),
+            ("v", self.v.len()),
+            ("w", self.w.len()),
+            ("f", self.f.len()),
+            ("tq", self.tq.len()),
+            ("x_build", self.x_build.len()),
+        ] {
+            if len != n {
+                return Err(format!("`{name}` has {len} entries for {n} grains"));
+            }
+        }
+        if !(self.l.is_finite() && self.l > 0.0 && self.l_build.is_finite() && self.l_build > 0.0) {
+            return Err(format!("`l` = {}", self.l));
+        }
+        let flat = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
+        if !(self.r.iter().all(|r| r.is_finite() && *r > 0.0)
+            && flat(&self.x)
+            && flat(&self.v)
+            && flat(&self.f)
+            && flat(&self.x_build)
+            && self.w.iter().chain(&self.tq).all(|x| x.is_finite()))
+        {
+            return Err("a radius, position, velocity, spin or force is not finite".into());
+        }
+        if self
+            .x
+            .iter()
+            .flatten()
+            .any(|&c| !(0.0..=self.l).contains(&c))
+        {
+            return Err("a position lies outside the cell".into());
+        }
+        let mut prev: Option<(u32, u32)> = None;
+        for p in &self.pairs {
+            if !(p.i < p.j && (p.j as usize) < n && prev.is_none_or(|q| q < (p.i, p.j))) {
+                return Err(format!(
+                    "`pairs`: pair ({}, {}) out of order or range",
+                    p.i, p.j
+                ));
+            }
+            if !(p.h.xi_t.is_finite()
+                && p.h.xi_r.is_finite()
+                && p.last.iter().all(|v| v.is_finite()))
+            {
+                return Err(format!("`pairs`: pair ({}, {}) is not finite", p.i, p.j));
+            }
+            prev = Some((p.i, p.j));
+        }
+        if !(self.p.is_finite() && self.sum_p.is_finite() && self.sum_e.is_finite()) {
+            return Err("the pressure or a window sum is not finite".into());
+        }
+        Ok(())
+    }
+
+    /// [`Jam::run`] stopping at step `cap` too (at most the step limit), to leave a checkpoint.
+    pub fn run_until(&mut self, cap: u64, every: u64, mut tick: impl FnMut(&Jam)) -> JamOutcome {
+        let cap = cap.min(self.params.max_steps);
         let dp = self.params.dem();
         let law = Law::of(&dp);
         let dt = law.dt;
@@ -412,7 +496,7 @@ impl Jam {
             self.rebuild(dp.skin);
             self.forces(&law, gamma, gamma_r);
         }
-        while self.phase != Phase::Done && self.step < self.params.max_steps {
+        while self.phase != Phase::Done && self.step < cap {
             // First half kick and drift.
             for i in 0..n {
                 let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];

@@ -16,6 +16,7 @@
 
 pub mod force;
 pub mod jam;
+pub mod jam_sweep;
 pub mod params;
 pub mod sweep;
 pub mod team;

@@ -1,0 +1,350 @@
+//! Ladders of jammed packings in a periodic cell: a μ ladder at a fixed pressure, or a pressure
+//! ladder at a fixed μ, each stage from the previous one's state ([`super::jam::Jam::new_stage`]:
+//! the barostat again, then the relaxation). Written as it goes: one native JSON packing per
+//! stage (the cell, the contacts with their forces), `summary.csv`, and `checkpoint.json`
+//! (atomically, every `checkpoint_every` steps and at every stage); `resume` continues a killed
+//! run and ends with the same bits (tested).
+
+use super::jam::{summary, Jam, JamParams, Phase};
+use crate::error::{require, Error, Result};
+use crate::output::write_atomic;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One stage of a ladder: its friction and its target pressure (N/m).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stage {
+    pub mu: f64,
+    pub pressure: f64,
+}
+
+/// Parameters of a ladder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JamSweepParams {
+    /// The first stage's run (grains, preset, seed, protocol); its μ and p are the first stage's.
+    pub jam: JamParams,
+    pub stages: Vec<Stage>,
+    /// Steps between checkpoints.
+    pub checkpoint_every: u64,
+    /// Stop (with a checkpoint) after this many steps in all (tests of `resume`).
+    #[serde(default)]
+    pub stop_after: Option<u64>,
+}
+
+/// The friction ladder of the frictional-jamming literature at fixed pressure: 10 down to 10⁻³.
+pub const MU_LADDER: [f64; 9] = [10.0, 3.0, 1.0, 0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3];
+
+impl JamSweepParams {
+    /// A μ ladder at pressure `p`.
+    pub fn mu_ladder(jam: JamParams, mus: &[f64], p: f64) -> JamSweepParams {
+        JamSweepParams {
+            stages: mus.iter().map(|&mu| Stage { mu, pressure: p }).collect(),
+            jam,
+            checkpoint_every: 200_000,
+            stop_after: None,
+        }
+    }
+
+    /// A pressure ladder at friction `mu`.
+    pub fn pressure_ladder(jam: JamParams, mu: f64, ps: &[f64]) -> JamSweepParams {
+        JamSweepParams {
+            stages: ps.iter().map(|&pressure| Stage { mu, pressure }).collect(),
+            jam,
+            checkpoint_every: 200_000,
+            stop_after: None,
+        }
+    }
+
+    /// Check every parameter.
+    pub fn validate(&self) -> Result<()> {
+        require(
+            !self.stages.is_empty() && self.stages.len() <= 1000,
+            "stages",
+            || format!("a ladder has 1 to 1000 stages, got {}", self.stages.len()),
+        )?;
+        for s in &self.stages {
+            let mut j = self.jam;
+            j.mu = s.mu;
+            j.pressure = s.pressure;
+            j.validate()?;
+        }
+        require(self.checkpoint_every > 0, "checkpoint-every", || {
+            "must be positive".into()
+        })
+    }
+}
+
+/// One finished stage (a line of `summary.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JamRecord {
+    pub stage: usize,
+    pub mu: f64,
+    /// Target and reached pressure (N/m), and p/kⁿ.
+    pub pressure_target: f64,
+    pub pressure: f64,
+    pub p_over_kn: f64,
+    pub phi: f64,
+    /// ⟨Z⟩ = 2k/g after rattlers.
+    pub z: f64,
+    pub grains: usize,
+    pub rattlers: usize,
+    pub contacts: usize,
+    /// Contacts with |f_t| ≥ 0.999 μ f_n, and their fraction.
+    pub mobilized: usize,
+    pub n_m: f64,
+    pub e_star: f64,
+    pub steps: u64,
+    pub physical_time_s: f64,
+    pub wall_s: f64,
+    /// Phase C ended and the pressure is within the tolerance.
+    pub jammed: bool,
+    pub file: String,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    params: JamSweepParams,
+    stage: usize,
+    jam: Jam,
+    records: Vec<JamRecord>,
+    stage_time: f64,
+}
+
+fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        file: path.display().to_string(),
+        source,
+    })?;
+    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
+        file: path.display().to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    let bad = |reason: String| Error::BadCheckpoint {
+        file: path.display().to_string(),
+        reason,
+    };
+    cp.params
+        .validate()
+        .map_err(|e| bad(format!("`params`: {e}")))?;
+    cp.jam.validate().map_err(bad)?;
+    if cp.stage > cp.params.stages.len() || cp.records.len() != cp.stage {
+        return Err(bad(format!(
+            "stage {} with {} records of {} stages",
+            cp.stage,
+            cp.records.len(),
+            cp.params.stages.len()
+        )));
+    }
+    Ok(cp)
+}
+
+fn to_text<T: Serialize>(v: &T) -> Result<String> {
+    serde_json::to_string(v).map_err(|e| Error::BadParam {
+        name: "checkpoint",
+        reason: e.to_string(),
+    })
+}
+
+/// Run (or resume) a ladder in `dir`; `progress(msg)` gets one-line reports.
+pub fn jam_sweep(
+    dir: &Path,
+    sp: &JamSweepParams,
+    resume: bool,
+    mut progress: impl FnMut(&str),
+) -> Result<Vec<JamRecord>> {
+    sp.validate()?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        file: dir.display().to_string(),
+        source,
+    })?;
+    let cp_path = dir.join("checkpoint.json");
+    let mut cp = if resume && cp_path.exists() {
+        let cp = read_checkpoint(&cp_path)?;
+        if cp.params.stages != sp.stages
+            || cp.params.jam.grains != sp.jam.grains
+            || cp.params.jam.seed != sp.jam.seed
+            || cp.params.jam.test != sp.jam.test
+        {
+            return Err(Error::BadParam {
+                name: "resume",
+                reason: format!(
+                    "the checkpoint in {} is of another ladder ({} grains, seed {}, test {}, {} stages)",
+                    dir.display(),
+                    cp.params.jam.grains,
+                    cp.params.jam.seed,
+                    cp.params.jam.test,
+                    cp.params.stages.len()
+                ),
+            });
+        }
+        progress(&format!(
+            "resuming at stage {}, step {}",
+            cp.stage, cp.jam.step
+        ));
+        cp
+    } else {
+        let mut j = sp.jam;
+        j.mu = sp.stages[0].mu;
+        j.pressure = sp.stages[0].pressure;
+        Checkpoint {
+            params: sp.clone(),
+            stage: 0,
+            jam: Jam::new(j)?,
+            records: Vec::new(),
+            stage_time: 0.0,
+        }
+    };
+    let mut budget = sp.stop_after.unwrap_or(u64::MAX);
+    while cp.stage < cp.params.stages.len() {
+        let st = cp.params.stages[cp.stage];
+        let stage = cp.stage;
+        let t0 = std::time::Instant::now();
+        let before = cp.stage_time;
+        let start = cp.jam.step;
+        let cap = start.saturating_add(budget);
+        let mut pending: Option<String> = None;
+        let out = {
+            let (params, records) = (cp.params.clone(), cp.records.clone());
+            let every = params.checkpoint_every;
+            cp.jam.run_until(cap, every, |j| {
+                let c = Checkpoint {
+                    params: params.clone(),
+                    stage,
+                    jam: j.clone(),
+                    records: records.clone(),
+                    stage_time: before + t0.elapsed().as_secs_f64(),
+                };
+                match to_text(&c).and_then(|t| write_atomic(&cp_path, &t)) {
+                    Ok(()) => progress(&format!(
+                        "  stage {stage} μ = {:e}, p = {:e}: step {} ({:?}), P = {:.4e}, checkpoint written",
+                        st.mu, st.pressure, j.step, j.phase, j.p
+                    )),
+                    Err(e) => pending = Some(e.to_string()),
+                }
+            })
+        };
+        budget = budget.saturating_sub(cp.jam.step - start);
+        if out.phase != Phase::Done && cp.jam.step < cp.jam.params.max_steps && budget == 0 {
+            cp.stage_time = before + t0.elapsed().as_secs_f64();
+            write_atomic(&cp_path, &to_text(&cp)?)?;
+            progress(&format!(
+                "stopped at stage {stage}, step {} (checkpoint written)",
+                cp.jam.step
+            ));
+            return Ok(cp.records);
+        }
+        if let Some(e) = pending {
+            progress(&format!("warning: checkpoint not written: {e}"));
+        }
+        let wall = before + t0.elapsed().as_secs_f64();
+        let file = format!("stage-{stage:02}-mu{:e}-p{:e}.json", st.mu, st.pressure);
+        let meta = serde_json::json!({
+            "generator": "hyperstat jam-sweep",
+            "jam": cp.jam.params,
+            "stage": stage,
+            "outcome": out,
+            "wall_time_s": wall,
+            "dem": cp.jam.params.dem(),
+        });
+        let mut pk = cp.jam.to_packing(meta);
+        pk.source = dir.join(&file).display().to_string();
+        let sm = summary(&pk, st.mu)?;
+        pk.meta["summary"] = serde_json::to_value(&sm).unwrap_or_default();
+        write_atomic(&dir.join(&file), &crate::scene::json::to_string(&pk))?;
+        let jammed = out.phase == Phase::Done && out.pressure_reached;
+        cp.records.push(JamRecord {
+            stage,
+            mu: st.mu,
+            pressure_target: st.pressure,
+            pressure: out.pressure,
+            p_over_kn: out.pressure_over_kn,
+            phi: out.phi,
+            z: sm.z,
+            grains: sm.grains,
+            rattlers: sm.rattlers,
+            contacts: sm.contacts,
+            mobilized: sm.mobilized,
+            n_m: sm.n_m,
+            e_star: out.e_star,
+            steps: out.steps,
+            physical_time_s: out.physical_time_s,
+            wall_s: wall,
+            jammed,
+            file: file.clone(),
+        });
+        crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
+        progress(&format!(
+            "stage {stage} μ = {:e}, p = {:e}: {} after {} steps, P = {:.4e}, φ = {:.4}, ⟨Z⟩ = {:.4}, n_m = {:.3}, {} rattlers, {wall:.1} s → {file}",
+            st.mu,
+            st.pressure,
+            if jammed { "jammed" } else { "NOT jammed" },
+            out.steps,
+            out.pressure,
+            out.phi,
+            sm.z,
+            sm.n_m,
+            sm.rattlers
+        ));
+        cp.stage += 1;
+        cp.stage_time = 0.0;
+        if let Some(next) = cp.params.stages.get(cp.stage) {
+            cp.jam.new_stage(next.mu, next.pressure);
+        }
+        write_atomic(&cp_path, &to_text(&cp)?)?;
+    }
+    Ok(cp.records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> JamSweepParams {
+        let mut j = JamParams::new(48, 10.0, 1.0, 1, 5);
+        j.rate = 20.0;
+        j.gain = 2.0;
+        j.max_rate = 2.0;
+        j.window = 2000;
+        j.max_steps = 2_000_000;
+        let mut sp = JamSweepParams::mu_ladder(j, &[1.0, 0.1], 10.0);
+        sp.checkpoint_every = 5000;
+        sp
+    }
+
+    /// A ladder killed mid-stage and resumed ends with the same bits as one run straight; a
+    /// checkpoint of another ladder is refused.
+    #[test]
+    fn a_resumed_ladder_ends_with_the_same_bits() {
+        let base = std::env::temp_dir().join(format!("hs-jamsweep-{}", std::process::id()));
+        let (a, b) = (base.join("a"), base.join("b"));
+        let sp = params();
+        let straight = jam_sweep(&a, &sp, false, |_| {}).unwrap();
+        assert_eq!(straight.len(), 2);
+        assert!(straight.iter().all(|r| r.jammed), "{straight:?}");
+        let mut cut = sp.clone();
+        cut.stop_after = Some(30_000);
+        let first = jam_sweep(&b, &cut, false, |_| {}).unwrap();
+        assert!(first.len() < 2);
+        let resumed = jam_sweep(&b, &sp, true, |_| {}).unwrap();
+        assert_eq!(resumed.len(), 2);
+        for (x, y) in straight.iter().zip(&resumed) {
+            assert_eq!(x.pressure.to_bits(), y.pressure.to_bits());
+            assert_eq!(x.phi.to_bits(), y.phi.to_bits());
+            assert_eq!(x.steps, y.steps);
+        }
+        let fa = std::fs::read_to_string(a.join(&straight[1].file)).unwrap();
+        let fb = std::fs::read_to_string(b.join(&resumed[1].file)).unwrap();
+        let (pa, pb): (serde_json::Value, serde_json::Value) = (
+            serde_json::from_str(&fa).unwrap(),
+            serde_json::from_str(&fb).unwrap(),
+        );
+        assert_eq!(pa["grains"], pb["grains"]);
+        assert_eq!(pa["contacts"], pb["contacts"]);
+        let mut other = sp.clone();
+        other.jam.seed = 6;
+        assert!(jam_sweep(&b, &other, true, |_| {}).is_err());
+        let _ = std::fs::remove_dir_all(&base);
+    }
+}
