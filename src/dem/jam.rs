@@ -12,7 +12,8 @@
 //!   affinely with it, until the pressure reaches `fa` × p.
 //! - **B, pressure control**: dL/dt = L · gain · (P − p)/p, the rate capped at `max_rate`, until
 //!   the mean P over the last `window` steps is within `p_tol` of p and ⟨E*⟩ < `e_tol_b`.
-//! - **C, relaxation**: the cell fixed, until ⟨E*⟩ < `e_tol`.
+//! - **C, relaxation**: the cell fixed, until ⟨E*⟩ < `e_tol`; when the mean P of a window has
+//!   left the tolerance (the packing rearranged), back to B.
 //!
 //! P is the 2D virial pressure of the contact forces, P = Σ_c F_n ℓ_c / (2 L²) (N/m; ℓ_c the
 //! centre distance through the image), what `analyze` computes from the written forces. A
@@ -564,6 +565,11 @@ impl Jam {
                     {
                         self.phase = Phase::Relax
                     }
+                    // The packing may rearrange at a fixed cell and lose pressure: back to
+                    // the barostat then.
+                    Phase::Relax if (self.mean_p - pt).abs() > self.params.p_tol * pt => {
+                        self.phase = Phase::Control
+                    }
                     Phase::Relax if self.mean_e < self.params.e_tol => self.phase = Phase::Done,
                     _ => {}
                 }
@@ -767,6 +773,106 @@ mod tests {
             .fold(0.0, f64::max);
         let worst = res.iter().map(|v| v.abs()).fold(0.0, f64::max);
         assert!(worst < 1e-6 * fmax, "force imbalance {worst} of {fmax}");
+    }
+
+    /// A state of `n` disks of radius `r` at positions `x` in a square cell of side `l`, at rest,
+    /// with its forces computed (phase C: the cell fixed).
+    /// `damping_steps` ∞: no background damping.
+    fn placed(r: f64, x: Vec<[f64; 2]>, l: f64, damping_steps: f64) -> (Jam, Law, f64, f64) {
+        let p = JamParams::new(x.len(), 1.0, 0.5, 1, 1);
+        let mut j = Jam::new(p).unwrap();
+        let n = x.len();
+        j.r = vec![r; n];
+        j.x = x;
+        j.l = l;
+        j.v = vec![[0.0; 2]; n];
+        j.w = vec![0.0; n];
+        j.phase = Phase::Relax;
+        let law = Law::of(&p.dem());
+        let dt = law.dt;
+        let tdamp = damping_steps * dt;
+        let m = p.dem().density * std::f64::consts::PI * r * r;
+        let (gamma, gamma_r) = (m / tdamp, 0.5 * m * r * r / tdamp);
+        j.rebuild(p.dem().skin);
+        j.forces(&law, gamma, gamma_r);
+        (j, law, gamma, gamma_r)
+    }
+
+    /// Known pressures. A square lattice of 4 × 4 disks of radius r at spacing d = 2r − δ on the
+    /// torus has 2N contacts of force kⁿδ and length d in a cell of area 16 d², so
+    /// P = 2N kⁿ δ d / (2 · 16 d²) = kⁿ δ / d. A ring of 4 disks along x (spacing d, cell 4d, the
+    /// rows far apart in y) has 4 contacts: P = 4 kⁿ δ d / (2 · 16 d²) = kⁿ δ / (8 d).
+    #[test]
+    fn lattices_on_the_torus_have_their_known_pressure() {
+        let (r, delta) = (1e-4, 1e-7);
+        let d = 2.0 * r - delta;
+        let kn = DemParams::preset(1, 0.5).unwrap().kn;
+        let sq: Vec<[f64; 2]> = (0..16)
+            .map(|k| [(k % 4) as f64 * d + 0.5 * d, (k / 4) as f64 * d + 0.5 * d])
+            .collect();
+        let (j, ..) = placed(r, sq, 4.0 * d, 1000.0);
+        assert!(
+            (j.p - kn * delta / d).abs() <= 1e-9 * j.p,
+            "{} vs {}",
+            j.p,
+            kn * delta / d
+        );
+        let ring: Vec<[f64; 2]> = (0..4).map(|k| [k as f64 * d + 0.5 * d, 0.5 * d]).collect();
+        let (j, ..) = placed(r, ring, 4.0 * d, 1000.0);
+        let want = kn * delta / (8.0 * d);
+        assert!((j.p - want).abs() <= 1e-9 * want, "{} vs {want}", j.p);
+        assert_eq!(j.pairs.iter().filter(|p| p.touching).count(), 4);
+    }
+
+    /// With the background damping off and the cell fixed, every contact force is internal: the
+    /// total momentum of a moving, colliding packing stays what it was (no drift), and the
+    /// forces of each step sum to zero.
+    #[test]
+    fn momentum_is_conserved_in_the_cell() {
+        let (r, delta) = (1e-4, 2e-6);
+        let d = 2.0 * r - delta;
+        let x: Vec<[f64; 2]> = (0..16)
+            .map(|k| [(k % 4) as f64 * d + 0.5 * d, (k / 4) as f64 * d + 0.5 * d])
+            .collect();
+        let (mut j, law, gamma, gamma_r) = placed(r, x, 4.0 * d, f64::INFINITY);
+        assert_eq!((gamma, gamma_r), (0.0, 0.0));
+        let mut rng = Rng::new(9);
+        for v in &mut j.v {
+            *v = [rng.range(-1e-3, 1e-3), rng.range(-1e-3, 1e-3)];
+        }
+        let m = j.mass(0);
+        let mom = |j: &Jam| {
+            j.v.iter()
+                .fold([0.0, 0.0], |a, v| [a[0] + m * v[0], a[1] + m * v[1]])
+        };
+        let p0 = mom(&j);
+        let scale = m * 1e-3 * 16.0;
+        let dt = law.dt;
+        for _ in 0..20_000 {
+            for i in 0..j.r.len() {
+                j.v[i][0] += 0.5 * dt * j.f[i][0] / m;
+                j.v[i][1] += 0.5 * dt * j.f[i][1] / m;
+                j.x[i][0] = (j.x[i][0] + dt * j.v[i][0]).rem_euclid(j.l);
+                j.x[i][1] = (j.x[i][1] + dt * j.v[i][1]).rem_euclid(j.l);
+            }
+            j.rebuild(1e-5);
+            j.forces(&law, gamma, gamma_r);
+            for i in 0..j.r.len() {
+                j.v[i][0] += 0.5 * dt * j.f[i][0] / m;
+                j.v[i][1] += 0.5 * dt * j.f[i][1] / m;
+            }
+            let sum =
+                j.f.iter()
+                    .fold([0.0, 0.0], |a, f| [a[0] + f[0], a[1] + f[1]]);
+            let fmax = j.pairs.iter().map(|p| p.last[0]).fold(1e-300, f64::max);
+            assert!(sum[0].abs() + sum[1].abs() <= 1e-12 * fmax);
+        }
+        let p1 = mom(&j);
+        assert!(j.pairs.iter().any(|p| p.touching));
+        assert!(
+            (p1[0] - p0[0]).abs() + (p1[1] - p0[1]).abs() <= 1e-12 * scale,
+            "{p0:?} → {p1:?}"
+        );
     }
 
     /// The same parameters give the same bits.
