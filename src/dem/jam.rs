@@ -308,9 +308,10 @@ impl Jam {
     /// E* = KE / (N m̄ g d̄), g = 9.81 m/s² as the scale.
     pub fn e_star(&self) -> f64 {
         let n = self.r.len() as f64;
+        let rho = self.params.dem().density;
         let (mut ke, mut m_sum) = (0.0, 0.0);
         for i in 0..self.r.len() {
-            let m = self.mass(i);
+            let m = rho * std::f64::consts::PI * self.r[i] * self.r[i];
             m_sum += m;
             ke += 0.5 * m * (self.v[i][0].powi(2) + self.v[i][1].powi(2))
                 + 0.25 * m * self.r[i].powi(2) * self.w[i].powi(2);
