@@ -69,6 +69,15 @@ pub fn analyze(
     params: &AnalyzeParams,
 ) -> Result<Analysis> {
     params.validate()?;
+    if params.pressure.is_some() && !packing.boundary.bodies().is_empty() {
+        return Err(Error::BadParam {
+            name: "pressure",
+            reason: format!(
+                "{}: --pressure sets the scale of a torus' forces (a cell periodic along x and y); this packing has boundary bodies, whose weights set the scale",
+                packing.source
+            ),
+        });
+    }
     let listed = packing.contacts.is_some();
     let contacts = if listed {
         contact::from_listed(&packing, &params.contacts)?

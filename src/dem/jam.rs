@@ -106,7 +106,17 @@ impl JamParams {
 
     /// Check every parameter.
     pub fn validate(&self) -> Result<()> {
-        super::check_grains(self.grains)?;
+        require(
+            (2..=super::MAX_GRAINS).contains(&self.grains),
+            "grains",
+            || {
+                format!(
+                    "a cell needs 2 to {} disks, got {}",
+                    super::MAX_GRAINS,
+                    self.grains
+                )
+            },
+        )?;
         in_range_open("pressure", self.pressure, 0.0, 1e30)?;
         in_range("mu", self.mu, 0.0, 1e12)?;
         in_range("mu-roll", self.mu_roll, 0.0, 1e12)?;

@@ -118,6 +118,10 @@ fn a_given_pressure_sets_the_scale_of_the_network() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("pressure"));
+    // A box's weights set its scale: --pressure there would do nothing, so it is refused.
+    let out = hyperstat(&["analyze", "fixtures/triangle.json", "--pressure", "3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("torus"));
 }
 
 /// A square lattice of 4 × 4 on the torus is bipartite with no boundary body: the torque rows
