@@ -55,3 +55,17 @@ fn dense_1000_steps<const N: usize>(bencher: Bencher, threads: usize) {
             }
         });
 }
+
+/// `jam` in a periodic cell: 2000 steps of the compression phase from the random start, at 1681
+/// and 10⁴ disks (μ = 0.1, p = 10 N/m; one thread). `run_until` stops at the step cap.
+#[divan::bench(sample_count = 5, sample_size = 1, args = [1681, 10_000])]
+fn jam_compression_2000_steps(bencher: Bencher, n: usize) {
+    use hyperstat::dem::jam::{Jam, JamParams};
+    bencher
+        .counter(ItemsCount::new(2000usize * n))
+        .with_inputs(|| Jam::new(JamParams::new(n, 10.0, 0.1, 1, 1)).unwrap())
+        .bench_local_values(|mut j| {
+            j.run_until(2000, 0, |_| {});
+            j
+        });
+}
