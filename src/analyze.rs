@@ -69,6 +69,18 @@ pub fn analyze(
     params: &AnalyzeParams,
 ) -> Result<Analysis> {
     params.validate()?;
+    if params.loops != LoopsMode::Faces
+        && params.mcb_method != McbMethod::Horton
+        && packing.boundary.topology().1 == 0
+    {
+        return Err(Error::BadParam {
+            name: "mcb-method",
+            reason: format!(
+                "{}: the planar method (Gomory–Hu of the dual) needs a planar contact graph, and a torus' is not; use --mcb-method horton",
+                packing.source
+            ),
+        });
+    }
     if params.pressure.is_some() && !packing.boundary.bodies().is_empty() {
         return Err(Error::BadParam {
             name: "pressure",

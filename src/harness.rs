@@ -64,16 +64,51 @@ pub fn generated(data: &[u8]) {
         return;
     }
     let lid = (data[1] & 1 == 1).then_some(6.0);
+    let width = 4.0 + f64::from(data[2] % 4);
+    // Bits 1 and 2 of the second byte: a torus, or a cell periodic in x with a floor.
+    let (boundary, gravity) = match (data[1] >> 1) & 3 {
+        1 => (
+            scene::Boundary::Periodic(scene::Cell {
+                x0: 0.0,
+                y0: 0.0,
+                lx: width,
+                ly: 6.0,
+                periodic: [true, true],
+                upper_wall: false,
+            }),
+            [0.0, 0.0],
+        ),
+        2 => (
+            scene::Boundary::Periodic(scene::Cell {
+                x0: 0.0,
+                y0: 0.0,
+                lx: width,
+                ly: 6.0,
+                periodic: [true, false],
+                upper_wall: lid.is_some(),
+            }),
+            [0.0, -9.81],
+        ),
+        _ => (
+            scene::Boundary::Box(scene::BoxWalls {
+                xmin: 0.0,
+                xmax: width,
+                ymin: 0.0,
+                ymax: lid,
+            }),
+            [0.0, -9.81],
+        ),
+    };
+    if let scene::Boundary::Periodic(c) = &boundary {
+        for d in &mut disks {
+            [d.x, d.y] = c.wrap([d.x, d.y]);
+        }
+    }
     let p = scene::Packing {
         source: "<fuzz>".into(),
         disks,
-        boundary: scene::Boundary::Box(scene::BoxWalls {
-            xmin: 0.0,
-            xmax: 4.0 + f64::from(data[2] % 4),
-            ymin: 0.0,
-            ymax: lid,
-        }),
-        gravity: [0.0, -9.81],
+        boundary,
+        gravity,
         mu: Some(10f64.powi(i32::from(data[3] % 12) - 8)),
         mu_roll: None,
         density: None,

@@ -34,7 +34,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             contacts: contact_params(&a.input),
             allow_disconnected: false,
             loops: LoopsMode::Faces,
-            mcb_method: McbMethod::Check,
+            // The planar method needs a planar graph: on a torus, Horton alone.
+            mcb_method: if packing.boundary.topology().1 == 0 {
+                McbMethod::Horton
+            } else {
+                McbMethod::Check
+            },
             theorems: true,
             forces: false,
             mu: None,
@@ -90,7 +95,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 fails.push("singular, but no exact null vector".into());
             }
             if let Some(m) = &r.mcb {
-                if m.agree != Some(true) {
+                // `None`: Horton alone (a torus), nothing to compare.
+                if m.agree == Some(false) {
                     fails.push("Horton and the planar basis disagree".into());
                 }
             }

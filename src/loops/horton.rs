@@ -26,7 +26,8 @@ use std::collections::HashSet;
 pub struct Mcb {
     /// The basis cycles, in increasing length.
     pub cycles: Vec<Loop>,
-    /// Dimension of the cycle space, k − (g + 1) + C.
+    /// Dimension of the cycle space, k − V + C (V the vertices that have a contact: the grains
+    /// and the boundary bodies touched; C their components).
     pub dimension: usize,
     /// Candidate cycles tested for independence.
     pub tested: usize,
@@ -34,7 +35,16 @@ pub struct Mcb {
 
 /// Dimension of the cycle space of the network (the wall vertex included).
 pub fn cycle_space_dimension(net: &ContactNetwork) -> usize {
-    net.k() + net.components.count - (net.g + 1)
+    let nv = net.vertices();
+    let mut uf = petgraph::unionfind::UnionFind::<u32>::new(nv.max(1));
+    for c in &net.contacts {
+        uf.union(c.a, c.b);
+    }
+    let used: Vec<u32> = (0..nv as u32).filter(|&v| net.degree(v) > 0).collect();
+    let mut roots: Vec<u32> = used.iter().map(|&v| uf.find(v)).collect();
+    roots.sort_unstable();
+    roots.dedup();
+    net.k() + roots.len() - used.len()
 }
 
 struct Bfs {
@@ -120,7 +130,7 @@ fn candidate(net: &ContactNetwork, bfs: &Bfs, c: u32) -> Loop {
 
 /// Horton's minimum cycle basis of the network.
 pub fn horton(net: &ContactNetwork) -> Mcb {
-    let nv = net.g + 1;
+    let nv = net.vertices();
     let k = net.k();
     let dim = cycle_space_dimension(net);
     let mut basis = Basis::new(k);

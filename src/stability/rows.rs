@@ -132,6 +132,11 @@ impl<'a> LoopRows<'a> {
     ) -> LoopRows<'a> {
         let t0 = Instant::now();
         match choice {
+            // On a torus the cycle space has one more dimension than the torque system needs
+            // (k − g + 1): the basis' rows are chosen greedily, as the faces are.
+            LoopChoice::Basis(ls) if p.boundary.topology().1 == 0 => {
+                Self::greedy_basis(net, ls.iter().collect(), t0)
+            }
             LoopChoice::Basis(ls) => LoopRows {
                 set: "mcb",
                 loops: ls.iter().collect(),
@@ -210,6 +215,31 @@ impl<'a> LoopRows<'a> {
                 }
             })
             .collect()
+    }
+
+    /// The greedy, certified choice among the cycles of a basis (a torus).
+    fn greedy_basis(net: &ContactNetwork, loops: Vec<&'a Loop>, t0: Instant) -> LoopRows<'a> {
+        let mut m = super::incidence(net);
+        let g = m.rows.len();
+        m.rows.extend(loops.iter().map(|l| super::loop_row(l)));
+        let (kept, e) = m.greedy_rows(Field::new(P61), None);
+        let full = e.rank() == net.k();
+        LoopRows {
+            set: "mcb",
+            rows: (0..loops.len()).filter(|&i| kept[g + i]).collect(),
+            dropped_faces: Vec::new(),
+            torque_rows_dropped: (0..g).filter(|&i| !kept[i]).collect(),
+            dropped: None,
+            safe_drops: None,
+            safety: if full {
+                DropSafety::Proven
+            } else {
+                DropSafety::NoSafeDrop
+            },
+            loops,
+            extra: Vec::new(),
+            time_ms: t0.elapsed().as_secs_f64() * 1e3,
+        }
     }
 
     /// The greedy, certified choice of a periodic cell (see the module docs).

@@ -274,3 +274,53 @@ fn jam_writes_a_periodic_packing_at_its_pressure() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("pressure"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The minimum cycle basis on periodic cells: Horton counts every boundary body as a vertex (a
+/// fuzzer found an index panic on a cell with two walls, `fuzz-horton-crash.dump`); on a torus
+/// the basis has k − g + 1 cycles, its rows are chosen greedily, and the planar method is refused.
+#[test]
+fn minimum_cycle_bases_work_on_periodic_cells() {
+    for f in [
+        "fixtures/periodic/torus-500.dump",
+        "fixtures/periodic/square-4x4.json",
+        "fixtures/periodic/pfp-800.dump",
+    ] {
+        let out = hyperstat(&["verify", f, "--mcb"]);
+        assert!(
+            out.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+    let r = report(&[
+        "fixtures/periodic/torus-500.dump",
+        "--loops",
+        "mcb",
+        "--mcb-method",
+        "horton",
+    ]);
+    let k = r["contacts"].as_u64().unwrap();
+    let g = r["grains"].as_u64().unwrap();
+    assert_eq!(r["mcb"]["dimension"].as_u64().unwrap(), k - g + 1);
+    assert_eq!(r["theorems"]["augmented_rank"]["rows"].as_u64().unwrap(), k);
+    let out = hyperstat(&[
+        "analyze",
+        "fixtures/periodic/fuzz-horton-crash.dump",
+        "--format",
+        "lammps",
+        "--loops",
+        "both",
+        "--mcb-method",
+        "check",
+    ]);
+    assert!(out.status.code().is_some_and(|c| c <= 2), "{out:?}");
+    let out = hyperstat(&[
+        "analyze",
+        "fixtures/periodic/torus-500.dump",
+        "--loops",
+        "mcb",
+        "--mcb-method",
+        "planar",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
