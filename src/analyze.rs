@@ -140,12 +140,7 @@ pub fn analyze(
             y0: c.y0,
             lx: c.lx,
             ly: c.ly,
-            axes: match c.periodic {
-                [true, true] => "xy",
-                [true, false] => "x",
-                _ => "y",
-            }
-            .into(),
+            axes: c.axes_name().into(),
             lid: c.upper_wall,
             topology: packing.boundary.topology().0.into(),
         }),

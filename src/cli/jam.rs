@@ -80,12 +80,7 @@ pub fn run(a: JamArgs) -> anyhow::Result<ExitCode> {
     pk.source = a.out.display().to_string();
     let sm = hyperstat::dem::jam::summary(&pk, a.mu)?;
     pk.meta["summary"] = serde_json::to_value(&sm)?;
-    std::fs::write(&a.out, hyperstat::scene::json::to_string(&pk)).map_err(|source| {
-        hyperstat::Error::Write {
-            file: a.out.display().to_string(),
-            source,
-        }
-    })?;
+    hyperstat::output::write_atomic(&a.out, &hyperstat::scene::json::to_string(&pk))?;
     outln!(
         "{} after {} steps ({:.4} s of physical time, {:.1} s): P = {:.6e} N/m ({:.4} of the target{}), p/kⁿ = {:.3e}, φ = {:.4}, ⟨E*⟩ = {:.2e}; ⟨Z⟩ = {:.4} over {} grains ({} rattlers), {} contacts, {} fully mobilized (n_m = {:.4}) → {}",
         match out.phase {

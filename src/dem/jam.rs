@@ -334,24 +334,7 @@ impl Jam {
     fn rebuild(&mut self, skin: f64) {
         let near =
             crate::contact::cells::near_pairs(&self.x, &self.r, skin, [Some(self.l), Some(self.l)]);
-        let old = std::mem::take(&mut self.pairs);
-        let mut oi = 0usize;
-        let mut pairs = Vec::with_capacity(near.len());
-        for (i, j) in near {
-            while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
-                oi += 1;
-            }
-            if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
-                pairs.push(old[oi]);
-            } else {
-                pairs.push(Pair {
-                    i,
-                    j,
-                    ..Default::default()
-                });
-            }
-        }
-        self.pairs = pairs;
+        self.pairs = super::carry_histories(std::mem::take(&mut self.pairs), near);
         self.x_build.clone_from(&self.x);
         self.l_build = self.l;
     }

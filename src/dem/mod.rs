@@ -287,25 +287,7 @@ impl State {
     pub fn rebuild(&mut self) {
         let near =
             crate::contact::cells::near_pairs(&self.x, &self.r, self.params.skin, [None, None]);
-        let old = std::mem::take(&mut self.pairs);
-        let mut oi = 0usize;
-        let mut pairs = Vec::with_capacity(near.len());
-        for (i, j) in near {
-            // Carry the history of a pair that was listed before (both lists sorted).
-            while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
-                oi += 1;
-            }
-            if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
-                pairs.push(old[oi]);
-            } else {
-                pairs.push(Pair {
-                    i,
-                    j,
-                    ..Default::default()
-                });
-            }
-        }
-        self.pairs = pairs;
+        self.pairs = carry_histories(std::mem::take(&mut self.pairs), near);
         self.x_build.clone_from(&self.x);
         self.scratch.valid = false;
     }
@@ -677,6 +659,28 @@ impl State {
         }
         h
     }
+}
+
+/// The new neighbour list `near` (sorted pairs) with the history of every pair that `old`
+/// (sorted) listed too. O(|old| + |near|).
+pub(crate) fn carry_histories(old: Vec<Pair>, near: Vec<(u32, u32)>) -> Vec<Pair> {
+    let mut oi = 0usize;
+    let mut pairs = Vec::with_capacity(near.len());
+    for (i, j) in near {
+        while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
+            oi += 1;
+        }
+        if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
+            pairs.push(old[oi]);
+        } else {
+            pairs.push(Pair {
+                i,
+                j,
+                ..Default::default()
+            });
+        }
+    }
+    pairs
 }
 
 /// The force of one pair on its grain i, updating the pair's history (see [`force`]).

@@ -329,12 +329,7 @@ pub fn to_string(p: &Packing) -> String {
             y0: c.y0,
             lx: c.lx,
             ly: c.ly,
-            axes: match c.periodic {
-                [true, true] => "xy",
-                [true, false] => "x",
-                _ => "y",
-            }
-            .into(),
+            axes: c.axes_name().into(),
             lid: c.upper_wall,
         },
     };

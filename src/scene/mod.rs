@@ -142,6 +142,15 @@ pub struct Cell {
 }
 
 impl Cell {
+    /// The periodic axes as files and reports name them: `xy`, `x` or `y`.
+    pub fn axes_name(&self) -> &'static str {
+        match self.periodic {
+            [true, true] => "xy",
+            [true, false] => "x",
+            _ => "y",
+        }
+    }
+
     /// The periods of the axes (`None`: bounded), for the cell lists.
     pub fn period(&self) -> [Option<f64>; 2] {
         [
