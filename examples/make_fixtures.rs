@@ -42,7 +42,7 @@ fn write_lammps(stem: &str, p: &Packing) {
         .iter()
         .filter_map(|c| match c.j {
             scene::Body::Grain(j) => Some((p.disks[c.i.idx()].id, p.disks[j.idx()].id)),
-            scene::Body::Wall(_) => None,
+            scene::Body::Wall(_) | scene::Body::Segment { .. } => None,
         })
         .collect();
     let mut s = String::new();

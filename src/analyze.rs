@@ -20,6 +20,30 @@ pub struct Analysis {
     pub report: Report,
 }
 
+/// The boundary bodies with their parts and contacts, for the report.
+fn body_info(p: &Packing, net: &ContactNetwork) -> Vec<crate::report::BodyInfo> {
+    let nb = p.boundary.bodies().len();
+    net.bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let rigid = k.checked_sub(nb).map(|r| &p.rigid[r]);
+            crate::report::BodyInfo {
+                name: b.name.clone(),
+                kind: match (&p.boundary, rigid) {
+                    (_, Some(_)) => "rigid body",
+                    (Boundary::Box(_), None) => "box frame",
+                    _ => "wall",
+                }
+                .into(),
+                segments: rigid.map_or(0, |r| r.segments.len()),
+                fixed_grains: rigid.map_or(0, |r| r.grains.len()),
+                contacts: net.degree((net.g + k) as u32),
+            }
+        })
+        .collect()
+}
+
 fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let t = Instant::now();
     let v = f();
@@ -81,7 +105,7 @@ pub fn analyze(
             ),
         });
     }
-    if params.pressure.is_some() && !packing.boundary.bodies().is_empty() {
+    if params.pressure.is_some() && !packing.bodies().is_empty() {
         return Err(Error::BadParam {
             name: "pressure",
             reason: format!(
@@ -134,7 +158,9 @@ pub fn analyze(
         boundary: match packing.boundary {
             Boundary::Box(_) => "box".into(),
             Boundary::Periodic { .. } => "periodic".into(),
+            Boundary::Open => "open".into(),
         },
+        bodies: body_info(&packing, &network),
         cell: packing.boundary.cell().map(|c| crate::report::CellInfo {
             x0: c.x0,
             y0: c.y0,

@@ -114,6 +114,7 @@ pub fn generated(data: &[u8]) {
         density: None,
         contacts: None,
         walls_listed: false,
+        rigid: Vec::new(),
         contacts_file: None,
         meta: serde_json::Value::Null,
     };

@@ -26,6 +26,9 @@ fn overlap_error(p: &Packing, i: usize, j: Body, gap: f64, r_small: f64, limit: 
         b: match j {
             Body::Grain(g) => p.disks[g.idx()].id.to_string(),
             Body::Wall(w) => format!("the {} wall", w.name()),
+            Body::Segment { body, seg } => {
+                format!("segment {seg} of body {:?}", p.rigid[body as usize].name)
+            }
         },
         ratio: -gap / r_small,
         limit,
@@ -66,6 +69,89 @@ fn wall_contacts(
     Ok(())
 }
 
+/// The contacts of the free grains with the rigid bodies' segments, sorted by grain, then
+/// body, then segment. A grain touching two segments of one body at the same point (a convex
+/// corner, where both segments' nearest point is their shared end) makes one contact, with the
+/// first segment. Each segment is cut into pieces at most h = 2 (r_max + tol) long, hashed by
+/// the cell (side h) of their midpoint; a grain looks at the 3 × 3 cells around its own, which
+/// hold every piece within r_max + tol of it. O(n + total length / h) time and memory.
+fn segment_contacts(
+    p: &Packing,
+    tol: f64,
+    params: &ContactParams,
+    fixed: &[Option<u32>],
+) -> Result<Vec<Contact>> {
+    let mut out = Vec::new();
+    if p.rigid.iter().all(|b| b.segments.is_empty()) {
+        return Ok(out);
+    }
+    let r_max = p.disks.iter().map(|d| d.r).fold(0.0f64, f64::max);
+    let h = 2.0 * (r_max + tol.max(0.0));
+    let cell = |q: [f64; 2]| ((q[0] / h).floor() as i64, (q[1] / h).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<(u32, u32)>> = Default::default();
+    for (b, body) in p.rigid.iter().enumerate() {
+        for (k, s) in body.segments.iter().enumerate() {
+            let len = (s[1][0] - s[0][0]).hypot(s[1][1] - s[0][1]);
+            let n = (len / h).ceil().max(1.0) as usize;
+            for m in 0..n {
+                let t = (m as f64 + 0.5) / n as f64;
+                let mid = [
+                    s[0][0] + t * (s[1][0] - s[0][0]),
+                    s[0][1] + t * (s[1][1] - s[0][1]),
+                ];
+                let e = grid.entry(cell(mid)).or_default();
+                if e.last() != Some(&(b as u32, k as u32)) {
+                    e.push((b as u32, k as u32));
+                }
+            }
+        }
+    }
+    let mut near: Vec<(u32, u32)> = Vec::new();
+    for (i, d) in p.disks.iter().enumerate() {
+        if fixed[i].is_some() {
+            continue;
+        }
+        near.clear();
+        let (cx, cy) = cell([d.x, d.y]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                if let Some(v) = grid.get(&(cx + dx, cy + dy)) {
+                    near.extend_from_slice(v);
+                }
+            }
+        }
+        near.sort_unstable();
+        near.dedup();
+        let mut points: Vec<(u32, [f64; 2])> = Vec::new();
+        for &(b, k) in &near {
+            let q = crate::scene::nearest_on_segment(&p.rigid[b as usize].segments[k as usize], [d.x, d.y]);
+            let gap = (q[0] - d.x).hypot(q[1] - d.y) - d.r;
+            if gap >= tol {
+                continue;
+            }
+            if points
+                .iter()
+                .any(|&(b2, q2)| b2 == b && (q2[0] - q[0]).hypot(q2[1] - q[1]) <= tol.max(1e-12 * d.r))
+            {
+                continue;
+            }
+            let j = Body::Segment { body: b, seg: k };
+            if -gap > params.max_overlap * d.r {
+                return Err(overlap_error(p, i, j, gap, d.r, params.max_overlap));
+            }
+            points.push((b, q));
+            out.push(Contact {
+                i: GrainId::from(i),
+                j,
+                gap,
+                shift: [0, 0],
+                force: None,
+            });
+        }
+    }
+    Ok(out)
+}
+
 /// The coordinates must resolve the gap tolerance: their rounding (a few ulps of the largest
 /// coordinate) must stay below 1 % of it, or contacts would be decided by rounding.
 fn check_resolution(p: &Packing, tol: f64) -> Result<()> {
@@ -101,13 +187,20 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
     let x: Vec<[f64; 2]> = p.disks.iter().map(|d| [d.x, d.y]).collect();
     let r: Vec<f64> = p.disks.iter().map(|d| d.r).collect();
     let pairs = super::cells::near_pairs(&x, &r, tol, p.boundary.period());
-    let mut out = Vec::with_capacity(pairs.len() + n / 4);
+    let fixed = p.fixed_body();
+    let segs = segment_contacts(p, tol, params, &fixed)?;
+    let mut out = Vec::with_capacity(pairs.len() + n / 4 + segs.len());
     let mut k = 0;
+    let mut s = 0;
     for i in 0..n {
         let di = &p.disks[i];
         while k < pairs.len() && pairs[k].0 as usize == i {
             let j = pairs[k].1;
             k += 1;
+            // Two fixed grains are parts of bodies: no contact of the analysis.
+            if fixed[i].is_some() && fixed[j as usize].is_some() {
+                continue;
+            }
             let dj = &p.disks[j as usize];
             let (d, shift) = p.boundary.min_image([dj.x - di.x, dj.y - di.y]);
             let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - di.r - dj.r;
@@ -133,7 +226,13 @@ pub fn detect(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> {
                 force: None,
             });
         }
-        wall_contacts(p, i, tol, params, &mut out)?;
+        if fixed[i].is_none() {
+            wall_contacts(p, i, tol, params, &mut out)?;
+        }
+        while s < segs.len() && segs[s].i.idx() == i {
+            out.push(segs[s]);
+            s += 1;
+        }
     }
     if rule_used(&out, params, tol) == ContactRule::Overlap {
         out.retain(|c| c.gap < 0.0);
@@ -182,6 +281,13 @@ fn gap_of(p: &Packing, i: GrainId, j: Body) -> (f64, [i32; 2]) {
             ((d[0] * d[0] + d[1] * d[1]).sqrt() - di.r - dj.r, shift)
         }
         Body::Wall(w) => (p.boundary.gap(di, w).unwrap_or(f64::INFINITY), [0, 0]),
+        Body::Segment { body, seg } => {
+            let q = crate::scene::nearest_on_segment(
+                &p.rigid[body as usize].segments[seg as usize],
+                [di.x, di.y],
+            );
+            ((q[0] - di.x).hypot(q[1] - di.y) - di.r, [0, 0])
+        }
     }
 }
 
@@ -193,7 +299,17 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
     check_cell_size(p, params.gap_tol * p.mean_radius())?;
     let listed = p.contacts.as_deref().unwrap_or(&[]);
     let mut out = Vec::with_capacity(listed.len() + p.disks.len() / 4);
+    let fixed = p.fixed_body();
     for c in listed {
+        // A contact between two parts of bodies (two fixed grains, a fixed grain and a wall)
+        // has no unknown of the analysis.
+        let body_end = |b: Body| match b {
+            Body::Grain(g) => fixed[g.idx()].is_some(),
+            _ => true,
+        };
+        if body_end(Body::Grain(c.i)) && body_end(c.j) {
+            continue;
+        }
         let (i, j, force) = match c.j {
             // Swapping the ends flips n and t together: fn and ft keep their values, the
             // moment on the new `i` is the opposite one.
@@ -210,7 +326,7 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
         let (gap, shift) = gap_of(p, i, j);
         let small = match j {
             Body::Grain(g) => p.disks[i.idx()].r.min(p.disks[g.idx()].r),
-            Body::Wall(_) => p.disks[i.idx()].r,
+            Body::Wall(_) | Body::Segment { .. } => p.disks[i.idx()].r,
         };
         if -gap > params.max_overlap * small {
             return Err(overlap_error(p, i.idx(), j, gap, small, params.max_overlap));
@@ -225,9 +341,13 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
     }
     if !p.walls_listed {
         let tol = params.gap_tol * p.mean_radius();
+        let fixed = p.fixed_body();
         for i in 0..p.disks.len() {
-            wall_contacts(p, i, tol, params, &mut out)?;
+            if fixed[i].is_none() {
+                wall_contacts(p, i, tol, params, &mut out)?;
+            }
         }
+        out.extend(segment_contacts(p, tol, params, &fixed)?);
     }
     out.sort_by_key(|c| (c.i, c.j));
     for (k, w) in out.windows(2).enumerate() {
@@ -241,6 +361,7 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
                     match w[0].j {
                         Body::Grain(g) => p.disks[g.idx()].id.to_string(),
                         Body::Wall(wall) => wall.name().to_string(),
+                        Body::Segment { body, .. } => p.rigid[body as usize].name.clone(),
                     }
                 ),
             });
@@ -272,6 +393,85 @@ mod tests {
             }
         }
         out
+    }
+
+    /// O(n S) reference for the segment contacts: every free grain against every segment,
+    /// the same corner rule (one contact per body and touching point).
+    fn brute_segments(p: &Packing, tol: f64) -> Vec<(GrainId, Body)> {
+        let mut out = Vec::new();
+        for (i, d) in p.disks.iter().enumerate() {
+            let mut points: Vec<(u32, [f64; 2])> = Vec::new();
+            for (b, body) in p.rigid.iter().enumerate() {
+                for (k, s) in body.segments.iter().enumerate() {
+                    let q = crate::scene::nearest_on_segment(s, [d.x, d.y]);
+                    if (q[0] - d.x).hypot(q[1] - d.y) - d.r >= tol {
+                        continue;
+                    }
+                    if points.iter().any(|&(b2, q2)| {
+                        b2 == b as u32 && (q2[0] - q[0]).hypot(q2[1] - q[1]) <= tol.max(1e-12 * d.r)
+                    }) {
+                        continue;
+                    }
+                    points.push((b as u32, q));
+                    out.push((GrainId::from(i), Body::Segment { body: b as u32, seg: k as u32 }));
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The hashed pieces find exactly the segment contacts of the O(n S) search: random
+        /// grains and random segments (long and short, any angle), some grains placed on a
+        /// segment at a random gap around the tolerance.
+        #[test]
+        fn segment_grid_equals_brute_force(seed in 0u64..10_000, n in 1usize..120, m in 1usize..12) {
+            let mut rng = crate::rng::Rng::new(seed);
+            let mut p = generate::triangle();
+            p.boundary = crate::scene::Boundary::Open;
+            p.disks.clear();
+            let mut body = crate::scene::RigidBody { name: "s".into(), ..Default::default() };
+            for _ in 0..m {
+                let a = [rng.uniform() * 10.0, rng.uniform() * 10.0];
+                let len = 0.1 + rng.uniform() * 12.0;
+                let th = rng.uniform() * std::f64::consts::TAU;
+                body.segments.push([a, [a[0] + len * th.cos(), a[1] + len * th.sin()]]);
+            }
+            let tol = 1e-3;
+            for k in 0..n {
+                let r = 0.2 + 0.3 * rng.uniform();
+                let (x, y) = if k % 2 == 0 {
+                    // On a segment, at a gap of about ±2 tol.
+                    let s = body.segments[k % m];
+                    let t = rng.uniform();
+                    let q = [s[0][0] + t * (s[1][0] - s[0][0]), s[0][1] + t * (s[1][1] - s[0][1])];
+                    let th = rng.uniform() * std::f64::consts::TAU;
+                    let dist = r + (rng.uniform() - 0.5) * 4.0 * tol;
+                    (q[0] + dist * th.cos(), q[1] + dist * th.sin())
+                } else {
+                    (rng.uniform() * 12.0, rng.uniform() * 12.0)
+                };
+                // Deep overlaps are the overlap limit's business, not this test's.
+                let deep = body.segments.iter().any(|s| {
+                    let q = crate::scene::nearest_on_segment(s, [x, y]);
+                    (q[0] - x).hypot(q[1] - y) < 0.5 * r
+                });
+                if !deep {
+                    p.disks.push(crate::scene::Disk { id: k as i64, x, y, r, mass: None });
+                }
+            }
+            prop_assume!(!p.disks.is_empty());
+            p.rigid = vec![body];
+            let params = ContactParams { max_overlap: 0.999, ..Default::default() };
+            let fixed = vec![None; p.disks.len()];
+            let fast: Vec<_> = segment_contacts(&p, tol, &params, &fixed)
+                .unwrap()
+                .iter()
+                .map(|c| (c.i, c.j))
+                .collect();
+            prop_assert_eq!(fast, brute_segments(&p, tol));
+        }
     }
 
     proptest! {

@@ -16,6 +16,11 @@ pub struct NetContact {
     pub b: u32,
     /// Which wall, for a wall contact.
     pub wall: Option<Wall>,
+    /// For a contact with a boundary body (a wall, a segment, a fixed grain): the unit normal
+    /// from the centre of `a` towards the body. `None` for a grain pair.
+    pub normal: Option<[f64; 2]>,
+    /// The other body as the packing names it (a grain, a wall, a segment, a fixed grain).
+    pub other: Body,
     /// Signed gap (m).
     pub gap: f64,
     /// In a periodic cell, the image of `b` that `a` touches (x_b + shift·L); zero otherwise.
@@ -63,13 +68,25 @@ impl ContactNetwork {
     /// contacts included, repeatedly), renumber, build adjacency and components. O(n + k).
     pub fn build(p: &Packing, contacts: &[Contact], params: &ContactParams) -> ContactNetwork {
         let n = p.disks.len();
+        let fixed = p.fixed_body();
+        // The free grain ends of each contact (a fixed grain is part of a body, never an
+        // unknown; a contact between two body parts is dropped).
+        let free = |g: GrainId| fixed[g.idx()].is_none();
+        let ends = |c: &Contact| -> [Option<usize>; 2] {
+            [
+                free(c.i).then_some(c.i.idx()),
+                match c.j {
+                    Body::Grain(j) if free(j) => Some(j.idx()),
+                    _ => None,
+                },
+            ]
+        };
         let mut degree = vec![0u32; n];
         // Per-grain incident contacts, for the peeling.
         let mut inc_start = vec![0u32; n + 1];
         for c in contacts {
-            inc_start[c.i.idx() + 1] += 1;
-            if let Body::Grain(j) = c.j {
-                inc_start[j.idx() + 1] += 1;
+            for v in ends(c).into_iter().flatten() {
+                inc_start[v + 1] += 1;
             }
         }
         for k in 0..n {
@@ -78,25 +95,22 @@ impl ContactNetwork {
         let mut fill = inc_start.clone();
         let mut inc = vec![0u32; inc_start[n] as usize];
         for (k, c) in contacts.iter().enumerate() {
-            for v in [
-                Some(c.i),
-                if let Body::Grain(j) = c.j {
-                    Some(j)
-                } else {
-                    None
-                },
-            ]
-            .into_iter()
-            .flatten()
-            {
-                inc[fill[v.idx()] as usize] = k as u32;
-                fill[v.idx()] += 1;
-                degree[v.idx()] += 1;
+            let e = ends(c);
+            if e[0].is_none() && e[1].is_none() {
+                continue;
+            }
+            for v in e.into_iter().flatten() {
+                inc[fill[v] as usize] = k as u32;
+                fill[v] += 1;
+                degree[v] += 1;
             }
         }
-        let mut alive = vec![true; n];
+        // Fixed grains are not vertices (and never rattlers).
+        let mut alive: Vec<bool> = fixed.iter().map(Option::is_none).collect();
         let mut rattlers = Vec::new();
-        let mut stack: Vec<usize> = (0..n).filter(|&v| degree[v] < params.rattler_min).collect();
+        let mut stack: Vec<usize> = (0..n)
+            .filter(|&v| alive[v] && degree[v] < params.rattler_min)
+            .collect();
         stack.reverse();
         let mut queued = vec![false; n];
         for &v in &stack {
@@ -109,14 +123,9 @@ impl ContactNetwork {
             alive[v] = false;
             rattlers.push(GrainId::from(v));
             for &k in &inc[inc_start[v] as usize..inc_start[v + 1] as usize] {
-                let c = &contacts[k as usize];
-                let other = if c.i.idx() == v {
-                    match c.j {
-                        Body::Grain(j) => j.idx(),
-                        Body::Wall(_) => continue,
-                    }
-                } else {
-                    c.i.idx()
+                let e = ends(&contacts[k as usize]);
+                let Some(other) = (if e[0] == Some(v) { e[1] } else { e[0] }) else {
+                    continue;
                 };
                 if alive[other] {
                     degree[other] -= 1;
@@ -136,7 +145,8 @@ impl ContactNetwork {
             }
         }
         let g = grain.len();
-        let bodies = p.boundary.bodies();
+        let bodies = p.bodies();
+        let first_rigid = (g + p.boundary.bodies().len()) as u32;
         let body_of = |w: Wall| -> u32 {
             let b = bodies
                 .iter()
@@ -144,24 +154,72 @@ impl ContactNetwork {
                 .expect("a validated wall contact belongs to a boundary body");
             (g + b) as u32
         };
-        let net: Vec<NetContact> = contacts
-            .iter()
-            .filter(|c| alive[c.i.idx()] && !matches!(c.j, Body::Grain(j) if !alive[j.idx()]))
-            .map(|c| NetContact {
-                a: local[c.i.idx()],
-                b: match c.j {
-                    Body::Grain(j) => local[j.idx()],
-                    Body::Wall(w) => body_of(w),
-                },
-                wall: match c.j {
-                    Body::Wall(w) => Some(w),
-                    Body::Grain(_) => None,
-                },
+        let unit = |d: [f64; 2]| {
+            let l = d[0].hypot(d[1]);
+            [d[0] / l, d[1] / l]
+        };
+        let centre = |v: GrainId| [p.disks[v.idx()].x, p.disks[v.idx()].y];
+        let mut net: Vec<NetContact> = Vec::with_capacity(contacts.len());
+        for c in contacts {
+            let e = ends(c);
+            if e.iter().all(Option::is_none) || e.iter().flatten().any(|&v| !alive[v]) {
+                continue;
+            }
+            let (a, other, force) = match (e[0], c.j) {
+                // A fixed grain `i` touches the free grain `j`: the free grain is the end `a`
+                // (swapping the ends flips n and t together: fn and ft keep their values, the
+                // moment on the new `a` is the opposite one).
+                (None, Body::Grain(j)) => (
+                    j,
+                    Body::Grain(c.i),
+                    c.force.map(|f| ContactForce {
+                        moment: -f.moment,
+                        ..f
+                    }),
+                ),
+                _ => (c.i, c.j, c.force),
+            };
+            let (b, wall, normal, shift) = match other {
+                Body::Grain(j) if free(j) => (local[j.idx()], None, None, c.shift),
+                Body::Grain(j) => {
+                    let (xa, xj) = (centre(a), centre(j));
+                    let (d, _) = p.boundary.min_image([xj[0] - xa[0], xj[1] - xa[1]]);
+                    (
+                        first_rigid + fixed[j.idx()].expect("a fixed grain"),
+                        None,
+                        Some(unit(d)),
+                        [0, 0],
+                    )
+                }
+                Body::Wall(w) => (body_of(w), Some(w), Some(w.outward_normal()), [0, 0]),
+                Body::Segment { body, seg } => {
+                    let s = &p.rigid[body as usize].segments[seg as usize];
+                    let xa = centre(a);
+                    let q = crate::scene::nearest_on_segment(s, xa);
+                    let d = [q[0] - xa[0], q[1] - xa[1]];
+                    // A centre on the segment (impossible within the overlap limit): its normal.
+                    let d = if d[0].hypot(d[1]) > 0.0 {
+                        d
+                    } else {
+                        [s[0][1] - s[1][1], s[1][0] - s[0][0]]
+                    };
+                    (first_rigid + body, None, Some(unit(d)), [0, 0])
+                }
+            };
+            net.push(NetContact {
+                a: local[a.idx()],
+                b,
+                wall,
+                normal,
+                other,
                 gap: c.gap,
-                shift: c.shift,
-                force: c.force,
-            })
-            .collect();
+                shift,
+                force,
+            });
+        }
+        // A fixed grain's contacts were listed under their lower id: back to canonical order
+        // (by grain end, then the other vertex; the sort is stable).
+        net.sort_by_key(|c| (c.a, c.b));
         let (offsets, half) = csr(g + bodies.len(), &net);
         let components = components(p, &grain, &net, bodies.len());
         ContactNetwork {
@@ -263,7 +321,7 @@ impl ContactNetwork {
     /// frame).
     pub fn vertex_name(&self, p: &Packing, v: u32) -> serde_json::Value {
         if self.is_body(v) {
-            serde_json::Value::from(self.bodies[v as usize - self.g].name)
+            serde_json::Value::from(self.bodies[v as usize - self.g].name.clone())
         } else {
             serde_json::Value::from(p.disks[self.grain[v as usize].idx()].id)
         }
@@ -276,7 +334,7 @@ impl ContactNetwork {
 
     /// Number of grain–wall contacts.
     pub fn wall_contacts(&self) -> usize {
-        self.contacts.iter().filter(|c| c.wall.is_some()).count()
+        self.contacts.iter().filter(|c| c.normal.is_some()).count()
     }
 
     /// The half-edges at vertex `v`: `(other vertex, contact)`.
@@ -352,8 +410,20 @@ fn components(p: &Packing, grain: &[GrainId], net: &[NetContact], bodies: usize)
         .filter(|&v| !held.contains(&labels[v]))
         .map(|v| p.disks[grain[v].idx()].id)
         .collect();
-    // Component count over every vertex (an isolated body is a component, as Euler counts it).
-    let mut all_labels: std::collections::BTreeSet<u32> = labels.iter().take(nv).copied().collect();
+    // Component count over the grains and the touched bodies (a body no grain touches — an
+    // untouched lid, a cell's floor under fixed grains — is no vertex of the network, as
+    // Euler's check counts it).
+    let mut touched = vec![false; bodies];
+    for c in net.iter().filter(|c| c.b as usize >= g) {
+        touched[c.b as usize - g] = true;
+    }
+    let mut all_labels: std::collections::BTreeSet<u32> = labels
+        .iter()
+        .take(nv)
+        .enumerate()
+        .filter(|&(v, _)| v < g || touched[v - g])
+        .map(|(_, l)| *l)
+        .collect();
     let count = all_labels.len();
     let mut held_sizes: Vec<usize> = held
         .iter()

@@ -638,6 +638,7 @@ impl Jam {
             density: Some(dp.density),
             contacts: Some(contacts),
             walls_listed: true,
+            rigid: Vec::new(),
             contacts_file: None,
             meta,
         }

@@ -636,6 +636,7 @@ impl State {
             density: Some(self.params.density),
             contacts: Some(contacts),
             walls_listed: true,
+            rigid: Vec::new(),
             contacts_file: None,
             meta,
         }

@@ -31,20 +31,37 @@ fn extent(p: &Packing) -> [f64; 4] {
             b.ymax.unwrap_or(b.ymin + p.fill_height()),
         ],
         Boundary::Periodic(c) => [c.x0, c.x0 + c.lx, c.y0, c.y0 + c.ly],
+        Boundary::Open => {
+            let mut e = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut add = |x: f64, y: f64, r: f64| {
+                e = [e[0].min(x - r), e[1].max(x + r), e[2].min(y - r), e[3].max(y + r)];
+            };
+            for d in &p.disks {
+                add(d.x, d.y, d.r);
+            }
+            for s in p.rigid.iter().flat_map(|b| &b.segments) {
+                add(s[0][0], s[0][1], 0.0);
+                add(s[1][0], s[1][1], 0.0);
+            }
+            e
+        }
     }
 }
 
-/// Where a wall contact touches the wall.
-fn wall_point(p: &Packing, net: &ContactNetwork, c: usize) -> (f64, f64, Wall) {
+/// Where a body contact touches the body (and the wall, for a wall).
+fn wall_point(p: &Packing, net: &ContactNetwork, c: usize) -> (f64, f64, Option<Wall>) {
     let [x0, x1, y0, y1] = extent(p);
     let con = &net.contacts[c];
     let d = &p.disks[net.grain[con.a as usize].idx()];
-    let w = con.wall.expect("wall contact");
-    match w {
-        Wall::Left => (x0, d.y, w),
-        Wall::Right => (x1, d.y, w),
-        Wall::Bottom => (d.x, y0, w),
-        Wall::Top => (d.x, y1.max(d.y + d.r), w),
+    match con.wall {
+        Some(w @ Wall::Left) => (x0, d.y, Some(w)),
+        Some(w @ Wall::Right) => (x1, d.y, Some(w)),
+        Some(w @ Wall::Bottom) => (d.x, y0, Some(w)),
+        Some(w @ Wall::Top) => (d.x, y1.max(d.y + d.r), Some(w)),
+        None => {
+            let n = con.normal.expect("a body contact");
+            (d.x + d.r * n[0], d.y + d.r * n[1], None)
+        }
     }
 }
 
@@ -108,7 +125,7 @@ pub fn loops_svg(
                     let (xa, ya, wa) = wall_point(p, net, cin);
                     let (xb, yb, wb) = wall_point(p, net, cout);
                     pts.push((xa, ya));
-                    if wa != wb {
+                    if let (Some(wa), Some(wb)) = (wa, wb) {
                         // Pass the corner between the two walls (counter-clockwise along the box).
                         let corner = match (wa, wb) {
                             (Wall::Bottom, Wall::Right) | (Wall::Right, Wall::Bottom) => (xhi, ylo),
@@ -116,7 +133,9 @@ pub fn loops_svg(
                             (Wall::Top, Wall::Left) | (Wall::Left, Wall::Top) => (xlo, top),
                             _ => (xlo, ylo),
                         };
-                        pts.push(corner);
+                        if wa != wb {
+                            pts.push(corner);
+                        }
                     }
                     pts.push((xb, yb));
                 } else {
@@ -125,7 +144,7 @@ pub fn loops_svg(
                     pts.push((at[0], at[1]));
                     let c = l.contacts[k].idx();
                     let con = &net.contacts[c];
-                    if con.wall.is_none() {
+                    if con.normal.is_none() {
                         let b = branch(p, net, c);
                         let sg = if con.a == v { 1.0 } else { -1.0 };
                         here = Some([at[0] + sg * b[0], at[1] + sg * b[1]]);
@@ -161,8 +180,17 @@ pub fn loops_svg(
             }
         }
     }
-    for d in &p.disks {
+    let fixed = p.fixed_body();
+    for (d, fx) in p.disks.iter().zip(&fixed) {
         let (x, y) = f.p(d.x, d.y);
+        if fx.is_some() {
+            let _ = writeln!(
+                out,
+                r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.2}" fill="#999" stroke="#333" stroke-width="0.6"/>"##,
+                d.r * s
+            );
+            continue;
+        }
         let _ = writeln!(
             out,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.2}" fill="none" stroke="#333" stroke-width="0.6"/>"##,
@@ -170,7 +198,7 @@ pub fn loops_svg(
         );
     }
     for (c, con) in net.contacts.iter().enumerate() {
-        if con.wall.is_some() {
+        if con.normal.is_some() {
             continue;
         }
         let da = &p.disks[net.grain[con.a as usize].idx()];
@@ -184,7 +212,16 @@ pub fn loops_svg(
     }
     let (bx0, by0) = f.p(xlo, ylo);
     let (bx1, by1) = f.p(xhi, top);
+    for s in p.rigid.iter().flat_map(|b| &b.segments) {
+        let (x1, y1) = f.p(s[0][0], s[0][1]);
+        let (x2, y2) = f.p(s[1][0], s[1][1]);
+        let _ = writeln!(
+            out,
+            r##"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="#000" stroke-width="2.5"/>"##
+        );
+    }
     match &p.boundary {
+        Boundary::Open => {}
         Boundary::Box(_) => {
             let _ = writeln!(
                 out,

@@ -118,14 +118,154 @@ fn outer_face(
     Some(face_of[after as usize] as usize)
 }
 
+/// How a rigid body's rotation is ordered (see [`rigid_frames`]).
+#[derive(Clone, Copy, Debug)]
+enum Frame {
+    /// A container (the free grains' centroid inside the convex hull of its parts): clockwise
+    /// around that centroid.
+    Container([f64; 2]),
+    /// An obstacle: counter-clockwise around its own centroid.
+    Obstacle([f64; 2]),
+    /// In a cell with one periodic axis: along that axis, as a floor (decreasing) or a lid
+    /// (increasing) — `(axis, sign)`.
+    Along(usize, f64),
+}
+
+/// Whether `q` lies inside the convex hull of `pts` (Andrew's monotone chain, O(m log m)).
+fn in_hull(pts: &mut [[f64; 2]], q: [f64; 2]) -> bool {
+    if pts.len() < 3 {
+        return false;
+    }
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let it: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in it {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull.len() >= 3
+        && (0..hull.len()).all(|k| cross(hull[k], hull[(k + 1) % hull.len()], q) > 0.0)
+}
+
+/// The order of each rigid body's rotation. The rotation at a body is the order of its contacts
+/// met walking along the body with the body on the left (the rule that gives the box frame's
+/// order). In the plane: for a container — the free grains' centroid c inside the convex hull
+/// of the body's segment ends and fixed-grain centres (a closed polygon, a hopper, a ring) — and
+/// for a part of a container (a floor, an arc: its contacts all on one side of its centroid),
+/// that is clockwise around c; for an obstacle with grains all around its centroid,
+/// counter-clockwise around that centroid (also on a torus). In a cell with one periodic axis:
+/// along the axis, like the cell's floor or lid. Exact for bodies star-shaped from those
+/// centres; a body the rule orders wrongly gives fewer faces, which Euler's check
+/// (`euler.holds`) reports. O(m log m) per body of m parts.
+fn rigid_frames(p: &Packing, net: &ContactNetwork) -> Vec<Frame> {
+    let g = net.g.max(1) as f64;
+    let c = net.grain.iter().fold([0.0, 0.0], |s, &v| {
+        let d = &p.disks[v.idx()];
+        [s[0] + d.x / g, s[1] + d.y / g]
+    });
+    let first_rigid = net.g + p.boundary.bodies().len();
+    // The contact points on each rigid body.
+    let mut touch: Vec<Vec<[f64; 2]>> = vec![Vec::new(); p.rigid.len()];
+    for con in net.contacts.iter().filter(|k| k.b as usize >= first_rigid) {
+        let d = &p.disks[net.grain[con.a as usize].idx()];
+        let n = con.normal.expect("a body contact has a normal");
+        touch[con.b as usize - first_rigid].push([d.x + d.r * n[0], d.y + d.r * n[1]]);
+    }
+    p.rigid
+        .iter()
+        .zip(&touch)
+        .map(|(b, touch)| {
+            let mut pts: Vec<[f64; 2]> = b.segments.iter().flat_map(|s| [s[0], s[1]]).collect();
+            let first = pts
+                .first()
+                .copied()
+                .or_else(|| b.grains.first().map(|v| [p.disks[v.idx()].x, p.disks[v.idx()].y]))
+                .unwrap_or(c);
+            // Fixed grains through their images nearest to the first part (a body is compact).
+            pts.extend(b.grains.iter().map(|v| {
+                let d = &p.disks[v.idx()];
+                let (m, _) = p.boundary.min_image([d.x - first[0], d.y - first[1]]);
+                [first[0] + m[0], first[1] + m[1]]
+            }));
+            let m = pts.len().max(1) as f64;
+            let centroid = pts.iter().fold([0.0, 0.0], |s, q| [s[0] + q[0] / m, s[1] + q[1] / m]);
+            // Whether the contacts surround the body's centroid (no gap of π or more in the
+            // directions from it): an obstacle with grains all around.
+            let surrounded = {
+                let mut a: Vec<f64> = touch
+                    .iter()
+                    .map(|q| {
+                        let (d, _) = p.boundary.min_image([q[0] - centroid[0], q[1] - centroid[1]]);
+                        d[1].atan2(d[0])
+                    })
+                    .collect();
+                a.sort_by(f64::total_cmp);
+                a.len() >= 3
+                    && a.windows(2)
+                        .map(|w| w[1] - w[0])
+                        .chain(std::iter::once(a[0] + std::f64::consts::TAU - a[a.len() - 1]))
+                        .all(|gap| gap < std::f64::consts::PI)
+            };
+            match p.boundary.cell() {
+                Some(cell) if cell.periodic != [true, true] => {
+                    let axis = cell.bounded_axis().expect("one bounded axis");
+                    let along = 1 - axis;
+                    // Below the grains (a floor): decreasing along x; above: increasing. For a
+                    // periodic y: the left side increasing, the right side decreasing.
+                    let below = centroid[axis] < c[axis];
+                    let sign = match (along, below) {
+                        (0, true) | (1, false) => -1.0,
+                        _ => 1.0,
+                    };
+                    Frame::Along(along, sign)
+                }
+                Some(_) => Frame::Obstacle(centroid),
+                None if in_hull(&mut pts, c) => Frame::Container(c),
+                None if surrounded => Frame::Obstacle(centroid),
+                None => Frame::Container(c),
+            }
+        })
+        .collect()
+}
+
 /// The key that orders a body's rotation: its contacts along the body, clockwise seen from the
 /// packing (the body is on the far side: its orientation is the opposite of the grains'). The
 /// box frame: decreasing position along the boundary (floor, right wall, lid, left wall). A
 /// cell's separate walls: along the periodic axis — the floor by decreasing x, the lid by
-/// increasing x, the left wall by increasing y, the right wall by decreasing y.
-fn body_key(p: &Packing, net: &ContactNetwork, c: ContactId, height: f64) -> f64 {
+/// increasing x, the left wall by increasing y, the right wall by decreasing y. A rigid body:
+/// by its [`Frame`].
+fn body_key(p: &Packing, net: &ContactNetwork, c: ContactId, height: f64, frames: &[Frame]) -> f64 {
     let con = &net.contacts[c.idx()];
     let d = &p.disks[net.grain[con.a as usize].idx()];
+    let first_rigid = net.g + p.boundary.bodies().len();
+    if con.b as usize >= first_rigid {
+        let n = con.normal.expect("a body contact has a normal");
+        let q = [d.x + d.r * n[0], d.y + d.r * n[1]];
+        let angle = |o: [f64; 2]| {
+            let (m, _) = p.boundary.min_image([q[0] - o[0], q[1] - o[1]]);
+            m[1].atan2(m[0])
+        };
+        return match frames[con.b as usize - first_rigid] {
+            Frame::Container(o) => -angle(o),
+            Frame::Obstacle(o) => angle(o),
+            Frame::Along(k, sign) => sign * q[k],
+        };
+    }
     match &p.boundary {
         Boundary::Box(b) => -boundary_position(b, p, net, c, height),
         Boundary::Periodic(_) => match con.wall.expect("a body contact is a wall contact") {
@@ -134,15 +274,78 @@ fn body_key(p: &Packing, net: &ContactNetwork, c: ContactId, height: f64) -> f64
             Wall::Left => d.y,
             Wall::Right => -d.y,
         },
+        Boundary::Open => unreachable!("an open plane has no walls"),
     }
+}
+
+/// The outer face of a packing held by rigid bodies in the open plane: the face above the
+/// highest grain (along −gravity, or +y without gravity) when the ray up from its top meets no
+/// segment and no fixed grain (an open container: a hopper, a floor) — the face whose sector at
+/// that grain holds the up direction. `None` for a closed container.
+fn outer_face_open(
+    p: &Packing,
+    net: &ContactNetwork,
+    rot: &[u32],
+    key: &[f64],
+    face_of: &[u32],
+) -> Option<usize> {
+    let gl = p.gravity[0].hypot(p.gravity[1]);
+    let up = if gl > 0.0 {
+        [-p.gravity[0] / gl, -p.gravity[1] / gl]
+    } else {
+        [0.0, 1.0]
+    };
+    let reach = |v: u32| {
+        let d = &p.disks[net.grain[v as usize].idx()];
+        d.x * up[0] + d.y * up[1] + d.r
+    };
+    let top = (0..net.g as u32).max_by(|&a, &b| reach(a).total_cmp(&reach(b)))?;
+    let d = &p.disks[net.grain[top as usize].idx()];
+    let o = [d.x + d.r * up[0], d.y + d.r * up[1]];
+    // Does the ray o + t·up (t > 0) meet a segment or a fixed grain?
+    let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+    let blocked = p.rigid.iter().any(|b| {
+        b.segments.iter().any(|s| {
+            let e = [s[1][0] - s[0][0], s[1][1] - s[0][1]];
+            let w = [s[0][0] - o[0], s[0][1] - o[1]];
+            let den = cross(up, e);
+            if den == 0.0 {
+                return false;
+            }
+            let t = cross(w, e) / den;
+            let u = cross(w, up) / den;
+            // An end of a segment counts (a ray through a container's apex is blocked), with
+            // a rounding margin.
+            t > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&u)
+        }) || b.grains.iter().any(|v| {
+            let f = &p.disks[v.idx()];
+            let w = [f.x - o[0], f.y - o[1]];
+            let along = w[0] * up[0] + w[1] * up[1];
+            along > -f.r && cross(up, w).abs() < f.r
+        })
+    });
+    if blocked {
+        return None;
+    }
+    let lo = net.offsets[top as usize] as usize;
+    let hi = net.offsets[top as usize + 1] as usize;
+    let theta = up[1].atan2(up[0]);
+    let at = &rot[lo..hi];
+    let h = at
+        .iter()
+        .copied()
+        .filter(|&h| key[h as usize] <= theta)
+        .max_by(|&a, &b| key[a as usize].total_cmp(&key[b as usize]))
+        .or_else(|| at.last().copied())?;
+    Some(face_of[h as usize] as usize)
 }
 
 /// The branch vector from vertex `v`'s centre along contact `c` (through the contact's image in
 /// a periodic cell; for a wall, the outward normal).
 fn branch(p: &Packing, net: &ContactNetwork, v: u32, c: ContactId) -> [f64; 2] {
     let con = &net.contacts[c.idx()];
-    if let Some(w) = con.wall {
-        return w.outward_normal();
+    if let Some(n) = con.normal {
+        return n;
     }
     let (da, db) = (
         &p.disks[net.grain[con.a as usize].idx()],
@@ -164,8 +367,10 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
     let height = match &p.boundary {
         Boundary::Box(b) => b.ymax.map_or(0.0, |t| t - b.ymin),
         Boundary::Periodic(c) => c.ly,
+        Boundary::Open => 0.0,
     }
     .max(p.fill_height() + 1.0);
+    let frames = rigid_frames(p, net);
     // Rotation: per vertex, its half-edge indices (into net.half) sorted counter-clockwise.
     let mut rot: Vec<u32> = (0..net.half.len() as u32).collect();
     let mut key = vec![0.0f64; net.half.len()];
@@ -175,7 +380,7 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
         for (h, k) in key.iter_mut().enumerate().take(hi).skip(lo) {
             let c = net.half[h].1;
             *k = if net.is_body(v) {
-                body_key(p, net, c, height)
+                body_key(p, net, c, height, &frames)
             } else {
                 let n = branch(p, net, v, c);
                 n[1].atan2(n[0])
@@ -301,6 +506,7 @@ pub fn faces(p: &Packing, net: &ContactNetwork) -> Faces {
             )
         }
         Boundary::Periodic(c) => outer_face_of_cell(p, net, c, &out, &winding),
+        Boundary::Open => outer_face_open(p, net, &rot, &key, &face_of),
     };
     Faces {
         faces: out,

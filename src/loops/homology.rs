@@ -132,3 +132,58 @@ fn fundamental_cycle(
     contacts.push(c);
     Loop { vertices, contacts }
 }
+
+/// Paths between boundary bodies: for each touched body after the first of its component, a
+/// shortest grain path from the first body to it, as a [`Loop`] whose walk starts at the first
+/// body and whose last contact ends at the other (the cycle the path would close if the two
+/// bodies were one). With B separate bodies on the sphere the faces give k − g − B + 2 rows
+/// where the torque system needs k − g; these paths are the candidates for the B − 2 missing
+/// rows (their alternating f_t sums are in the null space of A₃, like an even loop's).
+/// Breadth-first search from each first body: O(B (g + k)).
+pub fn body_paths(net: &ContactNetwork) -> Vec<Loop> {
+    let nv = net.vertices();
+    let mut done = vec![false; nv];
+    let mut out = Vec::new();
+    for src in net.g as u32..nv as u32 {
+        if done[src as usize] || net.degree(src) == 0 {
+            continue;
+        }
+        // BFS over grains from `src`; other bodies are reached but not passed through.
+        let mut parent: Vec<Option<(u32, ContactId)>> = vec![None; nv];
+        let mut seen = vec![false; nv];
+        seen[src as usize] = true;
+        done[src as usize] = true;
+        let mut q = VecDeque::from([src]);
+        let mut reached = Vec::new();
+        while let Some(v) = q.pop_front() {
+            for &(w, c) in net.around(v) {
+                if seen[w as usize] {
+                    continue;
+                }
+                seen[w as usize] = true;
+                parent[w as usize] = Some((v, c));
+                if net.is_body(w) {
+                    done[w as usize] = true;
+                    reached.push(w);
+                } else {
+                    q.push_back(w);
+                }
+            }
+        }
+        reached.sort_unstable();
+        for b in reached {
+            // Walk back from b to src: vertices src, g1, …, gm; contacts c0 … cm (cm ends at b).
+            let (mut vertices, mut contacts) = (Vec::new(), Vec::new());
+            let mut v = b;
+            while let Some((u, c)) = parent[v as usize] {
+                vertices.push(u);
+                contacts.push(c);
+                v = u;
+            }
+            vertices.reverse();
+            contacts.reverse();
+            out.push(Loop { vertices, contacts });
+        }
+    }
+    out
+}

@@ -578,6 +578,9 @@ pub struct LoopsReport {
     /// Faces whose walk winds around a periodic direction (not disks on the cell's surface: a
     /// chain spanning the cell, or the free surface of a cell with an open top). 0 in a box.
     pub winding: usize,
+    /// The outer face along the free surface (an index into the faces, in walk order), or
+    /// `null` when there is none (a closed container, a touched lid, a torus).
+    pub outer_face: Option<usize>,
 }
 
 /// The loops of a network: faces, their statistics, Euler.
@@ -591,6 +594,7 @@ pub fn face_report(net: &ContactNetwork, f: &faces::Faces) -> LoopsReport {
         empty: per_face.iter().filter(|c| c.is_empty()).count(),
         bridges: f.sides.iter().filter(|s| s[0] == s[1]).count(),
         winding: f.winding.iter().filter(|w| **w).count(),
+        outer_face: f.outer,
     }
 }
 

@@ -21,8 +21,11 @@ pub struct InputInfo {
     pub grains_in_file: usize,
     /// `geometry`, `file`, or `file (grain-grain) + geometry (walls)`.
     pub contacts_source: String,
-    /// `box` or `periodic`.
+    /// `box`, `periodic` or `open` (no box, no cell: rigid bodies hold the grains).
     pub boundary: String,
+    /// The boundary bodies, each one vertex of the contact graph: the box frame, a cell's
+    /// separate walls, the file's rigid bodies (segments, fixed grains).
+    pub bodies: Vec<BodyInfo>,
     /// The rule that made the contacts from geometry (`gap` or `overlap`; `listed` when the file
     /// lists every contact).
     pub contact_rule: String,
@@ -37,6 +40,21 @@ pub struct InputInfo {
     pub mu: Option<f64>,
     /// Whether the contacts carry forces.
     pub has_forces: bool,
+}
+
+/// A boundary body as the report gives it.
+#[derive(Clone, Debug, Serialize)]
+pub struct BodyInfo {
+    /// Its name (`wall` for the box frame; `bottom`, `top`, … for a cell's walls; the file's
+    /// label for a rigid body).
+    pub name: String,
+    /// `box frame`, `wall`, or `rigid body`.
+    pub kind: String,
+    /// Line segments and fixed grains it is made of (rigid bodies).
+    pub segments: usize,
+    pub fixed_grains: usize,
+    /// Its contacts with the active grains.
+    pub contacts: usize,
 }
 
 /// A periodic cell as the report gives it.
@@ -284,12 +302,18 @@ impl std::fmt::Display for Report {
         if let Some(e) = &self.euler {
             writeln!(
                 s,
-                "  Euler       k = g + λ − ε: {} = {} + {} − {}  {}",
+                "  Euler       k = g + λ − ε: {} = {} + {} − {}  {} ({}, B = {})",
                 e.k,
                 e.g,
                 e.lambda,
-                e.epsilon,
-                if e.holds { "holds" } else { "FAILS" }
+                if e.epsilon < 0 {
+                    format!("({})", e.epsilon)
+                } else {
+                    e.epsilon.to_string()
+                },
+                if e.holds { "holds" } else { "FAILS" },
+                e.topology,
+                e.bodies
             )?;
         }
         if let Some(z) = &self.z_g {
@@ -416,6 +440,9 @@ impl std::fmt::Display for Report {
             let mut what = format!("{} {} rows", t.loop_rows, t.loop_set);
             if t.winding_rows > 0 {
                 what += &format!(" ({} winding around the cell)", t.winding_rows);
+            }
+            if t.body_path_rows > 0 {
+                what += &format!(" ({} paths between bodies)", t.body_path_rows);
             }
             if t.torque_rows_dropped > 0 {
                 what += &format!(", {} dependent torque rows left out", t.torque_rows_dropped);

@@ -24,6 +24,7 @@ fn packing(source: &str, disks: Vec<Disk>, b: BoxWalls, meta: serde_json::Value)
         density: None,
         contacts: None,
         walls_listed: false,
+        rigid: Vec::new(),
         contacts_file: None,
         meta,
     }

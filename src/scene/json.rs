@@ -20,6 +20,16 @@
 //! has a wall at its lower end and, when `lid` (default true), one at its upper end, each a
 //! rigid body of its own: `left`/`right` or `bottom`/`top` (`floor`/`lid`)). Positions are
 //! wrapped into the cell on reading.
+//!
+//! Version 3 adds rigid bodies — line-segment walls and fixed grains — and the open plane:
+//! `{"type": "open"}` (no box, no cell: the rigid bodies hold the grains). A top-level
+//! `"segments": [{"a": [x, y], "b": [x, y], "body": "hopper"}]` lists the walls of any polygonal
+//! container; a grain with `"fixed": true` is part of a body, never an unknown. Segments and
+//! fixed grains with the same `"body"` label are one rigid body, one vertex of the contact graph
+//! (default labels: `segments` for segments, `fixed` for grains). In `contacts`, `j` may name a
+//! segment body (the contact is with its nearest segment); a fixed grain is named by its id.
+//! Segments are refused in a periodic cell (fixed grains are not). Files are written as
+//! version 2 unless they use a version 3 feature, so older builds still read them.
 
 use super::{Body, Boundary, BoxWalls, Cell, ContactForce, Disk, ListedContact, Packing, Wall};
 use crate::error::{Error, Result};
@@ -29,8 +39,12 @@ use std::collections::HashMap;
 
 /// The value of the `format` field.
 pub const FORMAT_NAME: &str = "hyperstat-packing";
-/// The version this build writes (version 2: periodic cells); it reads 1 and 2.
-pub const FORMAT_VERSION: u64 = 2;
+/// The newest version this build writes (version 3: rigid bodies and the open plane); it reads
+/// 1, 2 and 3, and writes 2 for a packing without version 3 features.
+pub const FORMAT_VERSION: u64 = 3;
+
+/// The body names a rigid body may not take (the box frame and the cell walls have them).
+pub const RESERVED_BODY_NAMES: &[&str] = &["wall", "left", "right", "bottom", "top", "floor", "lid"];
 
 #[derive(Deserialize)]
 struct Header {
@@ -53,6 +67,8 @@ struct Raw {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     density: Option<f64>,
     grains: Vec<RawGrain>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    segments: Vec<RawSegment>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     contacts: Option<Vec<RawContact>>,
     #[serde(default, skip_serializing_if = "serde_json::Value::is_null")]
@@ -83,6 +99,17 @@ enum RawBoundary {
         #[serde(default = "yes", skip_serializing_if = "is_yes")]
         lid: bool,
     },
+    /// No box, no cell (version 3).
+    Open {},
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSegment {
+    a: [f64; 2],
+    b: [f64; 2],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    body: Option<String>,
 }
 
 fn both_axes() -> String {
@@ -110,6 +137,10 @@ struct RawGrain {
     r: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     mass: Option<f64>,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    fixed: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    body: Option<String>,
 }
 
 /// The other body of a listed contact: a grain id or a wall name.
@@ -155,6 +186,9 @@ impl<'de> Deserialize<'de> for RawOther {
 struct RawContact {
     i: i64,
     j: RawOther,
+    /// For a body of segments: which of its segments (default: the nearest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    seg: Option<u32>,
     #[serde(rename = "fn", default, skip_serializing_if = "Option::is_none")]
     f_n: Option<f64>,
     #[serde(rename = "ft", default, skip_serializing_if = "Option::is_none")]
@@ -187,18 +221,37 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
             })
         }
     }
-    match header.version.as_ref().and_then(|v| v.as_u64()) {
-        Some(1 | FORMAT_VERSION) => {}
+    let version = match header.version.as_ref().and_then(|v| v.as_u64()) {
+        Some(v @ 1..=FORMAT_VERSION) => v,
         _ => {
             return Err(Error::UnsupportedVersion {
                 file: file.into(),
                 field: "version",
                 found: header.version.map_or("missing".into(), |v| v.to_string()),
-                expected: "1 or 2",
+                expected: "1, 2 or 3",
             })
         }
-    }
+    };
     let raw: Raw = serde_json::from_str(content).map_err(|e| json_error(file, e))?;
+    let v3 = |what: &str| -> Result<()> {
+        if version < 3 {
+            return Err(Error::BadBox {
+                file: file.into(),
+                reason: format!("{what} needs \"version\": 3 (the file says {version})"),
+            });
+        }
+        Ok(())
+    };
+    if matches!(raw.boundary, RawBoundary::Open {}) {
+        v3("the open boundary")?;
+    }
+    if !raw.segments.is_empty() {
+        v3("field `segments`")?;
+    }
+    if raw.grains.iter().any(|g| g.fixed || g.body.is_some()) {
+        v3("a fixed grain")?;
+    }
+    let rigid = rigid_bodies(file, &raw)?;
     let boundary = match raw.boundary {
         RawBoundary::Box {
             xmin,
@@ -239,6 +292,7 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
                 upper_wall: lid,
             })
         }
+        RawBoundary::Open {} => Boundary::Open,
     };
     let disks: Vec<Disk> = raw
         .grains
@@ -272,11 +326,34 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
                             id,
                         }
                     })?)),
-                    RawOther::Wall(name) => Body::Wall(Wall::parse(&name).ok_or_else(|| Error::BadContact {
-                        file: file.into(),
-                        index: k,
-                        reason: format!("field `j`: {name:?} is neither a grain id nor a wall (left, right, bottom, top)"),
-                    })?),
+                    RawOther::Wall(name) => match Wall::parse(&name) {
+                        Some(w) => Body::Wall(w),
+                        None => {
+                            let b = rigid
+                                .iter()
+                                .position(|r| r.name == name && !r.segments.is_empty())
+                                .ok_or_else(|| Error::BadContact {
+                                    file: file.into(),
+                                    index: k,
+                                    reason: format!("field `j`: {name:?} is neither a grain id nor a wall (left, right, bottom, top) nor a body of segments"),
+                                })?;
+                            let seg = match c.seg {
+                                Some(s) if (s as usize) < rigid[b].segments.len() => s,
+                                Some(s) => {
+                                    return Err(Error::BadContact {
+                                        file: file.into(),
+                                        index: k,
+                                        reason: format!(
+                                            "field `seg`: body {name:?} has {} segments, not segment {s}",
+                                            rigid[b].segments.len()
+                                        ),
+                                    })
+                                }
+                                None => nearest_segment(&rigid[b], &disks[i]),
+                            };
+                            Body::Segment { body: b as u32, seg }
+                        }
+                    },
                 };
                 let force = match (c.f_n, c.f_t, c.moment) {
                     (None, None, None) => None,
@@ -300,7 +377,7 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         disks,
         boundary,
         // A torus has no body to carry a weight: its default gravity is zero.
-        gravity: raw.gravity.unwrap_or(if boundary.bodies().is_empty() {
+        gravity: raw.gravity.unwrap_or(if boundary.bodies().is_empty() && rigid.is_empty() {
             [0.0, 0.0]
         } else {
             [0.0, -super::STANDARD_GRAVITY]
@@ -312,7 +389,70 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         contacts_file: None,
         contacts,
         meta: raw.meta,
+        rigid,
     })
+}
+
+/// The index of the segment of `body` nearest to disk `d`'s centre.
+fn nearest_segment(body: &super::RigidBody, d: &Disk) -> u32 {
+    let dist = |s: &[[f64; 2]; 2]| {
+        let q = super::nearest_on_segment(s, [d.x, d.y]);
+        (q[0] - d.x).hypot(q[1] - d.y)
+    };
+    (0..body.segments.len())
+        .min_by(|&a, &b| dist(&body.segments[a]).total_cmp(&dist(&body.segments[b])))
+        .unwrap_or(0) as u32
+}
+
+/// The rigid bodies from the segments' and the fixed grains' `body` labels, in order of first
+/// appearance (segments first). A label on a grain that is not fixed is an error.
+fn rigid_bodies(file: &str, raw: &Raw) -> Result<Vec<super::RigidBody>> {
+    let mut out: Vec<super::RigidBody> = Vec::new();
+    let mut slot = |name: &str| -> Result<usize> {
+        if RESERVED_BODY_NAMES.contains(&name.to_ascii_lowercase().as_str()) || name.is_empty() {
+            return Err(Error::BadBox {
+                file: file.into(),
+                reason: format!(
+                    "field `body`: {name:?} is reserved for the box and the cell walls (or empty); name the body otherwise"
+                ),
+            });
+        }
+        Ok(match out.iter().position(|r| r.name == name) {
+            Some(k) => k,
+            None => {
+                out.push(super::RigidBody {
+                    name: name.to_string(),
+                    ..Default::default()
+                });
+                out.len() - 1
+            }
+        })
+    };
+    let mut parts: Vec<(usize, Option<[[f64; 2]; 2]>, Option<GrainId>)> = Vec::new();
+    for s in &raw.segments {
+        let k = slot(s.body.as_deref().unwrap_or("segments"))?;
+        parts.push((k, Some([s.a, s.b]), None));
+    }
+    for (n, g) in raw.grains.iter().enumerate() {
+        if g.body.is_some() && !g.fixed {
+            return Err(Error::BadBox {
+                file: file.into(),
+                reason: format!(
+                    "grain {}: field `body` is given but the grain is not `\"fixed\": true`",
+                    g.id
+                ),
+            });
+        }
+        if g.fixed {
+            let k = slot(g.body.as_deref().unwrap_or("fixed"))?;
+            parts.push((k, None, Some(GrainId::from(n))));
+        }
+    }
+    for (k, s, g) in parts {
+        out[k].segments.extend(s);
+        out[k].grains.extend(g);
+    }
+    Ok(out)
 }
 
 /// Write a packing in the native format (pretty-printed; f64 values round-trip exactly).
@@ -332,10 +472,12 @@ pub fn to_string(p: &Packing) -> String {
             axes: c.axes_name().into(),
             lid: c.upper_wall,
         },
+        Boundary::Open => RawBoundary::Open {},
     };
+    let fixed = p.fixed_body();
     let raw = Raw {
         format: FORMAT_NAME.into(),
-        version: FORMAT_VERSION,
+        version: if p.has_rigid_bodies() { 3 } else { 2 },
         boundary,
         gravity: Some(p.gravity),
         mu: p.mu,
@@ -350,6 +492,27 @@ pub fn to_string(p: &Packing) -> String {
                 y: d.y,
                 r: d.r,
                 mass: d.mass,
+                fixed: false,
+                body: None,
+            })
+            .zip(&fixed)
+            .map(|(mut g, b)| {
+                if let Some(b) = b {
+                    g.fixed = true;
+                    g.body = Some(p.rigid[*b as usize].name.clone());
+                }
+                g
+            })
+            .collect(),
+        segments: p
+            .rigid
+            .iter()
+            .flat_map(|r| {
+                r.segments.iter().map(|s| RawSegment {
+                    a: s[0],
+                    b: s[1],
+                    body: Some(r.name.clone()),
+                })
             })
             .collect(),
         contacts: p.contacts.as_ref().map(|cs| {
@@ -359,6 +522,13 @@ pub fn to_string(p: &Packing) -> String {
                     j: match c.j {
                         Body::Grain(g) => RawOther::Grain(p.disks[g.idx()].id),
                         Body::Wall(w) => RawOther::Wall(w.name().into()),
+                        Body::Segment { body, .. } => {
+                            RawOther::Wall(p.rigid[body as usize].name.clone())
+                        }
+                    },
+                    seg: match c.j {
+                        Body::Segment { seg, .. } => Some(seg),
+                        _ => None,
                     },
                     f_n: c.force.map(|f| f.f_n),
                     f_t: c.force.map(|f| f.f_t),
@@ -382,7 +552,9 @@ fn compact_grains(raw: &Raw) -> String {
     for (k, (key, val)) in obj.iter().enumerate() {
         out.push_str(&format!("  {}: ", serde_json::to_string(key).unwrap()));
         match val {
-            serde_json::Value::Array(items) if key == "grains" || key == "contacts" => {
+            serde_json::Value::Array(items)
+                if key == "grains" || key == "contacts" || key == "segments" =>
+            {
                 out.push_str("[\n");
                 for (m, it) in items.iter().enumerate() {
                     out.push_str("    ");
@@ -397,4 +569,31 @@ fn compact_grains(raw: &Raw) -> String {
     }
     out.push('}');
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writing and reading back keeps the rigid bodies (segments, fixed grains, labels), and a
+    /// packing without version 3 features is written as version 2 (older builds read it).
+    #[test]
+    fn version_3_round_trips_and_plain_packings_stay_version_2() {
+        for name in ["hopper.json", "ring-two-bodies.json", "pfp-rough-floor.json"] {
+            let path = format!("{}/fixtures/boundaries/{name}", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(&path).unwrap();
+            let p = parse(name, &text).unwrap();
+            assert!(!p.rigid.is_empty(), "{name}");
+            let out = to_string(&p);
+            assert!(out.contains("\"version\": 3"), "{name}");
+            let q = parse(name, &out).unwrap();
+            assert_eq!(p.rigid, q.rigid, "{name}");
+            assert_eq!(p.boundary, q.boundary, "{name}");
+            assert_eq!(p.disks, q.disks, "{name}");
+        }
+        let p = crate::scene::generate::triangle();
+        let out = to_string(&p);
+        assert!(out.contains("\"version\": 2"));
+        assert!(!out.contains("segments") && !out.contains("fixed"));
+    }
 }

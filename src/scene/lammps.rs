@@ -486,6 +486,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         density: None,
         contacts,
         walls_listed: false,
+        rigid: Vec::new(),
         contacts_file,
         meta: serde_json::Value::Null,
     })

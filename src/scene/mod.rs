@@ -235,16 +235,41 @@ pub enum Boundary {
     Box(BoxWalls),
     /// A cell periodic along one or both axes (see [`Cell`]).
     Periodic(Cell),
+    /// No box and no cell: the grains are held by the packing's [`RigidBody`]s alone (a
+    /// polygon container, a hopper, a ring of fixed grains) in the plane.
+    Open,
 }
 
 /// A boundary body: a rigid body that is one vertex of the contact graph.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BoundaryBody {
     /// Its name in reports (`wall` for the box frame; `bottom`, `top`, `left`, `right` for the
-    /// separate walls of a cell's bounded axis).
-    pub name: &'static str,
-    /// The walls it is made of.
+    /// separate walls of a cell's bounded axis; the file's label for a [`RigidBody`]).
+    pub name: String,
+    /// The walls it is made of (none for a rigid body of segments and fixed grains).
     pub walls: Vec<Wall>,
+}
+
+/// A rigid body of the file: line-segment walls and fixed grains that move as one (a polygon
+/// container, a hopper's sides, a ring of glued grains). It is one vertex of the contact graph,
+/// like the box frame; its name is the `"body"` label of its segments and fixed grains
+/// (`segments` and `fixed` when the file gives none).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct RigidBody {
+    pub name: String,
+    /// Line segments `[a, b]` (m).
+    pub segments: Vec<[[f64; 2]; 2]>,
+    /// Its fixed grains (indices into the packing's disks).
+    pub grains: Vec<GrainId>,
+}
+
+/// The point of segment `[a, b]` nearest to `p`.
+pub fn nearest_on_segment(s: &[[f64; 2]; 2], p: [f64; 2]) -> [f64; 2] {
+    let [a, b] = *s;
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let l2 = d[0] * d[0] + d[1] * d[1];
+    let t = (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0);
+    [a[0] + t * d[0], a[1] + t * d[1]]
 }
 
 impl Boundary {
@@ -253,24 +278,25 @@ impl Boundary {
     pub fn bodies(&self) -> Vec<BoundaryBody> {
         match self {
             Boundary::Box(_) => vec![BoundaryBody {
-                name: "wall",
+                name: "wall".into(),
                 walls: Wall::ALL.to_vec(),
             }],
             Boundary::Periodic(c) => c
                 .walls()
                 .into_iter()
                 .map(|w| BoundaryBody {
-                    name: w.name(),
+                    name: w.name().into(),
                     walls: vec![w],
                 })
                 .collect(),
+            Boundary::Open => vec![],
         }
     }
 
     /// The periods of the axes (none for a box).
     pub fn period(&self) -> [Option<f64>; 2] {
         match self {
-            Boundary::Box(_) => [None, None],
+            Boundary::Box(_) | Boundary::Open => [None, None],
             Boundary::Periodic(c) => c.period(),
         }
     }
@@ -278,7 +304,7 @@ impl Boundary {
     /// The cell, for a periodic boundary.
     pub fn cell(&self) -> Option<&Cell> {
         match self {
-            Boundary::Box(_) => None,
+            Boundary::Box(_) | Boundary::Open => None,
             Boundary::Periodic(c) => Some(c),
         }
     }
@@ -286,7 +312,7 @@ impl Boundary {
     /// The minimum image of x_b − x_a and b's image shift (identity for a box).
     pub fn min_image(&self, d: [f64; 2]) -> ([f64; 2], [i32; 2]) {
         match self {
-            Boundary::Box(_) => (d, [0, 0]),
+            Boundary::Box(_) | Boundary::Open => (d, [0, 0]),
             Boundary::Periodic(c) => c.min_image(d),
         }
     }
@@ -296,6 +322,7 @@ impl Boundary {
         match self {
             Boundary::Box(b) => b.gap(d, w),
             Boundary::Periodic(c) => c.gap(d, w),
+            Boundary::Open => None,
         }
     }
 
@@ -303,10 +330,12 @@ impl Boundary {
     /// bodies as vertices: `(name, χ)`. A box (its frame one vertex on the far side of the
     /// sphere) and a cell with one periodic axis (its walls' circles each collapsed to a
     /// vertex, the open side to a point at infinity) are spheres, χ = 2; a fully periodic cell
-    /// is a torus, χ = 0.
+    /// is a torus, χ = 0. An open plane (rigid bodies only) is a sphere with the point at
+    /// infinity, χ = 2.
     pub fn topology(&self) -> (&'static str, i64) {
         match self {
             Boundary::Box(_) => ("box (sphere)", 2),
+            Boundary::Open => ("open plane (sphere)", 2),
             Boundary::Periodic(c) if c.periodic == [true, true] => ("torus", 0),
             Boundary::Periodic(c) if c.periodic[0] => ("periodic x (cylinder capped: sphere)", 2),
             Boundary::Periodic(_) => ("periodic y (cylinder capped: sphere)", 2),
@@ -319,6 +348,8 @@ impl Boundary {
 pub enum Body {
     Grain(GrainId),
     Wall(Wall),
+    /// Segment `seg` of rigid body `body` (indices into [`Packing::rigid`]).
+    Segment { body: u32, seg: u32 },
 }
 
 /// Forces carried by a contact, in the convention of the module docs.
@@ -367,6 +398,9 @@ pub struct Packing {
     pub contacts_file: Option<Source>,
     /// Free-form metadata carried through (generator, seed, DEM parameters).
     pub meta: serde_json::Value,
+    /// The file's rigid bodies (segments and fixed grains), each one vertex of the contact graph
+    /// after the boundary's own bodies.
+    pub rigid: Vec<RigidBody>,
 }
 
 impl Packing {
@@ -380,12 +414,38 @@ impl Packing {
         self.disks.is_empty()
     }
 
-    /// The box, or `None` for a periodic cell.
+    /// The box, or `None` for a periodic cell or an open plane.
     pub fn walls(&self) -> Option<&BoxWalls> {
         match &self.boundary {
             Boundary::Box(b) => Some(b),
-            Boundary::Periodic(_) => None,
+            Boundary::Periodic(_) | Boundary::Open => None,
         }
+    }
+
+    /// Every boundary body: the boundary's own (box frame, cell walls), then the rigid bodies.
+    pub fn bodies(&self) -> Vec<BoundaryBody> {
+        let mut out = self.boundary.bodies();
+        out.extend(self.rigid.iter().map(|r| BoundaryBody {
+            name: r.name.clone(),
+            walls: vec![],
+        }));
+        out
+    }
+
+    /// Per grain, the rigid body it is fixed to (`None`: a free grain).
+    pub fn fixed_body(&self) -> Vec<Option<u32>> {
+        let mut out = vec![None; self.disks.len()];
+        for (b, r) in self.rigid.iter().enumerate() {
+            for g in &r.grains {
+                out[g.idx()] = Some(b as u32);
+            }
+        }
+        out
+    }
+
+    /// Whether the packing has rigid bodies or no box or cell (a JSON version 3 feature).
+    pub fn has_rigid_bodies(&self) -> bool {
+        !self.rigid.is_empty() || self.boundary == Boundary::Open
     }
 
     /// The file that errors about listed contacts name.
@@ -411,6 +471,11 @@ impl Packing {
         let ymin = match &self.boundary {
             Boundary::Box(b) => b.ymin,
             Boundary::Periodic(c) => c.y0,
+            Boundary::Open => self
+                .disks
+                .iter()
+                .map(|d| d.y - d.r)
+                .fold(f64::INFINITY, f64::min),
         };
         self.disks
             .iter()

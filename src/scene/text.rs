@@ -172,6 +172,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
             density: None,
             contacts: None,
             walls_listed: false,
+            rigid: Vec::new(),
             contacts_file: None,
             meta: serde_json::Value::Null,
         });
@@ -192,6 +193,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         density: None,
         contacts: None,
         walls_listed: false,
+        rigid: Vec::new(),
         contacts_file: None,
         meta: serde_json::Value::Null,
     })

@@ -83,6 +83,77 @@ pub fn check_cell(file: &str, c: &super::Cell) -> Result<()> {
     Ok(())
 }
 
+/// The most segment pieces contact detection may cut the segments into (each piece at most
+/// two largest diameters long): a longer wall, for the grains' size, is refused.
+pub const MAX_SEGMENT_PIECES: f64 = 5e7;
+
+/// Check the rigid bodies: finite segment ends within the supported lengths, segments of
+/// nonzero length, no segments in a periodic cell, an open plane only with a body, each fixed
+/// grain in one body, and at least one free grain.
+fn check_rigid(p: &Packing) -> Result<()> {
+    let file = &p.source;
+    let bad = |reason: String| Error::BadBox {
+        file: file.clone(),
+        reason,
+    };
+    if p.boundary == Boundary::Open && p.rigid.is_empty() {
+        return Err(bad(
+            "an open boundary needs a rigid body (segments or fixed grains) to hold the grains"
+                .into(),
+        ));
+    }
+    let r_max = p.disks.iter().map(|d| d.r).fold(0.0f64, f64::max);
+    let mut pieces = 0.0;
+    let mut fixed = vec![false; p.disks.len()];
+    for b in &p.rigid {
+        for (k, s) in b.segments.iter().enumerate() {
+            if let Boundary::Periodic(_) = p.boundary {
+                return Err(bad(format!(
+                    "body {:?}: line segments in a periodic cell are not supported (fixed grains are)",
+                    b.name
+                )));
+            }
+            for (end, v) in [("a", s[0]), ("b", s[1])] {
+                for c in v {
+                    if !c.is_finite() || !length_ok(c, true) {
+                        return Err(Error::OutOfRange {
+                            file: file.clone(),
+                            what: format!("body {:?}: segment {k}: field `{end}`", b.name),
+                            value: c,
+                            range: LENGTH_RANGE_TEXT,
+                        });
+                    }
+                }
+            }
+            let len = (s[1][0] - s[0][0]).hypot(s[1][1] - s[0][1]);
+            if !(len > 0.0) || !len.is_finite() {
+                return Err(bad(format!(
+                    "body {:?}: segment {k} has zero length (a == b)",
+                    b.name
+                )));
+            }
+            pieces += len / (4.0 * r_max) + 1.0;
+        }
+        for g in &b.grains {
+            if std::mem::replace(&mut fixed[g.idx()], true) {
+                return Err(bad(format!(
+                    "grain {} is fixed to two bodies",
+                    p.disks[g.idx()].id
+                )));
+            }
+        }
+    }
+    if pieces > MAX_SEGMENT_PIECES {
+        return Err(bad(format!(
+            "the segments are {pieces:.3e} times the largest diameter long in all, more than the {MAX_SEGMENT_PIECES:e} this build handles"
+        )));
+    }
+    if !p.rigid.is_empty() && fixed.iter().all(|f| *f) {
+        return Err(Error::Empty { file: file.clone() });
+    }
+    Ok(())
+}
+
 /// Check a packing: at least one grain; finite centres; radii and masses > 0 and within the
 /// supported range; unique ids; a valid box; every grain inside it; μ, μ_r ≥ 0; finite gravity;
 /// listed contacts between distinct bodies with finite forces.
@@ -161,7 +232,7 @@ pub fn validate(p: &Packing) -> Result<()> {
     }
     // On a torus every contact force is internal: the grains' forces sum to zero, so no
     // network can carry a net weight.
-    if p.boundary.bodies().is_empty() && p.gravity != [0.0, 0.0] {
+    if p.bodies().is_empty() && p.gravity != [0.0, 0.0] {
         return Err(Error::BadParam {
             name: "gravity",
             reason: format!(
@@ -185,6 +256,7 @@ pub fn validate(p: &Packing) -> Result<()> {
             });
         }
     }
+    check_rigid(p)?;
     let mut seen = HashMap::with_capacity(p.disks.len());
     for d in &p.disks {
         if seen.insert(d.id, ()).is_some() {
@@ -215,6 +287,7 @@ pub fn validate(p: &Packing) -> Result<()> {
                 }
             }
         }
+        Boundary::Open => {}
         Boundary::Box(b) => {
             check_box(file, b)?;
             for d in &p.disks {
@@ -250,6 +323,7 @@ pub fn validate(p: &Packing) -> Result<()> {
                 let has = match &p.boundary {
                     Boundary::Box(b) => w != Wall::Top || b.ymax.is_some(),
                     Boundary::Periodic(cell) => cell.walls().contains(&w),
+                    Boundary::Open => false,
                 };
                 if !has {
                     return Err(Error::BadContact {

@@ -275,17 +275,14 @@ pub fn with_forces(
     f_t: &[f64],
     mu: Option<f64>,
 ) -> Packing {
-    use crate::scene::{Body, ContactForce, ListedContact};
+    use crate::scene::{ContactForce, ListedContact};
     let contacts = net
         .contacts
         .iter()
         .enumerate()
         .map(|(c, con)| ListedContact {
             i: net.grain[con.a as usize],
-            j: match con.wall {
-                Some(w) => Body::Wall(w),
-                None => Body::Grain(net.grain[con.b as usize]),
-            },
+            j: con.other,
             force: Some(ContactForce {
                 f_n: f_n[c],
                 f_t: f_t[c],

@@ -98,7 +98,7 @@ pub struct PressureRow {
 pub fn branch_lengths(p: &Packing, net: &ContactNetwork) -> Vec<f64> {
     net.contacts
         .iter()
-        .map(|c| match c.wall {
+        .map(|c| match c.normal {
             Some(_) => 0.0,
             None => {
                 let (da, db) = (
@@ -118,7 +118,7 @@ pub fn pressure_of_forces(p: &Packing, net: &ContactNetwork) -> Option<f64> {
     let c = p
         .boundary
         .cell()
-        .filter(|_| p.boundary.bodies().is_empty())?;
+        .filter(|_| p.bodies().is_empty())?;
     if !net.contacts.iter().any(|c| c.force.is_some()) {
         return None;
     }
@@ -196,8 +196,8 @@ pub fn assemble_at(p: &Packing, net: &ContactNetwork, pressure: Option<f64>) -> 
 pub fn normals(p: &Packing, net: &ContactNetwork) -> Vec<[f64; 2]> {
     net.contacts
         .iter()
-        .map(|c| match c.wall {
-            Some(w) => w.outward_normal(),
+        .map(|c| match c.normal {
+            Some(n) => n,
             None => {
                 let (da, db) = (
                     &p.disks[net.grain[c.a as usize].idx()],

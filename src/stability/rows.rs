@@ -27,6 +27,15 @@
 //! each kept when it is independent of those kept before; the faces left out are reported. The
 //! choice is proved by the final rank: k modulo p proves the augmented matrix nonsingular.
 //!
+//! # Several boundary bodies: the same greedy choice
+//! With B separate bodies (a cell's floor and lid, the file's rigid bodies) on the sphere,
+//! Euler gives λ = k − g − B + 2 faces while the torque system needs k − g loop rows: one face
+//! too many for B = 1 (the box), exactly enough for B = 2, and B − 2 too few beyond. The rows
+//! are then chosen greedily as in a periodic cell, with the shortest grain paths between bodies
+//! ([`crate::loops::homology::body_paths`]: the cycles the path would close were the bodies
+//! one) as the last candidates; the final rank certifies the choice. A box with no rigid body
+//! keeps the relation and safe-drop rule above (same rows, same numbers as before).
+//!
 //! # A given basis
 //! With a minimum cycle basis (λ − 1 cycles for a connected network) every cycle is a row and
 //! nothing is dropped; whether the system is nonsingular is then the theorems' rank check.
@@ -103,8 +112,11 @@ pub struct LoopRows<'a> {
     pub set: &'static str,
     /// The loops the rows come from (face loops, or the basis).
     pub loops: Vec<&'a Loop>,
-    /// Cycles winding around a periodic cell, added after the faces (index `loops.len() + i`).
+    /// Cycles winding around a periodic cell, then paths between boundary bodies, added after
+    /// the faces (index `loops.len() + i`).
     pub extra: Vec<Loop>,
+    /// How many of `extra` are winding cycles (the rest are paths between bodies).
+    pub windings: usize,
     /// Indices into `loops` (then `extra`) of the rows, in order.
     pub rows: Vec<usize>,
     /// Every face loop left out (the one `dropped`, or several in a periodic cell).
@@ -141,6 +153,7 @@ impl<'a> LoopRows<'a> {
                 set: "mcb",
                 loops: ls.iter().collect(),
                 extra: Vec::new(),
+                windings: 0,
                 dropped_faces: Vec::new(),
                 torque_rows_dropped: Vec::new(),
                 rows: (0..ls.len()).collect(),
@@ -149,7 +162,9 @@ impl<'a> LoopRows<'a> {
                 safety: DropSafety::NoDrop,
                 time_ms: 0.0,
             },
-            LoopChoice::Faces(_) if p.boundary.cell().is_some() => Self::greedy(net, faces, t0),
+            LoopChoice::Faces(_) if p.boundary.cell().is_some() || !p.rigid.is_empty() => {
+                Self::greedy(net, faces, t0)
+            }
             LoopChoice::Faces(force) => {
                 let indexed = faces.loops();
                 let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
@@ -178,6 +193,7 @@ impl<'a> LoopRows<'a> {
                 LoopRows {
                     set: "faces",
                     extra: Vec::new(),
+                    windings: 0,
                     dropped_faces: pick.into_iter().collect(),
                     torque_rows_dropped: Vec::new(),
                     rows: (0..loops.len()).filter(|&i| Some(i) != pick).collect(),
@@ -238,6 +254,7 @@ impl<'a> LoopRows<'a> {
             },
             loops,
             extra: Vec::new(),
+            windings: 0,
             time_ms: t0.elapsed().as_secs_f64() * 1e3,
         }
     }
@@ -247,11 +264,14 @@ impl<'a> LoopRows<'a> {
         let indexed = faces.loops();
         let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
         let outer = faces.outer_loops();
-        let extra: Vec<Loop> = crate::loops::homology::winding_cycles(net)
+        let mut extra: Vec<Loop> = crate::loops::homology::winding_cycles(net)
             .into_iter()
             .map(|w| w.cycle)
             .collect();
-        // Candidate order: the faces (the outer face last), then the winding cycles.
+        let windings = extra.len();
+        extra.extend(crate::loops::homology::body_paths(net));
+        // Candidate order: the faces (the outer face last), then the winding cycles, then the
+        // paths between bodies.
         let mut cand: Vec<usize> = (0..loops.len()).filter(|&i| !outer[i]).collect();
         cand.extend((0..loops.len()).filter(|&i| outer[i]));
         cand.extend(loops.len()..loops.len() + extra.len());
@@ -297,6 +317,7 @@ impl<'a> LoopRows<'a> {
             },
             loops,
             extra,
+            windings,
             rows,
             dropped_faces,
             time_ms: t0.elapsed().as_secs_f64() * 1e3,

@@ -80,6 +80,9 @@ pub struct Theorems {
     pub dropped_faces: Vec<usize>,
     /// Rows of cycles winding around a periodic cell (0 in a box).
     pub winding_rows: usize,
+    /// Rows of shortest grain paths between boundary bodies (needed with three bodies or more;
+    /// 0 in a box).
+    pub body_path_rows: usize,
     /// With `faces`: the safe drops.
     pub safe_drops: Option<SafeDrops>,
     /// Rank of the augmented matrix.
@@ -301,7 +304,16 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
         dropped: rows.dropped.clone(),
         drop_safety: rows.safety,
         dropped_faces: rows.dropped_faces.clone(),
-        winding_rows: rows.rows.iter().filter(|&&i| i >= rows.loops.len()).count(),
+        winding_rows: rows
+            .rows
+            .iter()
+            .filter(|&&i| (rows.loops.len()..rows.loops.len() + rows.windings).contains(&i))
+            .count(),
+        body_path_rows: rows
+            .rows
+            .iter()
+            .filter(|&&i| i >= rows.loops.len() + rows.windings)
+            .count(),
         torque_rows_dropped: rows.torque_rows_dropped.len(),
         safe_drops: rows.safe_drops.clone(),
         augmented_rank: aug,

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod adversarial;
+mod boundaries;
 mod fuzz_replay;
 mod periodic;
 
@@ -299,7 +300,7 @@ fn schema_accepts_every_good_fixture() {
 fn schema_rejects_bad_shapes() {
     let (schemas, idx) = schema();
     for name in [
-        "version-3.json",
+        "version-9.json",
         "wrong-format.json",
         "negative-radius.json",
         "unknown-field.json",
