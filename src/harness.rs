@@ -104,6 +104,49 @@ pub fn generated(data: &[u8]) {
             [d.x, d.y] = c.wrap([d.x, d.y]);
         }
     }
+    // Bits 3–5 of the second byte: fixed grains (in two bodies by a bit of their radius
+    // byte), a tilted segment floor, an open V-shaped hopper instead of the box.
+    let mut rigid: Vec<scene::RigidBody> = Vec::new();
+    let mut boundary = boundary;
+    if data[1] & 8 != 0 {
+        for (k, c) in data[4..].chunks(3).take(disks.len()).enumerate() {
+            let b = *c.get(2).unwrap_or(&0);
+            if b & 1 == 1 {
+                let name = if b & 2 == 0 { "fixed a" } else { "fixed b" };
+                let slot = match rigid.iter().position(|r| r.name == name) {
+                    Some(s) => s,
+                    None => {
+                        rigid.push(scene::RigidBody {
+                            name: name.into(),
+                            ..Default::default()
+                        });
+                        rigid.len() - 1
+                    }
+                };
+                rigid[slot].grains.push(crate::ids::GrainId::from(k));
+            }
+        }
+    }
+    if matches!(boundary, scene::Boundary::Box(_)) {
+        let t = f64::from(data[2] >> 4) / 16.0;
+        if data[1] & 32 != 0 {
+            boundary = scene::Boundary::Open;
+            rigid.push(scene::RigidBody {
+                name: "hopper".into(),
+                segments: vec![
+                    [[0.0, 6.0], [0.5 * width, t]],
+                    [[0.5 * width, t], [width, 6.0]],
+                ],
+                grains: vec![],
+            });
+        } else if data[1] & 16 != 0 {
+            rigid.push(scene::RigidBody {
+                name: "tilted floor".into(),
+                segments: vec![[[0.0, t], [width, 1.0 - t]]],
+                grains: vec![],
+            });
+        }
+    }
     let p = scene::Packing {
         source: "<fuzz>".into(),
         disks,
@@ -114,7 +157,7 @@ pub fn generated(data: &[u8]) {
         density: None,
         contacts: None,
         walls_listed: false,
-        rigid: Vec::new(),
+        rigid,
         contacts_file: None,
         meta: serde_json::Value::Null,
     };

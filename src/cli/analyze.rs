@@ -82,6 +82,10 @@ pub struct InputArgs {
     /// LAMMPS `dump local` file with the grain–grain contacts (patom1 patom2).
     #[arg(long, value_name = "FILE")]
     pub lammps_local: Option<PathBuf>,
+    /// LAMMPS atom types that are fixed grains (a frozen wall or floor group), comma-separated:
+    /// each type one rigid body, named `type T`.
+    #[arg(long, value_name = "T[,T...]", value_delimiter = ',')]
+    pub fixed_type: Vec<i64>,
 }
 
 /// Read options from the arguments.
@@ -90,6 +94,7 @@ pub fn read_options(a: &InputArgs) -> ReadOptions {
         boxed: a.r#box,
         lammps_local: a.lammps_local.clone(),
         mu: None,
+        fixed_types: a.fixed_type.clone(),
     }
 }
 

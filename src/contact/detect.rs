@@ -124,15 +124,17 @@ fn segment_contacts(
         near.dedup();
         let mut points: Vec<(u32, [f64; 2])> = Vec::new();
         for &(b, k) in &near {
-            let q = crate::scene::nearest_on_segment(&p.rigid[b as usize].segments[k as usize], [d.x, d.y]);
+            let q = crate::scene::nearest_on_segment(
+                &p.rigid[b as usize].segments[k as usize],
+                [d.x, d.y],
+            );
             let gap = (q[0] - d.x).hypot(q[1] - d.y) - d.r;
             if gap >= tol {
                 continue;
             }
-            if points
-                .iter()
-                .any(|&(b2, q2)| b2 == b && (q2[0] - q[0]).hypot(q2[1] - q[1]) <= tol.max(1e-12 * d.r))
-            {
+            if points.iter().any(|&(b2, q2)| {
+                b2 == b && (q2[0] - q[0]).hypot(q2[1] - q[1]) <= tol.max(1e-12 * d.r)
+            }) {
                 continue;
             }
             let j = Body::Segment { body: b, seg: k };
@@ -342,8 +344,8 @@ pub fn from_listed(p: &Packing, params: &ContactParams) -> Result<Vec<Contact>> 
     if !p.walls_listed {
         let tol = params.gap_tol * p.mean_radius();
         let fixed = p.fixed_body();
-        for i in 0..p.disks.len() {
-            if fixed[i].is_none() {
+        for (i, f) in fixed.iter().enumerate() {
+            if f.is_none() {
                 wall_contacts(p, i, tol, params, &mut out)?;
             }
         }
@@ -413,7 +415,13 @@ mod tests {
                         continue;
                     }
                     points.push((b as u32, q));
-                    out.push((GrainId::from(i), Body::Segment { body: b as u32, seg: k as u32 }));
+                    out.push((
+                        GrainId::from(i),
+                        Body::Segment {
+                            body: b as u32,
+                            seg: k as u32,
+                        },
+                    ));
                 }
             }
         }

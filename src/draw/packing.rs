@@ -32,9 +32,19 @@ fn extent(p: &Packing) -> [f64; 4] {
         ],
         Boundary::Periodic(c) => [c.x0, c.x0 + c.lx, c.y0, c.y0 + c.ly],
         Boundary::Open => {
-            let mut e = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut e = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
             let mut add = |x: f64, y: f64, r: f64| {
-                e = [e[0].min(x - r), e[1].max(x + r), e[2].min(y - r), e[3].max(y + r)];
+                e = [
+                    e[0].min(x - r),
+                    e[1].max(x + r),
+                    e[2].min(y - r),
+                    e[3].max(y + r),
+                ];
             };
             for d in &p.disks {
                 add(d.x, d.y, d.r);

@@ -158,8 +158,7 @@ fn in_hull(pts: &mut [[f64; 2]], q: [f64; 2]) -> bool {
         }
         hull.pop();
     }
-    hull.len() >= 3
-        && (0..hull.len()).all(|k| cross(hull[k], hull[(k + 1) % hull.len()], q) > 0.0)
+    hull.len() >= 3 && (0..hull.len()).all(|k| cross(hull[k], hull[(k + 1) % hull.len()], q) > 0.0)
 }
 
 /// The order of each rigid body's rotation. The rotation at a body is the order of its contacts
@@ -194,7 +193,11 @@ fn rigid_frames(p: &Packing, net: &ContactNetwork) -> Vec<Frame> {
             let first = pts
                 .first()
                 .copied()
-                .or_else(|| b.grains.first().map(|v| [p.disks[v.idx()].x, p.disks[v.idx()].y]))
+                .or_else(|| {
+                    b.grains
+                        .first()
+                        .map(|v| [p.disks[v.idx()].x, p.disks[v.idx()].y])
+                })
                 .unwrap_or(c);
             // Fixed grains through their images nearest to the first part (a body is compact).
             pts.extend(b.grains.iter().map(|v| {
@@ -203,14 +206,18 @@ fn rigid_frames(p: &Packing, net: &ContactNetwork) -> Vec<Frame> {
                 [first[0] + m[0], first[1] + m[1]]
             }));
             let m = pts.len().max(1) as f64;
-            let centroid = pts.iter().fold([0.0, 0.0], |s, q| [s[0] + q[0] / m, s[1] + q[1] / m]);
+            let centroid = pts
+                .iter()
+                .fold([0.0, 0.0], |s, q| [s[0] + q[0] / m, s[1] + q[1] / m]);
             // Whether the contacts surround the body's centroid (no gap of π or more in the
             // directions from it): an obstacle with grains all around.
             let surrounded = {
                 let mut a: Vec<f64> = touch
                     .iter()
                     .map(|q| {
-                        let (d, _) = p.boundary.min_image([q[0] - centroid[0], q[1] - centroid[1]]);
+                        let (d, _) = p
+                            .boundary
+                            .min_image([q[0] - centroid[0], q[1] - centroid[1]]);
                         d[1].atan2(d[0])
                     })
                     .collect();
@@ -218,7 +225,9 @@ fn rigid_frames(p: &Packing, net: &ContactNetwork) -> Vec<Frame> {
                 a.len() >= 3
                     && a.windows(2)
                         .map(|w| w[1] - w[0])
-                        .chain(std::iter::once(a[0] + std::f64::consts::TAU - a[a.len() - 1]))
+                        .chain(std::iter::once(
+                            a[0] + std::f64::consts::TAU - a[a.len() - 1],
+                        ))
                         .all(|gap| gap < std::f64::consts::PI)
             };
             match p.boundary.cell() {

@@ -44,7 +44,8 @@ pub const FORMAT_NAME: &str = "hyperstat-packing";
 pub const FORMAT_VERSION: u64 = 3;
 
 /// The body names a rigid body may not take (the box frame and the cell walls have them).
-pub const RESERVED_BODY_NAMES: &[&str] = &["wall", "left", "right", "bottom", "top", "floor", "lid"];
+pub const RESERVED_BODY_NAMES: &[&str] =
+    &["wall", "left", "right", "bottom", "top", "floor", "lid"];
 
 #[derive(Deserialize)]
 struct Header {
@@ -318,14 +319,16 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
                     id: c.i,
                 })?;
                 let j = match c.j {
-                    RawOther::Grain(id) => Body::Grain(GrainId::from(*index.get(&id).ok_or_else(|| {
-                        Error::UnknownGrain {
-                            file: file.into(),
-                            index: k,
-                            field: "j",
-                            id,
-                        }
-                    })?)),
+                    RawOther::Grain(id) => {
+                        Body::Grain(GrainId::from(*index.get(&id).ok_or_else(|| {
+                            Error::UnknownGrain {
+                                file: file.into(),
+                                index: k,
+                                field: "j",
+                                id,
+                            }
+                        })?))
+                    }
                     RawOther::Wall(name) => match Wall::parse(&name) {
                         Some(w) => Body::Wall(w),
                         None => {
@@ -351,7 +354,10 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
                                 }
                                 None => nearest_segment(&rigid[b], &disks[i]),
                             };
-                            Body::Segment { body: b as u32, seg }
+                            Body::Segment {
+                                body: b as u32,
+                                seg,
+                            }
                         }
                     },
                 };
@@ -377,11 +383,13 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
         disks,
         boundary,
         // A torus has no body to carry a weight: its default gravity is zero.
-        gravity: raw.gravity.unwrap_or(if boundary.bodies().is_empty() && rigid.is_empty() {
-            [0.0, 0.0]
-        } else {
-            [0.0, -super::STANDARD_GRAVITY]
-        }),
+        gravity: raw
+            .gravity
+            .unwrap_or(if boundary.bodies().is_empty() && rigid.is_empty() {
+                [0.0, 0.0]
+            } else {
+                [0.0, -super::STANDARD_GRAVITY]
+            }),
         mu: raw.mu,
         mu_roll: raw.mu_roll,
         density: raw.density,
@@ -428,7 +436,9 @@ fn rigid_bodies(file: &str, raw: &Raw) -> Result<Vec<super::RigidBody>> {
             }
         })
     };
-    let mut parts: Vec<(usize, Option<[[f64; 2]; 2]>, Option<GrainId>)> = Vec::new();
+    /// A part of a body: a segment or a fixed grain, with its body's slot.
+    type Part = (usize, Option<[[f64; 2]; 2]>, Option<GrainId>);
+    let mut parts: Vec<Part> = Vec::new();
     for s in &raw.segments {
         let k = slot(s.body.as_deref().unwrap_or("segments"))?;
         parts.push((k, Some([s.a, s.b]), None));
@@ -579,7 +589,11 @@ mod tests {
     /// packing without version 3 features is written as version 2 (older builds read it).
     #[test]
     fn version_3_round_trips_and_plain_packings_stay_version_2() {
-        for name in ["hopper.json", "ring-two-bodies.json", "pfp-rough-floor.json"] {
+        for name in [
+            "hopper.json",
+            "ring-two-bodies.json",
+            "pfp-rough-floor.json",
+        ] {
             let path = format!("{}/fixtures/boundaries/{name}", env!("CARGO_MANIFEST_DIR"));
             let text = std::fs::read_to_string(&path).unwrap();
             let p = parse(name, &text).unwrap();

@@ -319,9 +319,18 @@ fn integer_id(file: &str, line: usize, field: &str, v: f64) -> Result<i64> {
 
 /// The last snapshot of an atoms dump, as disks (ids, positions, radii, masses) and its header.
 pub fn last_frame(file: &str, content: &str) -> Result<(Vec<Disk>, FrameHeader)> {
+    last_frame_typed(file, content, false).map(|(d, h, _)| (d, h))
+}
+
+/// [`last_frame`], and the atom types when `with_type` (the `type` column is then required).
+pub fn last_frame_typed(
+    file: &str,
+    content: &str,
+    with_type: bool,
+) -> Result<(Vec<Disk>, FrameHeader, Option<Vec<i64>>)> {
     let mut reader = FrameReader::atoms(file, content.as_bytes());
     let mut last = None;
-    while let Some(f) = reader.next_frame(|h| atom_columns(file, h))? {
+    while let Some(f) = reader.next_frame(|h| atom_columns(file, h, with_type))? {
         last = Some(f);
     }
     let frame = last.ok_or_else(|| Error::Missing {
@@ -331,11 +340,22 @@ pub fn last_frame(file: &str, content: &str) -> Result<(Vec<Disk>, FrameHeader)>
         name: "ITEM: ATOMS".into(),
     })?;
     let disks = disks_of(file, &frame)?;
-    Ok((disks, frame.header))
+    let types = if with_type {
+        let at = frame.width - 1;
+        let mut t = Vec::with_capacity(frame.rows());
+        for r in 0..frame.rows() {
+            t.push(integer_id(file, frame.lines[r], "type", frame.get(r, at))?);
+        }
+        Some(t)
+    } else {
+        None
+    };
+    Ok((disks, frame.header, types))
 }
 
-/// Columns of an atoms frame: x, y, radius, then id and mass when present.
-fn atom_columns(file: &str, h: &FrameHeader) -> Result<Vec<usize>> {
+/// Columns of an atoms frame: x, y, radius, then id and mass when present, then the type when
+/// asked for.
+fn atom_columns(file: &str, h: &FrameHeader, with_type: bool) -> Result<Vec<usize>> {
     let missing = |name: &str| Error::Missing {
         file: file.into(),
         line: h.line,
@@ -348,6 +368,9 @@ fn atom_columns(file: &str, h: &FrameHeader) -> Result<Vec<usize>> {
     let mut sel = vec![cx, cy, cr];
     sel.extend(column(h, &["id"]).map(|c| c.0));
     sel.extend(column(h, &["mass"]).map(|c| c.0));
+    if with_type {
+        sel.push(column(h, &["type"]).ok_or_else(|| missing("type"))?.0);
+    }
     Ok(sel)
 }
 
@@ -393,7 +416,7 @@ fn disks_of(file: &str, frame: &Frame) -> Result<Vec<Disk>> {
 
 /// Parse a LAMMPS atoms dump (and the local contact file of `opts`, if any).
 pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
-    let (disks, h) = last_frame(file, content)?;
+    let (disks, h, types) = last_frame_typed(file, content, !opts.fixed_types.is_empty())?;
     if h.triclinic {
         return Err(Error::Unsupported {
             file: file.into(),
@@ -462,8 +485,35 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
             ymax: Some(by[1]),
         })
     };
+    // Fixed grains: one rigid body per listed type.
+    let mut rigid = Vec::new();
+    if let Some(types) = &types {
+        for &t in &opts.fixed_types {
+            let grains: Vec<crate::ids::GrainId> = (0..disks.len())
+                .filter(|&k| types[k] == t)
+                .map(crate::ids::GrainId::from)
+                .collect();
+            if grains.is_empty() {
+                return Err(Error::BadParam {
+                    name: "fixed-type",
+                    reason: format!("{file}: no atom of type {t} in the last frame"),
+                });
+            }
+            if rigid
+                .iter()
+                .any(|b: &super::RigidBody| b.name == format!("type {t}"))
+            {
+                continue;
+            }
+            rigid.push(super::RigidBody {
+                name: format!("type {t}"),
+                segments: vec![],
+                grains,
+            });
+        }
+    }
     // A torus has no body to carry a weight.
-    let gravity = if boundary.bodies().is_empty() {
+    let gravity = if boundary.bodies().is_empty() && rigid.is_empty() {
         [0.0, 0.0]
     } else {
         [0.0, -super::STANDARD_GRAVITY]
@@ -486,7 +536,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
         density: None,
         contacts,
         walls_listed: false,
-        rigid: Vec::new(),
+        rigid,
         contacts_file,
         meta: serde_json::Value::Null,
     })

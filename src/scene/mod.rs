@@ -349,7 +349,10 @@ pub enum Body {
     Grain(GrainId),
     Wall(Wall),
     /// Segment `seg` of rigid body `body` (indices into [`Packing::rigid`]).
-    Segment { body: u32, seg: u32 },
+    Segment {
+        body: u32,
+        seg: u32,
+    },
 }
 
 /// Forces carried by a contact, in the convention of the module docs.
@@ -511,6 +514,9 @@ pub struct ReadOptions {
     pub lammps_local: Option<std::path::PathBuf>,
     /// Friction coefficient to record when the file has none.
     pub mu: Option<f64>,
+    /// LAMMPS atom types that are fixed grains (a frozen wall or floor group): each type one
+    /// rigid body, named `type T`.
+    pub fixed_types: Vec<i64>,
 }
 
 /// The largest input file read whole (bytes): 4 GiB. A 10⁶-grain JSON packing is about 80 MB.
@@ -652,6 +658,15 @@ pub fn parse(file: &str, content: &str, format: Format, opts: &ReadOptions) -> R
             name: "lammps-local",
             reason: format!(
                 "a `dump local` contact list goes with a LAMMPS dump, but {file} is read as {}",
+                crate::names::name_of(&format)
+            ),
+        });
+    }
+    if !opts.fixed_types.is_empty() && format != Format::Lammps {
+        return Err(Error::BadParam {
+            name: "fixed-type",
+            reason: format!(
+                "atom types are a LAMMPS dump's column, but {file} is read as {} (mark fixed grains with \"fixed\": true in JSON)",
                 crate::names::name_of(&format)
             ),
         });

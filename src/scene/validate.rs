@@ -126,7 +126,7 @@ fn check_rigid(p: &Packing) -> Result<()> {
                 }
             }
             let len = (s[1][0] - s[0][0]).hypot(s[1][1] - s[0][1]);
-            if !(len > 0.0) || !len.is_finite() {
+            if len.is_nan() || len <= 0.0 || !len.is_finite() {
                 return Err(bad(format!(
                     "body {:?}: segment {k} has zero length (a == b)",
                     b.name

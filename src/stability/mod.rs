@@ -115,10 +115,7 @@ pub fn branch_lengths(p: &Packing, net: &ContactNetwork) -> Vec<f64> {
 /// The pressure of a torus' contact forces, Σ f_n ℓ_c / 2A (N/m); `None` off a torus or
 /// without forces.
 pub fn pressure_of_forces(p: &Packing, net: &ContactNetwork) -> Option<f64> {
-    let c = p
-        .boundary
-        .cell()
-        .filter(|_| p.bodies().is_empty())?;
+    let c = p.boundary.cell().filter(|_| p.bodies().is_empty())?;
     if !net.contacts.iter().any(|c| c.force.is_some()) {
         return None;
     }

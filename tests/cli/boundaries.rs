@@ -4,13 +4,54 @@
 use super::{hyperstat, report};
 
 /// (file, g, k, λ, ε, bodies as the report names them, an outer face?)
-const CASES: &[(&str, u64, u64, u64, i64, &[&str], bool)] = &[
-    ("triangle-container.json", 6, 18, 13, 1, &["triangle"], false),
-    ("triangle-three-bodies.json", 6, 18, 11, -1, &["base", "east", "west"], false),
+type Case = (
+    &'static str,
+    u64,
+    u64,
+    u64,
+    i64,
+    &'static [&'static str],
+    bool,
+);
+const CASES: &[Case] = &[
+    (
+        "triangle-container.json",
+        6,
+        18,
+        13,
+        1,
+        &["triangle"],
+        false,
+    ),
+    (
+        "triangle-three-bodies.json",
+        6,
+        18,
+        11,
+        -1,
+        &["base", "east", "west"],
+        false,
+    ),
     ("hopper.json", 6, 15, 10, 1, &["hopper"], true),
     ("ring.json", 7, 30, 24, 1, &["fixed"], false),
-    ("ring-two-bodies.json", 7, 30, 23, 0, &["lower", "upper"], false),
-    ("pfp-rough-floor.json", 12, 24, 13, 1, &["bottom", "rough floor"], true),
+    (
+        "ring-two-bodies.json",
+        7,
+        30,
+        23,
+        0,
+        &["lower", "upper"],
+        false,
+    ),
+    (
+        "pfp-rough-floor.json",
+        12,
+        24,
+        13,
+        1,
+        &["bottom", "rough floor"],
+        true,
+    ),
 ];
 
 /// Euler with ε = χ − B on every kind of rigid boundary: the counts derived by hand, the
@@ -62,6 +103,24 @@ fn fixed_grains_are_parts_of_bodies_not_grains() {
     assert_eq!(b["contacts"], 18);
     assert_eq!(r["input"]["boundary"], "open");
     assert_eq!(r["euler"]["topology"], "open plane (sphere)");
+    // Glued grains may overlap as much as they like (they are one body): one free disk on two
+    // fixed disks that overlap by 40 % of a radius.
+    let dir = tmp("glued");
+    let f = write(
+        &dir,
+        "glued.json",
+        r#"{"format": "hyperstat-packing", "version": 3, "boundary": {"type": "open"}, "grains": [
+            {"id": 1, "x": -0.0008, "y": 0, "r": 0.001, "fixed": true},
+            {"id": 2, "x": 0.0008, "y": 0, "r": 0.001, "fixed": true},
+            {"id": 3, "x": 0, "y": 0.0018330302779823, "r": 0.001}]}"#,
+    );
+    let r = report(&[&f, "--mu", "0.5"]);
+    assert_eq!(
+        (r["grains"].as_u64(), r["contacts"].as_u64()),
+        (Some(1), Some(2))
+    );
+    assert_eq!(r["euler"]["lambda"], 2);
+    assert_eq!(r["forces"]["cone"]["feasible"], "feasible");
     // The cell's floor under the fixed row carries nothing: it is no vertex.
     let r = report(&["fixtures/boundaries/pfp-rough-floor.json"]);
     assert_eq!(r["input"]["bodies"][0]["contacts"], 0);
@@ -179,4 +238,24 @@ fn written_forces_on_rigid_bodies_read_back_the_same() {
         let text = std::fs::read_to_string(&out).unwrap();
         assert!(text.contains("\"version\": 3"), "{name}");
     }
+}
+
+/// A LAMMPS `p f p` dump whose floor is a frozen group of atom type 2: `--fixed-type 2` makes
+/// that group one rigid body, with the same network as the JSON fixture; without the flag the
+/// floor grains are grains; a type that is not there is a one-line error.
+#[test]
+fn lammps_fixed_types_are_rigid_bodies() {
+    let dump = "fixtures/boundaries/pfp-rough-floor.dump";
+    let a = report(&[dump, "--fixed-type", "2"]);
+    let b = report(&["fixtures/boundaries/pfp-rough-floor.json"]);
+    for key in ["grains", "contacts", "rattlers", "z_mean"] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    assert_eq!(a["euler"]["lambda"], 13);
+    assert_eq!(a["input"]["bodies"][1]["name"], "type 2");
+    let c = report(&[dump]);
+    assert_eq!(c["grains"], 16);
+    let out = hyperstat(&["analyze", dump, "--fixed-type", "3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no atom of type 3"));
 }
