@@ -69,7 +69,10 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
         Some(f) => {
             let (pk, _) = hyperstat::scene::load(f, None, &Default::default())?;
             State::from_packing(&pk, p).ok_or_else(|| {
-                anyhow::anyhow!("{}: a periodic cell cannot be settled", f.display())
+                anyhow::anyhow!(
+                    "{}: only a packing in a box can be settled (not a periodic cell, an open plane, segment walls or fixed grains)",
+                    f.display()
+                )
             })?
         }
         None => initial(

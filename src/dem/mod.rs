@@ -183,8 +183,13 @@ impl State {
         }
     }
 
-    /// A state from a packing (positions and radii; at rest, no history).
+    /// A state from a packing (positions and radii; at rest, no history). `None` unless the
+    /// packing is in a box without rigid bodies (the DEM models neither segments nor fixed
+    /// grains).
     pub fn from_packing(p: &Packing, params: DemParams) -> Option<State> {
+        if p.has_rigid_bodies() {
+            return None;
+        }
         let b = p.walls()?;
         let x: Vec<[f64; 2]> = p
             .disks
