@@ -544,13 +544,7 @@ pub fn mcb_report(
                 bodies: c
                     .vertices
                     .iter()
-                    .map(|&v| {
-                        if v == wall {
-                            serde_json::Value::from("wall")
-                        } else {
-                            serde_json::Value::from(p.disks[net.grain[v as usize].idx()].id)
-                        }
-                    })
+                    .map(|&v| net.vertex_name(p, v))
                     .collect(),
             })
             .collect(),
