@@ -22,10 +22,30 @@ pub struct Args {
     /// Sweeps run side by side, one thread each (the results do not depend on it).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
+    /// The frictional-jamming protocol instead: ladders of packings compressed in a periodic
+    /// cell (no gravity, no walls), their figures and the literature's claims, in OUT/jamming.
+    #[arg(long)]
+    pub jamming: bool,
 }
 
 /// Run `reproduce`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if a.jamming {
+        if a.kn_tests.is_some() || a.no_test7 || a.jobs != 1 {
+            anyhow::bail!("--kn-tests, --no-test7 and --jobs are options of the seed's protocol, not of --jamming");
+        }
+        let p = reproduce::jamming::JammingParams::new(a.quick);
+        let out = a.out.join("jamming");
+        let s = reproduce::jamming::run(&out, &p, &|m| note!("{m}"))?;
+        outln!("{}", s.report.split("\n## Z").next().unwrap_or(""));
+        outln!(
+            "wrote {}/report.md, jam_stages.csv and {} figures in {:.0} s",
+            out.display(),
+            reproduce::jamming::FIGURES.len(),
+            s.seconds
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut p = ReproduceParams::new(a.quick);
     if let Some(k) = a.kn_tests {
         p.kn_tests = k;

@@ -667,6 +667,11 @@ impl Jam {
 
 /// A contact is fully mobilized when |f_t| ≥ this fraction of μ f_n: a sliding contact of the
 /// DEM sits at μ f_n and relaxes below it by about 10⁻⁶ once it stops (measured: the largest
+/// The largest overlap (fraction of the smaller radius) the analysis of a jammed packing
+/// accepts: a packing compressed to p/kⁿ = 10⁻² overlaps by up to about 5 %, more than the 5 %
+/// limit that flags a broken file elsewhere; 20 % still means a wrong pressure or units.
+pub const JAM_MAX_OVERLAP: f64 = 0.2;
+
 /// ratio of a 500-disk packing is 0.9999998), so 10⁻³ below the cone counts it.
 pub const MOBILIZED: f64 = 0.999;
 
@@ -685,7 +690,10 @@ pub struct JamSummary {
 
 /// [`JamSummary`] of a packing with listed contact forces at friction `mu`.
 pub fn summary(pk: &Packing, mu: f64) -> Result<JamSummary> {
-    let cp = crate::contact::ContactParams::default();
+    let cp = crate::contact::ContactParams {
+        max_overlap: JAM_MAX_OVERLAP,
+        ..Default::default()
+    };
     let c = crate::contact::from_listed(pk, &cp)?;
     let net = crate::contact::ContactNetwork::build(pk, &c, &cp);
     let mobilized = net

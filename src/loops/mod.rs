@@ -541,11 +541,7 @@ pub fn mcb_report(
             .map(|c| NonFaceCycle {
                 length: c.len(),
                 through_wall: c.wall_visits(wall) > 0,
-                bodies: c
-                    .vertices
-                    .iter()
-                    .map(|&v| net.vertex_name(p, v))
-                    .collect(),
+                bodies: c.vertices.iter().map(|&v| net.vertex_name(p, v)).collect(),
             })
             .collect(),
         stats,

@@ -7,6 +7,7 @@
 //! the same analysis as `hyperstat analyze`.
 
 pub mod claims;
+pub mod jamming;
 
 use crate::dem::params::{LADDER, PRESETS};
 use crate::dem::sweep::{self, StageRecord, SweepParams};

@@ -324,3 +324,72 @@ fn minimum_cycle_bases_work_on_periodic_cells() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `reproduce --jamming --quick`: three ladders in a periodic cell, every stage analysed
+/// (Euler on the torus, the cone check of its own forces), the five figures, the stage table
+/// and the claims table with a source per claim; a second run resumes every ladder from its
+/// checkpoint and gives the same stage table, bit for bit.
+#[test]
+fn reproduce_jamming_writes_figures_claims_and_resumes_to_the_same_bits() {
+    let dir = std::env::temp_dir().join(format!("hyperstat-rj-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.display().to_string();
+    let run = || {
+        let out = hyperstat(&["reproduce", "--jamming", "--quick", "--out", &d]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run();
+    let j = dir.join("jamming");
+    for f in [
+        "jam_fig1_z_vs_mu.svg",
+        "jam_fig2_z_minus_zc_vs_p.svg",
+        "jam_fig3_nm_vs_mu.svg",
+        "jam_fig4_loop_sums_vs_mu.svg",
+        "jam_fig5_gibbs_r2_vs_mu.svg",
+        "report.md",
+        "mu-ladder/summary.csv",
+        "pressure-ladder-mu1e-3/summary.csv",
+        "pressure-ladder-mu1e1/summary.csv",
+    ] {
+        assert!(j.join(f).exists(), "{f}");
+    }
+    let stages = std::fs::read_to_string(j.join("jam_stages.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(stages.as_bytes());
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    // 5 μ and 2 × 4 pressures.
+    assert_eq!(rows.len(), 13);
+    for row in &rows {
+        assert_eq!(&row[col("euler_holds")], "true");
+        assert_eq!(&row[col("jammed")], "true");
+        // The packing's own forces lie in its cone.
+        assert_eq!(&row[col("cone_violations")], "0");
+    }
+    // ⟨Z⟩ falls from the smallest μ to the largest.
+    let z = |mu: &str| -> f64 {
+        rows.iter()
+            .find(|row| &row[col("ladder")] == "mu-ladder" && &row[col("mu")] == mu)
+            .unwrap()[col("z")]
+        .parse()
+        .unwrap()
+    };
+    assert!(z("0.001") > z("10.0") + 0.5, "{} {}", z("0.001"), z("10.0"));
+    let report = std::fs::read_to_string(j.join("report.md")).unwrap();
+    let claims = report
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.ends_with("** |"))
+        .count();
+    assert_eq!(claims, 7, "{report}");
+    assert!(report.contains("O'Hern"));
+    run();
+    assert_eq!(
+        std::fs::read_to_string(j.join("jam_stages.csv")).unwrap(),
+        stages
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
