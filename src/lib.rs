@@ -44,6 +44,7 @@ pub mod analyze;
 pub mod contact;
 pub mod dem;
 pub mod draw;
+pub mod ensemble;
 pub mod error;
 pub mod exact;
 #[doc(hidden)]

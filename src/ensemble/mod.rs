@@ -1,0 +1,518 @@
+//! The frictional force-network ensemble: uniform samples of every force network a contact
+//! network admits at friction μ.
+//!
+//! The admissible set {A₁f_n + A₂f_t = w, (A₃/r) f_t = 0, |f_t| ≤ μ f_n} is a convex polytope
+//! of dimension 2k − rank of the equalities ([`polytope`]); it is sampled by coordinate
+//! hit-and-run with rounding ([`chrr`]) in several chains from dispersed starts, run in
+//! batches until every observable reaches the target effective sample size or the sample cap
+//! ([`diagnostics`]: split-R̂, ESS). The observables per kept sample: the mean |α| of odd
+//! loops, the mean |α| and |β| of even loops (the face loops, the free surface left out), the
+//! mean f_n and the largest mobilization max |f_t|/(μ f_n). Every kept sample is checked: the
+//! equalities to [`EQ_TOL`] relative, the cone to [`CONE_TOL`] of the largest normal force.
+//!
+//! Deterministic: chain c uses its own random stream (from the seed and c), so the samples do
+//! not depend on the number of threads that run the chains.
+//!
+//! Not modelled yet: rolling moments (`--mu-roll`) and the log-volume of the set.
+
+pub mod chrr;
+pub mod diagnostics;
+pub mod polytope;
+
+use crate::contact::{self, ContactNetwork, ContactParams};
+use crate::error::{require, Result};
+use crate::loops::faces::Faces;
+use crate::scene::Packing;
+use crate::stability::moments::alpha_beta;
+use diagnostics::Convergence;
+use serde::Serialize;
+
+/// Largest relative equality residual of a kept sample.
+pub const EQ_TOL: f64 = 1e-10;
+/// Largest cone violation of a kept sample, as a fraction of its largest normal force.
+pub const CONE_TOL: f64 = 1e-9;
+
+/// The observables, in order.
+pub const OBSERVABLES: [&str; 5] = [
+    "mean_abs_alpha_odd",
+    "mean_abs_alpha_even",
+    "mean_abs_beta_even",
+    "mean_fn",
+    "max_mobilization",
+];
+
+/// Parameters of the ensemble.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnsembleParams {
+    /// Friction coefficient (> 0).
+    pub mu: f64,
+    /// Fix the total normal force Σ f_n (N): bounds a set that is unbounded (a box).
+    pub total_fn: Option<f64>,
+    pub chains: usize,
+    /// Kept samples per chain, at most.
+    pub samples: usize,
+    /// Sweeps between kept samples, and sweeps discarded at the start of each chain.
+    pub thin: usize,
+    pub burn: usize,
+    /// Stop when every observable's ESS reaches this (checked after each batch).
+    pub ess: Option<f64>,
+    /// Kept samples per chain between checks.
+    pub batch: usize,
+    pub seed: u64,
+    /// Chains run side by side (the samples do not depend on it).
+    pub threads: usize,
+    /// Newton steps towards the analytic centre before rounding.
+    pub max_newton: usize,
+    pub contacts: ContactParams,
+}
+
+impl EnsembleParams {
+    pub fn new(mu: f64) -> EnsembleParams {
+        EnsembleParams {
+            mu,
+            total_fn: None,
+            chains: 4,
+            samples: 1000,
+            thin: 1,
+            burn: 20,
+            ess: None,
+            batch: 100,
+            seed: 1,
+            threads: 1,
+            max_newton: 8,
+            contacts: ContactParams::default(),
+        }
+    }
+
+    /// Check the ranges.
+    pub fn validate(&self) -> Result<()> {
+        crate::error::in_range_open("mu", self.mu, 0.0, 1e12)?;
+        require((2..=64).contains(&self.chains), "chains", || {
+            format!("2 to 64 chains (R̂ needs two), got {}", self.chains)
+        })?;
+        require((4..=10_000_000).contains(&self.samples), "samples", || {
+            format!("4 to 10⁷ samples per chain, got {}", self.samples)
+        })?;
+        require((1..=1_000_000).contains(&self.thin), "thin", || {
+            format!("1 to 10⁶ sweeps between samples, got {}", self.thin)
+        })?;
+        require(self.burn <= 10_000_000, "burn", || "at most 10⁷ sweeps".into())?;
+        require((1..=10_000_000).contains(&self.batch), "batch", || {
+            "1 to 10⁷ samples".into()
+        })?;
+        require((1..=256).contains(&self.threads), "threads", || {
+            format!("1 to 256 threads, got {}", self.threads)
+        })?;
+        if let Some(e) = self.ess {
+            crate::error::in_range_open("ess", e, 0.0, 1e12)?;
+        }
+        self.contacts.validate()
+    }
+}
+
+/// Per-observable convergence.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ObservableStats {
+    pub name: &'static str,
+    pub mean: f64,
+    pub sd: f64,
+    #[serde(flatten)]
+    pub convergence: Convergence,
+}
+
+/// Where the packing's own forces fall in the ensemble.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OwnComparison {
+    /// Per face loop (in face order): the fraction of ensemble samples whose |α| is below the
+    /// packing's own.
+    pub loop_percentiles: Vec<f64>,
+    /// Mean of those percentiles (0.5 when the own network is a typical member).
+    pub mean_percentile: f64,
+    /// Kolmogorov–Smirnov distance between the own |α| of the odd loops and one ensemble
+    /// sample's, averaged over kept samples; its null distribution: the same distance between
+    /// two independent ensemble samples; the fraction of the null at or above it (a p-value).
+    pub ks_distance: f64,
+    pub ks_null_mean: f64,
+    pub ks_p_value: f64,
+    /// The own network's observables (same order as [`OBSERVABLES`]).
+    pub own: Vec<f64>,
+}
+
+/// What the ensemble run gave.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// `sampled`, `unbounded` (no `--total-fn`), `no-interior` or `solver-failed`.
+    pub status: String,
+    pub dimension: usize,
+    /// 2k − 3g (the box's count, for comparison with `dimension`).
+    pub dimension_expected: i64,
+    pub bounded: bool,
+    pub grains: usize,
+    pub contacts: usize,
+    pub mu: f64,
+    /// The force scale F₀ (N) and the interior point's depth (smallest cone slack, in F₀).
+    pub scale: f64,
+    pub depth: f64,
+    pub rank: usize,
+    pub rank_gap: (f64, f64),
+    /// Newton steps to the centre, the elongation of the rounding ellipsoid.
+    pub newton_steps: usize,
+    pub ellipsoid_axes: (f64, f64),
+    pub chains: usize,
+    /// Kept samples per chain.
+    pub samples: usize,
+    pub sweeps: usize,
+    /// Hit-and-run accepts every move: its acceptance is 1 (steps with an empty chord are
+    /// counted in `empty_chords`).
+    pub acceptance: f64,
+    pub empty_chords: usize,
+    pub ess: Vec<ObservableStats>,
+    pub ess_min: f64,
+    pub rhat_max: f64,
+    /// Target ESS and whether every observable reached it.
+    pub ess_target: Option<f64>,
+    pub ess_reached: Option<bool>,
+    /// Checks over every kept sample.
+    pub max_eq_residual: f64,
+    pub max_cone_violation: f64,
+    pub samples_checked: bool,
+    pub own: Option<OwnComparison>,
+    pub time_s: f64,
+    pub time_setup_s: f64,
+    pub params: EnsembleParams,
+}
+
+/// Kept samples, as the run produced them (in physical units).
+pub struct Samples {
+    /// Per chain, per kept sample: f_n then f_t (2k, N).
+    pub forces: Vec<Vec<Vec<f64>>>,
+    /// Per chain, per kept sample: the observables.
+    pub observables: Vec<Vec<Vec<f64>>>,
+    /// Per chain, per kept sample: the loop sums (α odd; α, β even) per face loop.
+    pub loop_alpha: Vec<Vec<Vec<f64>>>,
+}
+
+/// The network, its faces and the loops used (face loops without the free surface), ready.
+pub struct Prepared {
+    pub packing: Packing,
+    pub network: ContactNetwork,
+    pub faces: Faces,
+}
+
+/// Contacts, rattlers and faces of a packing (the file's contact list when it has one).
+pub fn prepare(packing: Packing, params: &ContactParams) -> Result<Prepared> {
+    let contacts = if packing.contacts.is_some() {
+        contact::from_listed(&packing, params)?
+    } else {
+        contact::detect(&packing, params)?
+    };
+    let network = ContactNetwork::build(&packing, &contacts, params);
+    if network.g == 0 {
+        return Err(crate::error::Error::NothingLeft {
+            file: packing.source.clone(),
+            rattler_min: params.rattler_min,
+        });
+    }
+    let faces = crate::loops::faces::faces(&packing, &network);
+    Ok(Prepared {
+        packing,
+        network,
+        faces,
+    })
+}
+
+/// Observables of a network (forces in N).
+fn observe(pr: &Prepared, mu: f64, f: &[f64], loops: &[&crate::loops::Loop]) -> (Vec<f64>, Vec<f64>) {
+    let k = pr.network.k();
+    let (f_n, f_t) = (&f[..k], &f[k..]);
+    let (mut odd, mut ea, mut eb) = (Vec::new(), Vec::new(), Vec::new());
+    let mut per = Vec::with_capacity(loops.len());
+    for l in loops {
+        let (a, b) = alpha_beta(l, f_t);
+        per.push(a.abs());
+        match b {
+            None => odd.push(a.abs()),
+            Some(b) => {
+                ea.push(a.abs());
+                eb.push(b.abs());
+            }
+        }
+    }
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
+    let mob = (0..k)
+        .filter(|&c| f_n[c] > 0.0)
+        .map(|c| f_t[c].abs() / (mu * f_n[c]))
+        .fold(0.0f64, f64::max);
+    (vec![mean(&odd), mean(&ea), mean(&eb), mean(f_n), mob], per)
+}
+
+/// The face loops the observables use (every face's loops, the free surface left out).
+pub fn observed_loops(pr: &Prepared) -> Vec<&crate::loops::Loop> {
+    pr.faces
+        .loops()
+        .into_iter()
+        .filter(|(f, _)| Some(*f) != pr.faces.outer)
+        .map(|(_, l)| l)
+        .collect()
+}
+
+fn ks(a: &[f64], b: &[f64]) -> f64 {
+    let mut a: Vec<f64> = a.iter().copied().filter(|v| v.is_finite()).collect();
+    let mut b: Vec<f64> = b.iter().copied().filter(|v| v.is_finite()).collect();
+    if a.is_empty() || b.is_empty() {
+        return f64::NAN;
+    }
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        d = d.max((i as f64 / a.len() as f64 - j as f64 / b.len() as f64).abs());
+    }
+    d
+}
+
+/// Sample the ensemble of a prepared network. `progress` gets a line per batch. The outcome
+/// is a value: an unbounded set without `total_fn`, a set without interior, a solver failure
+/// are statuses of the summary (with no samples).
+pub fn sample(
+    pr: &Prepared,
+    params: &EnsembleParams,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<(Summary, Option<Samples>)> {
+    params.validate()?;
+    let t0 = std::time::Instant::now();
+    let net = &pr.network;
+    let (g, k) = (net.g, net.k());
+    let sys = crate::stability::assemble_at(&pr.packing, net, None);
+    let built = polytope::build(net, &sys, params.mu, params.total_fn)?;
+    let mut summary = Summary {
+        status: String::new(),
+        dimension: 0,
+        dimension_expected: 2 * k as i64 - 3 * g as i64,
+        bounded: false,
+        grains: g,
+        contacts: k,
+        mu: params.mu,
+        scale: 0.0,
+        depth: 0.0,
+        rank: 0,
+        rank_gap: (0.0, 0.0),
+        newton_steps: 0,
+        ellipsoid_axes: (0.0, 0.0),
+        chains: params.chains,
+        samples: 0,
+        sweeps: 0,
+        acceptance: 1.0,
+        empty_chords: 0,
+        ess: Vec::new(),
+        ess_min: 0.0,
+        rhat_max: f64::NAN,
+        ess_target: params.ess,
+        ess_reached: None,
+        max_eq_residual: 0.0,
+        max_cone_violation: 0.0,
+        samples_checked: false,
+        own: None,
+        time_s: 0.0,
+        time_setup_s: 0.0,
+        params: params.clone(),
+    };
+    let poly = match built {
+        polytope::Built::Ready(p) => p,
+        polytope::Built::NoInterior { depth } => {
+            summary.status = "no-interior".into();
+            summary.depth = depth;
+            summary.time_s = t0.elapsed().as_secs_f64();
+            return Ok((summary, None));
+        }
+        polytope::Built::SolverFailed { stage, status } => {
+            summary.status = format!("solver-failed ({stage}: {status})");
+            summary.time_s = t0.elapsed().as_secs_f64();
+            return Ok((summary, None));
+        }
+    };
+    summary.dimension = poly.dim();
+    summary.bounded = poly.bounded;
+    summary.scale = poly.scale;
+    summary.depth = poly.depth;
+    summary.rank = poly.rank;
+    summary.rank_gap = poly.rank_gap;
+    if !poly.bounded {
+        summary.status = "unbounded".into();
+        summary.time_s = t0.elapsed().as_secs_f64();
+        return Ok((summary, None));
+    }
+    let r = chrr::round(&poly, params.max_newton);
+    summary.newton_steps = r.newton_steps;
+    summary.ellipsoid_axes = (r.axes.0 * poly.scale, r.axes.1 * poly.scale);
+    summary.time_setup_s = t0.elapsed().as_secs_f64();
+    progress(&format!(
+        "admissible set: dimension {} (2k − 3g = {}), rank gap {:.1e}/{:.1e}, {} Newton steps, {:.1} s",
+        poly.dim(),
+        summary.dimension_expected,
+        poly.rank_gap.0,
+        poly.rank_gap.1,
+        r.newton_steps,
+        summary.time_setup_s
+    ));
+    let loops = observed_loops(pr);
+    let mut chains: Vec<chrr::Chain> = (0..params.chains as u64)
+        .map(|c| chrr::Chain::start(&r, params.seed, c))
+        .collect();
+    let mut samples = Samples {
+        forces: vec![Vec::new(); params.chains],
+        observables: vec![Vec::new(); params.chains],
+        loop_alpha: vec![Vec::new(); params.chains],
+    };
+    let mut empty = vec![0usize; params.chains];
+    let mut sweeps = 0usize;
+    // Burn-in.
+    let run_sweeps = |chains: &mut [chrr::Chain], empty: &mut [usize], n: usize| {
+        let per = chains.len().div_ceil(params.threads);
+        std::thread::scope(|s| {
+            for (cs, es) in chains.chunks_mut(per).zip(empty.chunks_mut(per)) {
+                let r = &r;
+                s.spawn(move || {
+                    for (c, e) in cs.iter_mut().zip(es.iter_mut()) {
+                        for _ in 0..n {
+                            *e += c.sweep(r);
+                        }
+                    }
+                });
+            }
+        });
+    };
+    run_sweeps(&mut chains, &mut empty, params.burn);
+    sweeps += params.burn;
+    let (mut max_eq, mut max_cone) = (0.0f64, 0.0f64);
+    loop {
+        let want = params.batch.min(params.samples - samples.forces[0].len());
+        for _ in 0..want {
+            run_sweeps(&mut chains, &mut empty, params.thin);
+            sweeps += params.thin;
+            for (c, ch) in chains.iter().enumerate() {
+                let x = ch.x(&r);
+                max_eq = max_eq.max(poly.residual(&x));
+                let fmax = x[..k].iter().fold(0.0f64, |m, v| m.max(*v));
+                let viol = poly
+                    .slacks(&x)
+                    .iter()
+                    .fold(0.0f64, |m, s| m.max(-s))
+                    .max(0.0);
+                max_cone = max_cone.max(viol / fmax.max(f64::MIN_POSITIVE));
+                let f: Vec<f64> = x.iter().map(|v| v * poly.scale).collect();
+                let (obs, per) = observe(pr, params.mu, &f, &loops);
+                samples.forces[c].push(f);
+                samples.observables[c].push(obs);
+                samples.loop_alpha[c].push(per);
+            }
+        }
+        let n = samples.forces[0].len();
+        let stats = observable_stats(&samples.observables);
+        let ess_min = stats.iter().map(|s| s.convergence.ess).fold(f64::INFINITY, f64::min);
+        progress(&format!(
+            "  {n} samples per chain ({sweeps} sweeps): min ESS {ess_min:.0}, max R̂ {:.3}",
+            stats
+                .iter()
+                .map(|s| s.convergence.rhat)
+                .fold(0.0f64, f64::max)
+        ));
+        let done = n >= params.samples || params.ess.is_some_and(|e| ess_min >= e);
+        if done {
+            summary.ess = stats;
+            summary.ess_min = ess_min;
+            break;
+        }
+    }
+    summary.status = "sampled".into();
+    summary.samples = samples.forces[0].len();
+    summary.sweeps = sweeps;
+    summary.empty_chords = empty.iter().sum();
+    summary.rhat_max = summary
+        .ess
+        .iter()
+        .map(|s| s.convergence.rhat)
+        .fold(0.0f64, f64::max);
+    summary.ess_reached = params.ess.map(|e| summary.ess_min >= e);
+    summary.max_eq_residual = max_eq;
+    summary.max_cone_violation = max_cone;
+    summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
+    // The packing's own forces, when the file has them.
+    if net.contacts.iter().all(|c| c.force.is_some()) {
+        let mut own = vec![0.0; 2 * k];
+        for (c, con) in net.contacts.iter().enumerate() {
+            let f = con.force.expect("checked");
+            own[c] = f.f_n;
+            own[k + c] = f.f_t;
+        }
+        let (obs, per) = observe(pr, params.mu, &own, &loops);
+        let all: Vec<&Vec<f64>> = samples.loop_alpha.iter().flatten().collect();
+        let loop_percentiles: Vec<f64> = (0..per.len())
+            .map(|l| all.iter().filter(|s| s[l] < per[l]).count() as f64 / all.len() as f64)
+            .collect();
+        let odd_idx: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+        let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l]).collect() };
+        let own_odd = pick(&per);
+        let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
+        let half = all.len() / 2;
+        let null: Vec<f64> = (0..half).map(|i| ks(&pick(all[i]), &pick(all[half + i]))).collect();
+        let dm = d.iter().sum::<f64>() / d.len().max(1) as f64;
+        summary.own = Some(OwnComparison {
+            mean_percentile: loop_percentiles.iter().sum::<f64>()
+                / loop_percentiles.len().max(1) as f64,
+            loop_percentiles,
+            ks_distance: dm,
+            ks_null_mean: null.iter().sum::<f64>() / null.len().max(1) as f64,
+            ks_p_value: null.iter().filter(|v| **v >= dm).count() as f64
+                / null.len().max(1) as f64,
+            own: obs,
+        });
+    }
+    summary.time_s = t0.elapsed().as_secs_f64();
+    Ok((summary, Some(samples)))
+}
+
+fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
+    OBSERVABLES
+        .iter()
+        .enumerate()
+        .map(|(o, name)| {
+            let chains: Vec<Vec<f64>> = obs
+                .iter()
+                .map(|c| c.iter().map(|s| s[o]).collect())
+                .collect();
+            let all: Vec<f64> = chains.iter().flatten().copied().collect();
+            let n = all.len().max(1) as f64;
+            let mean = all.iter().sum::<f64>() / n;
+            let sd = (all.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
+                .sqrt();
+            ObservableStats {
+                name,
+                mean,
+                sd,
+                convergence: if chains.iter().all(|c| c.iter().all(|v| v.is_finite())) {
+                    diagnostics::convergence(&chains)
+                } else {
+                    Convergence {
+                        rhat: f64::NAN,
+                        ess: f64::NAN,
+                        tau: f64::NAN,
+                    }
+                },
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,392 @@
+//! The admissible set of force networks of a contact network, as a polytope in null-space
+//! coordinates.
+//!
+//! Unknowns x = (f_n, f_t) / F₀ (2k; F₀ the force scale: the mean weight, or on a torus the
+//! mean 2Ap/ℓ̄ per contact). Equalities E x = e: the force balance A₁ f_n + A₂ f_t = w (a
+//! torus: its dependent rows left out, its pressure row added, as `stability` builds them), the
+//! torque balance (A₃/r) f_t = 0, and optionally the total normal force Σ f_n = F. Inequalities
+//! (the friction cone, μ > 0): f_t − μ f_n ≤ 0 and −f_t − μ f_n ≤ 0 (they imply f_n ≥ 0).
+//!
+//! **Null space.** A column-pivoted Householder QR of Eᵀ (2k × m): Eᵀ P = Q R. Its numerical
+//! rank r counts |R_ii| > [`RANK_TOL`] |R_00|; the last 2k − r columns of Q are an orthonormal
+//! basis N of the null space (the self-stresses and tangential freedoms: the dimension is
+//! 2k − rank E, 2k − 3g for a generic box packing). The first r columns fix the particular
+//! part: with Pᵀ E Q₁ = R₁ᵀ, E x = e is R₁ᵀ u = Pᵀ e, u = Q₁ᵀ x, a triangular solve; every
+//! sample is x₀ + N y, so it satisfies the equalities to the rounding of N (checked and
+//! reported). O((2k)² m) time and O((2k)²) memory: dense, practical to a few thousand grains.
+//!
+//! **An interior point** by Clarabel: max t subject to E x = e, every cone slack ≥ t, t ≤ 1
+//! (and ½ 10⁻⁶ ‖x‖² to make it unique). t > 0: the set has an interior in its affine hull.
+//!
+//! **Boundedness** by an LP: max Σ f_n over the set; Clarabel's dual-infeasibility certificate
+//! says it is unbounded (self-stresses squeezing grains between walls can grow without limit in
+//! a box; a torus' pressure row bounds it).
+
+use crate::contact::ContactNetwork;
+use crate::error::Result;
+use crate::stability::StabilitySystem;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
+};
+use faer::Mat;
+
+/// Relative size of the last diagonal entry of R counted in the rank.
+pub const RANK_TOL: f64 = 1e-10;
+
+/// The admissible set in null-space coordinates.
+#[derive(Clone, Debug)]
+pub struct Polytope {
+    /// Number of contacts k (x has 2k entries: f_n then f_t).
+    pub k: usize,
+    /// The force scale F₀ (N): x = force / F₀.
+    pub scale: f64,
+    pub mu: f64,
+    /// Equality rows (sparse: (row, col, value)), their right-hand side and count.
+    pub eq: Vec<(usize, usize, f64)>,
+    pub rhs: Vec<f64>,
+    pub eq_rows: usize,
+    /// Numerical rank of the equalities, and |R_rr| / |R_00| of the last counted pivot and of
+    /// the first left out (the rank gap).
+    pub rank: usize,
+    pub rank_gap: (f64, f64),
+    /// The interior point x₀ (2k) and its smallest cone slack t.
+    pub x0: Vec<f64>,
+    pub depth: f64,
+    /// The orthonormal null basis N (2k × d).
+    pub basis: Mat<f64>,
+    /// Whether the LP found the set bounded; the largest Σ f_n (in F₀) when it is.
+    pub bounded: bool,
+    pub max_total_fn: Option<f64>,
+}
+
+impl Polytope {
+    /// The dimension d of the admissible set.
+    pub fn dim(&self) -> usize {
+        self.basis.ncols()
+    }
+
+    /// The cone slacks of x (2k): μ f_n − f_t and μ f_n + f_t per contact.
+    pub fn slacks(&self, x: &[f64]) -> Vec<f64> {
+        let k = self.k;
+        let mut s = Vec::with_capacity(2 * k);
+        for c in 0..k {
+            s.push(self.mu * x[c] - x[k + c]);
+            s.push(self.mu * x[c] + x[k + c]);
+        }
+        s
+    }
+
+    /// Relative equality residual ‖E x − e‖∞ / (‖E‖∞ ‖x‖∞ + ‖e‖∞).
+    pub fn residual(&self, x: &[f64]) -> f64 {
+        let mut r = self.rhs.iter().map(|v| -v).collect::<Vec<_>>();
+        let mut row_norm = vec![0.0f64; self.eq_rows];
+        for &(i, j, v) in &self.eq {
+            r[i] += v * x[j];
+            row_norm[i] += v.abs();
+        }
+        let num = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let en = row_norm.iter().fold(0.0f64, |m, v| m.max(*v));
+        let xn = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let bn = self.rhs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        num / (en * xn + bn).max(f64::MIN_POSITIVE)
+    }
+}
+
+fn csc(m: usize, n: usize, e: &[(usize, usize, f64)]) -> CscMatrix<f64> {
+    let (i, j, v): (Vec<usize>, Vec<usize>, Vec<f64>) = e.iter().fold(
+        (Vec::new(), Vec::new(), Vec::new()),
+        |(mut i, mut j, mut v), &(r, c, x)| {
+            i.push(r);
+            j.push(c);
+            v.push(x);
+            (i, j, v)
+        },
+    );
+    CscMatrix::new_from_triplets(m, n, i, j, v)
+}
+
+/// The equalities of the admissible set (module docs), scaled by F₀.
+fn equalities(
+    net: &ContactNetwork,
+    sys: &StabilitySystem,
+    total_fn: Option<f64>,
+    scale: f64,
+) -> (Vec<(usize, usize, f64)>, Vec<f64>) {
+    let k = net.k();
+    let mut eq: Vec<(usize, usize, f64)> = Vec::with_capacity(8 * k);
+    let mut rhs: Vec<f64> = sys.w.iter().map(|v| v / scale).collect();
+    for &(r, c, v) in &sys.a1.entries {
+        eq.push((r as usize, c as usize, v));
+    }
+    for &(r, c, v) in &sys.a2.entries {
+        eq.push((r as usize, k + c as usize, v));
+    }
+    let row = sys.a1.nrows;
+    for (c, con) in net.contacts.iter().enumerate() {
+        for v in [con.a, con.b] {
+            if !net.is_body(v) {
+                eq.push((row + v as usize, k + c, 1.0));
+            }
+        }
+    }
+    rhs.extend(std::iter::repeat_n(0.0, net.g));
+    if let Some(f) = total_fn {
+        let r = rhs.len();
+        for c in 0..k {
+            eq.push((r, c, 1.0));
+        }
+        rhs.push(f / scale);
+    }
+    (eq, rhs)
+}
+
+/// Clarabel on min ½ xᵀPx + qᵀx, A x + s = b, s ∈ 0^z × ℝ₊^(m−z); its status and x.
+fn clarabel(
+    n: usize,
+    p_diag: f64,
+    q: &[f64],
+    a: &[(usize, usize, f64)],
+    b: &[f64],
+    zero_rows: usize,
+) -> (SolverStatus, Vec<f64>) {
+    let m = b.len();
+    let p = csc(
+        n,
+        n,
+        &(0..n)
+            .filter(|_| p_diag > 0.0)
+            .map(|i| (i, i, p_diag))
+            .collect::<Vec<_>>(),
+    );
+    let am = csc(m, n, a);
+    let cones: Vec<SupportedConeT<f64>> = [
+        (zero_rows > 0).then_some(ZeroConeT(zero_rows)),
+        (m > zero_rows).then_some(NonnegativeConeT(m - zero_rows)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_feas(1e-10)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .time_limit(60.0)
+        .build()
+        .expect("valid settings");
+    let mut s = DefaultSolver::new(&p, q, &am, b, &cones, settings).expect("a well-formed problem");
+    s.solve();
+    (s.solution.status, s.solution.x.clone())
+}
+
+/// What building the admissible set gave: the polytope, or why there is none to sample.
+#[derive(Clone, Debug)]
+pub enum Built {
+    Ready(Box<Polytope>),
+    /// The deepest point has no positive cone slack (`depth`, in F₀): some contact must be fully
+    /// mobilized or carry nothing, so the set has no interior to sample uniformly.
+    NoInterior { depth: f64 },
+    /// Clarabel did not solve the interior-point or the boundedness problem.
+    SolverFailed {
+        stage: &'static str,
+        status: String,
+    },
+}
+
+/// Build the admissible set of a network at friction μ (> 0), with the total normal force fixed
+/// to `total_fn` (N) when given. Errors are bad parameters only; the outcomes are [`Built`].
+pub fn build(
+    net: &ContactNetwork,
+    sys: &StabilitySystem,
+    mu: f64,
+    total_fn: Option<f64>,
+) -> Result<Built> {
+    crate::error::in_range_open("mu", mu, 0.0, 1e12)?;
+    if let Some(f) = total_fn {
+        crate::error::require(f.is_finite() && f > 0.0, "total-fn", || {
+            format!("the total normal force must be finite and > 0 (N), got {f}")
+        })?;
+    }
+    let k = net.k();
+    let g = net.g.max(1);
+    let scale = match &sys.pressure {
+        Some(pr) => 2.0 * pr.area * pr.value / pr.mean_branch.max(f64::MIN_POSITIVE) / k as f64,
+        None => sys.w.iter().map(|v| v.abs()).sum::<f64>() / g as f64,
+    }
+    .max(f64::MIN_POSITIVE);
+    let scale = match total_fn {
+        Some(f) if scale <= f64::MIN_POSITIVE => f / k as f64,
+        _ => scale,
+    };
+    let (eq, rhs) = equalities(net, sys, total_fn, scale);
+    Ok(from_parts(k, mu, eq, rhs, scale))
+}
+
+/// The admissible set of given equalities E x = e (triplets over the 2k unknowns f_n, f_t, in
+/// F₀ units) and the friction cone at μ (module docs).
+pub fn from_parts(
+    k: usize,
+    mu: f64,
+    eq: Vec<(usize, usize, f64)>,
+    rhs: Vec<f64>,
+    scale: f64,
+) -> Built {
+    let m = rhs.len();
+    let n = 2 * k;
+    // Null space: QR of Eᵀ (n × m) with column pivoting.
+    let mut et = Mat::<f64>::zeros(n, m);
+    for &(i, j, v) in &eq {
+        et[(j, i)] += v;
+    }
+    let qr = et.col_piv_qr();
+    let r = qr.R();
+    let size = n.min(m);
+    let r00 = if size > 0 { r[(0, 0)].abs() } else { 0.0 };
+    let rank = (0..size)
+        .take_while(|&i| r[(i, i)].abs() > RANK_TOL * r00)
+        .count();
+    let gap = (
+        if rank > 0 {
+            r[(rank - 1, rank - 1)].abs() / r00
+        } else {
+            0.0
+        },
+        if rank < size {
+            r[(rank, rank)].abs() / r00
+        } else {
+            0.0
+        },
+    );
+    let q = qr.compute_Q();
+    let d = n - rank;
+    let basis = Mat::<f64>::from_fn(n, d, |i, j| q[(i, rank + j)]);
+    // The interior point: variables (x, t); minimise −t + ½ 10⁻⁶ ‖x‖².
+    let nv = n + 1;
+    let mut a: Vec<(usize, usize, f64)> = eq.clone();
+    let mut b = rhs.clone();
+    let mut row = m;
+    for c in 0..k {
+        // f_t − μ f_n + t ≤ 0 and −f_t − μ f_n + t ≤ 0.
+        for sgn in [1.0, -1.0] {
+            a.push((row, c, -mu));
+            a.push((row, k + c, sgn));
+            a.push((row, n, 1.0));
+            b.push(0.0);
+            row += 1;
+        }
+    }
+    a.push((row, n, 1.0));
+    b.push(1.0);
+    let mut qv = vec![0.0; nv];
+    qv[n] = -1.0;
+    let (status, sol) = clarabel(nv, 1e-6, &qv, &a, &b, m);
+    if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return Built::SolverFailed {
+            stage: "interior point",
+            status: format!("{status:?}"),
+        };
+    }
+    let mut x0: Vec<f64> = sol[..n].to_vec();
+    // Put x₀ on the affine set to rounding: u = Q₁ᵀ x with R₁ᵀ u = Pᵀ e.
+    let (fwd, _) = qr.P().arrays();
+    let pe: Vec<f64> = fwd.iter().map(|&i| rhs[i]).collect();
+    let mut u = vec![0.0; rank];
+    for i in 0..rank {
+        let mut s = pe[i];
+        for (j, uj) in u.iter().enumerate().take(i) {
+            s -= r[(j, i)] * uj;
+        }
+        u[i] = s / r[(i, i)];
+    }
+    // x₀ ← Q₁ u + N Nᵀ x₀.
+    let mut proj = vec![0.0; n];
+    for j in 0..d {
+        let c: f64 = (0..n).map(|i| basis[(i, j)] * x0[i]).sum();
+        for (i, p) in proj.iter_mut().enumerate() {
+            *p += c * basis[(i, j)];
+        }
+    }
+    for (j, uj) in u.iter().enumerate() {
+        for (i, p) in proj.iter_mut().enumerate() {
+            *p += uj * q[(i, j)];
+        }
+    }
+    x0 = proj;
+    let mut poly = Polytope {
+        k,
+        scale,
+        mu,
+        eq,
+        rhs,
+        eq_rows: m,
+        rank,
+        rank_gap: gap,
+        x0,
+        depth: 0.0,
+        basis,
+        bounded: false,
+        max_total_fn: None,
+    };
+    poly.depth = poly
+        .slacks(&poly.x0)
+        .iter()
+        .fold(f64::INFINITY, |a, b| a.min(*b));
+    if poly.depth.is_nan() || poly.depth <= 1e-9 {
+        return Built::NoInterior { depth: poly.depth };
+    }
+    // Boundedness: max Σ f_n.
+    let mut a2: Vec<(usize, usize, f64)> = poly.eq.clone();
+    let mut b2 = poly.rhs.clone();
+    let mut row = m;
+    for c in 0..k {
+        for sgn in [1.0, -1.0] {
+            a2.push((row, c, -mu));
+            a2.push((row, k + c, sgn));
+            b2.push(0.0);
+            row += 1;
+        }
+    }
+    let mut q2 = vec![0.0; n];
+    q2[..k].fill(-1.0);
+    let (st, sol2) = clarabel(n, 0.0, &q2, &a2, &b2, m);
+    match st {
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {}
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            poly.bounded = true;
+            poly.max_total_fn = Some(sol2[..k].iter().sum());
+        }
+        other => {
+            return Built::SolverFailed {
+                stage: "boundedness LP",
+                status: format!("{other:?}"),
+            }
+        }
+    }
+    Built::Ready(Box::new(poly))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One contact with f_n = 1: the set is f_t ∈ [−μ, μ], one dimension, bounded, with the
+    /// interior point at its middle.
+    #[test]
+    fn one_contact_is_an_interval() {
+        let Built::Ready(p) = from_parts(1, 0.5, vec![(0, 0, 1.0)], vec![1.0], 1.0) else {
+            panic!("not built")
+        };
+        assert_eq!(p.dim(), 1);
+        assert!(p.bounded);
+        assert!((p.max_total_fn.unwrap() - 1.0).abs() < 1e-8);
+        assert!(p.residual(&p.x0) < 1e-14);
+        assert!((p.x0[1]).abs() < 1e-6 && (p.depth - 0.5).abs() < 1e-6, "{:?}", p.x0);
+        // Without the equality the set is a cone: unbounded.
+        let Built::Ready(q) = from_parts(1, 0.5, vec![(0, 1, 1.0)], vec![0.0], 1.0) else {
+            panic!("not built")
+        };
+        assert!(!q.bounded);
+    }
+}
