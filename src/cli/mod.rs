@@ -25,6 +25,7 @@ macro_rules! note {
 mod analyze;
 mod bench;
 mod dem;
+mod ensemble;
 mod jam;
 mod reproduce;
 mod ring;
@@ -70,6 +71,8 @@ enum Command {
     JamSweep(jam::JamSweepArgs),
     /// Run the seed's protocol and write its seven figures, their data and a claims table.
     Reproduce(reproduce::Args),
+    /// Sample the force networks a contact network admits (uniformly, several chains).
+    Ensemble(ensemble::Args),
 }
 
 /// A clap parser for one of the library's named enums (its names listed in `--help`).
@@ -106,6 +109,7 @@ pub fn run() -> ExitCode {
         Command::Jam(a) => jam::run(a),
         Command::JamSweep(a) => jam::run_sweep(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Ensemble(a) => ensemble::run(a),
     };
     match result {
         Ok(code) => code,

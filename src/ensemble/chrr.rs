@@ -2,7 +2,7 @@
 //!
 //! **Rounding.** In the orthonormal null coordinates y (x = x₀ + N y) the cone slacks are
 //! s = s₀ + D y, D = S N (S the 2k × 2k slack map). Damped Newton steps on the log barrier
-//! −Σ log sᵢ move x₀ to (near) the analytic centre y_c; the barrier's Hessian there,
+//! −Σ log sᵢ (backtracking line search) move x₀ to (near) the analytic centre y_c; the barrier's Hessian there,
 //! H = Dᵀ diag(s⁻²) D = V Λ Vᵀ, defines the Dikin ellipsoid {y : (y − y_c)ᵀ H (y − y_c) ≤ 1},
 //! which lies inside the set; the sampler works in z with y = y_c + V Λ^(−1/2) z, where that
 //! ellipsoid is the unit ball (the set is "rounded"). Cost O(2k d²) per Newton step and O(d³)
@@ -84,20 +84,27 @@ pub fn round(p: &Polytope, max_newton: usize) -> Rounded {
         if !dec.is_finite() || dec < 1e-8 {
             break;
         }
-        // Damped: t = 1/(1 + √λ²) keeps s > 0 (self-concordance); then back off if needed.
-        let mut t = 1.0 / (1.0 + dec.sqrt());
-        loop {
+        // Backtracking from the full step: s stays positive and the barrier −Σ log s
+        // decreases by at least a quarter of the predicted amount (Armijo).
+        let f0: f64 = -s.iter().map(|v| v.ln()).sum::<f64>();
+        let mut t = 1.0;
+        let mut moved = false;
+        while t > 1e-12 {
             let cand: Vec<f64> = (0..d).map(|j| y[j] - t * step[(j, 0)]).collect();
             let sc = s_of(&cand);
             if sc.iter().all(|v| *v > 0.0) {
-                y = cand;
-                s = sc;
-                break;
+                let f1: f64 = -sc.iter().map(|v| v.ln()).sum::<f64>();
+                if f1 <= f0 - 0.25 * t * dec {
+                    y = cand;
+                    s = sc;
+                    moved = true;
+                    break;
+                }
             }
             t *= 0.5;
-            if t < 1e-12 {
-                break;
-            }
+        }
+        if !moved {
+            break;
         }
         steps += 1;
     }

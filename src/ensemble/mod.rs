@@ -17,6 +17,7 @@
 
 pub mod chrr;
 pub mod diagnostics;
+pub mod output;
 pub mod polytope;
 
 use crate::contact::{self, ContactNetwork, ContactParams};
@@ -79,7 +80,7 @@ impl EnsembleParams {
             batch: 100,
             seed: 1,
             threads: 1,
-            max_newton: 8,
+            max_newton: 60,
             contacts: ContactParams::default(),
         }
     }
@@ -138,10 +139,23 @@ pub struct OwnComparison {
     pub own: Vec<f64>,
 }
 
+/// R² of a Gibbs fit and its reference.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GibbsSummary {
+    pub r2: f64,
+    pub r2_gibbs_mean: f64,
+    pub r2_gibbs_sd: f64,
+    /// The same fit of the file's own network, when it has forces.
+    pub own_r2: Option<f64>,
+    pub values: usize,
+}
+
 /// What the ensemble run gave.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
-    /// `sampled`, `unbounded` (no `--total-fn`), `no-interior` or `solver-failed`.
+    /// `sampled`, `unbounded` (no `--total-fn`), `infeasible` (no network in the cone),
+    /// `no-interior` (a flat set) or `solver-failed`; `running` in the files written between
+    /// batches.
     pub status: String,
     pub dimension: usize,
     /// 2k − 3g (the box's count, for comparison with `dimension`).
@@ -177,6 +191,9 @@ pub struct Summary {
     pub max_cone_violation: f64,
     pub samples_checked: bool,
     pub own: Option<OwnComparison>,
+    /// The Gibbs (exponential) fit of the odd-loop |α| pooled over the kept samples (at most
+    /// 20 000 values, every n-th), with the R² a true Gibbs sample of that size gives.
+    pub gibbs_odd: Option<GibbsSummary>,
     pub time_s: f64,
     pub time_setup_s: f64,
     pub params: EnsembleParams,
@@ -188,7 +205,7 @@ pub struct Samples {
     pub forces: Vec<Vec<Vec<f64>>>,
     /// Per chain, per kept sample: the observables.
     pub observables: Vec<Vec<Vec<f64>>>,
-    /// Per chain, per kept sample: the loop sums (α odd; α, β even) per face loop.
+    /// Per chain, per kept sample: α of every observed loop, then β of every even one.
     pub loop_alpha: Vec<Vec<Vec<f64>>>,
 }
 
@@ -226,18 +243,22 @@ fn observe(pr: &Prepared, mu: f64, f: &[f64], loops: &[&crate::loops::Loop]) -> 
     let k = pr.network.k();
     let (f_n, f_t) = (&f[..k], &f[k..]);
     let (mut odd, mut ea, mut eb) = (Vec::new(), Vec::new(), Vec::new());
-    let mut per = Vec::with_capacity(loops.len());
+    // α of every loop, then β of every even loop.
+    let mut per = Vec::with_capacity(2 * loops.len());
+    let mut betas = Vec::new();
     for l in loops {
         let (a, b) = alpha_beta(l, f_t);
-        per.push(a.abs());
+        per.push(a);
         match b {
             None => odd.push(a.abs()),
             Some(b) => {
                 ea.push(a.abs());
                 eb.push(b.abs());
+                betas.push(b);
             }
         }
     }
+    per.extend(betas);
     let mean = |v: &[f64]| {
         if v.is_empty() {
             f64::NAN
@@ -287,10 +308,14 @@ fn ks(a: &[f64], b: &[f64]) -> f64 {
 /// Sample the ensemble of a prepared network. `progress` gets a line per batch. The outcome
 /// is a value: an unbounded set without `total_fn`, a set without interior, a solver failure
 /// are statuses of the summary (with no samples).
+///
+/// `on_batch` gets the summary so far and the samples after every batch (the command line
+/// writes its files there, so a killed run leaves the last whole batch).
 pub fn sample(
     pr: &Prepared,
     params: &EnsembleParams,
     progress: &(dyn Fn(&str) + Sync),
+    on_batch: &mut dyn FnMut(&Summary, &Samples) -> Result<()>,
 ) -> Result<(Summary, Option<Samples>)> {
     params.validate()?;
     let t0 = std::time::Instant::now();
@@ -326,6 +351,7 @@ pub fn sample(
         max_cone_violation: 0.0,
         samples_checked: false,
         own: None,
+        gibbs_odd: None,
         time_s: 0.0,
         time_setup_s: 0.0,
         params: params.clone(),
@@ -333,7 +359,9 @@ pub fn sample(
     let poly = match built {
         polytope::Built::Ready(p) => p,
         polytope::Built::NoInterior { depth } => {
-            summary.status = "no-interior".into();
+            // Below zero: no network in the cone at all; at zero: the set is flat (some contact
+            // must sit on the cone's edge or carry nothing).
+            summary.status = if depth < -1e-6 { "infeasible" } else { "no-interior" }.into();
             summary.depth = depth;
             summary.time_s = t0.elapsed().as_secs_f64();
             return Ok((summary, None));
@@ -422,7 +450,12 @@ pub fn sample(
         }
         let n = samples.forces[0].len();
         let stats = observable_stats(&samples.observables);
-        let ess_min = stats.iter().map(|s| s.convergence.ess).fold(f64::INFINITY, f64::min);
+        let ess_min = stats
+            .iter()
+            .map(|s| s.convergence.ess)
+            .filter(|e| e.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let ess_min = if ess_min.is_finite() { ess_min } else { 0.0 };
         progress(&format!(
             "  {n} samples per chain ({sweeps} sweeps): min ESS {ess_min:.0}, max R̂ {:.3}",
             stats
@@ -431,11 +464,16 @@ pub fn sample(
                 .fold(0.0f64, f64::max)
         ));
         let done = n >= params.samples || params.ess.is_some_and(|e| ess_min >= e);
+        summary.ess = stats;
+        summary.ess_min = ess_min;
+        summary.samples = n;
+        summary.sweeps = sweeps;
+        summary.status = if done { "sampled" } else { "running" }.into();
+        summary.time_s = t0.elapsed().as_secs_f64();
         if done {
-            summary.ess = stats;
-            summary.ess_min = ess_min;
             break;
         }
+        on_batch(&summary, &samples)?;
     }
     summary.status = "sampled".into();
     summary.samples = samples.forces[0].len();
@@ -445,6 +483,7 @@ pub fn sample(
         .ess
         .iter()
         .map(|s| s.convergence.rhat)
+        .filter(|r| r.is_finite())
         .fold(0.0f64, f64::max);
     summary.ess_reached = params.ess.map(|e| summary.ess_min >= e);
     summary.max_eq_residual = max_eq;
@@ -460,11 +499,13 @@ pub fn sample(
         }
         let (obs, per) = observe(pr, params.mu, &own, &loops);
         let all: Vec<&Vec<f64>> = samples.loop_alpha.iter().flatten().collect();
-        let loop_percentiles: Vec<f64> = (0..per.len())
-            .map(|l| all.iter().filter(|s| s[l] < per[l]).count() as f64 / all.len() as f64)
+        let loop_percentiles: Vec<f64> = (0..loops.len())
+            .map(|l| {
+                all.iter().filter(|s| s[l].abs() < per[l].abs()).count() as f64 / all.len() as f64
+            })
             .collect();
         let odd_idx: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
-        let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l]).collect() };
+        let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l].abs()).collect() };
         let own_odd = pick(&per);
         let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
         let half = all.len() / 2;
@@ -481,6 +522,29 @@ pub fn sample(
             own: obs,
         });
     }
+    let odd_idx: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+    let a_all: Vec<f64> = samples
+        .loop_alpha
+        .iter()
+        .flatten()
+        .flat_map(|v| odd_idx.iter().map(|&l| v[l].abs()).collect::<Vec<_>>())
+        .collect();
+    let stride = a_all.len().div_ceil(20_000).max(1);
+    let sub: Vec<f64> = a_all.iter().step_by(stride).copied().collect();
+    summary.gibbs_odd = crate::stats::gibbs_fit(&sub, 20, 100, 5).map(|f| GibbsSummary {
+        r2: f.r2,
+        r2_gibbs_mean: f.r2_gibbs_mean,
+        r2_gibbs_sd: f.r2_gibbs_sd,
+        own_r2: summary.own.as_ref().and_then(|_| {
+            let ft: Vec<f64> = net.contacts.iter().map(|c| c.force.map_or(0.0, |f| f.f_t)).collect();
+            let own: Vec<f64> = odd_idx
+                .iter()
+                .map(|&l| alpha_beta(loops[l], &ft).0.abs())
+                .collect();
+            crate::stats::gibbs_fit(&own, 20, 100, 5).map(|g| g.r2)
+        }),
+        values: sub.len(),
+    });
     summary.time_s = t0.elapsed().as_secs_f64();
     Ok((summary, Some(samples)))
 }

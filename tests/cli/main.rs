@@ -5,6 +5,7 @@ use std::process::{Command, Output};
 
 mod adversarial;
 mod boundaries;
+mod ensemble;
 mod fuzz_replay;
 mod periodic;
 

@@ -1,0 +1,138 @@
+//! `hyperstat ensemble`: uniform samples of every admissible force network (the science is in
+//! `hyperstat::ensemble`).
+
+use super::analyze::{contact_params, load, read_options, InputArgs};
+use hyperstat::ensemble::{self, EnsembleParams};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `ensemble`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The packing (default: the embedded 1681-grain scene).
+    pub file: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Friction coefficient of the cone (> 0).
+    #[arg(long)]
+    pub mu: f64,
+    /// Rolling friction: not modelled by the ensemble yet (refused).
+    #[arg(long)]
+    pub mu_roll: Option<f64>,
+    /// Fix the total normal force Σ f_n (N): the bound a box's unbounded set needs.
+    #[arg(long, value_name = "F")]
+    pub total_fn: Option<f64>,
+    /// Kept samples per chain (at most).
+    #[arg(long, default_value_t = 1000)]
+    pub samples: usize,
+    /// Number of chains (dispersed starts).
+    #[arg(long, default_value_t = 4)]
+    pub chains: usize,
+    /// Sweeps (one move per coordinate) between kept samples.
+    #[arg(long, default_value_t = 1)]
+    pub thin: usize,
+    /// Sweeps discarded at the start of each chain.
+    #[arg(long, default_value_t = 20)]
+    pub burn: usize,
+    /// Stop when every observable's effective sample size reaches this.
+    #[arg(long)]
+    pub ess: Option<f64>,
+    /// Seed of the chains.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Chains run side by side (the samples do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Output folder: forces.csv, observables.csv, loop_sums.csv, summary.json, two figures.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Run `ensemble`.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if a.mu_roll.is_some() {
+        anyhow::bail!(
+            "--mu-roll: the ensemble does not model rolling moments yet (the rigid model only)"
+        );
+    }
+    let (packing, _) = load(a.file.as_ref(), None, &read_options(&a.input))?;
+    let mut p = EnsembleParams::new(a.mu);
+    p.total_fn = a.total_fn;
+    p.samples = a.samples;
+    p.chains = a.chains;
+    p.thin = a.thin;
+    p.burn = a.burn;
+    p.ess = a.ess;
+    p.seed = a.seed;
+    p.threads = a.threads;
+    // Five batches at most: the files are rewritten after each (a kill keeps the last).
+    p.batch = (a.samples / 5).max(100).min(a.samples);
+    p.contacts = contact_params(&a.input);
+    p.validate()?;
+    let pr = ensemble::prepare(packing, &p.contacts)?;
+    let (s, samples) = ensemble::sample(&pr, &p, &|m| note!("{m}"), &mut |s, x| {
+        ensemble::output::write(&a.out, &pr, s, Some(x))
+    })?;
+    ensemble::output::write(&a.out, &pr, &s, samples.as_ref())?;
+    match s.status.as_str() {
+        "sampled" => {
+            outln!(
+                "{}: dimension {} (2k − 3g = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3}, checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
+                pr.packing.source,
+                s.dimension,
+                s.dimension_expected,
+                s.chains,
+                s.samples,
+                s.sweeps,
+                s.ess_min,
+                match s.ess_reached {
+                    Some(true) => " (target reached)",
+                    Some(false) => " (target NOT reached)",
+                    None => "",
+                },
+                s.rhat_max,
+                if s.samples_checked { "pass" } else { "FAIL" },
+                s.max_eq_residual,
+                s.max_cone_violation,
+                s.time_s
+            );
+            if let Some(o) = &s.own {
+                outln!(
+                    "  the file's network: mean loop percentile {:.3}, KS distance of odd |α| {:.3} (null {:.3}, p = {:.3})",
+                    o.mean_percentile,
+                    o.ks_distance,
+                    o.ks_null_mean,
+                    o.ks_p_value
+                );
+            }
+            outln!("wrote {}", a.out.display());
+            Ok(if s.samples_checked {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
+        "unbounded" => anyhow::bail!(
+            "{}: the admissible set is unbounded at μ = {} (self-stresses can grow without limit, e.g. grains squeezed between walls); fix the total normal force with --total-fn F (N){}",
+            pr.packing.source,
+            a.mu,
+            own_total(&pr).map_or(String::new(), |f| format!("; the file's own forces give F = {f:.6e}"))
+        ),
+        other => {
+            outln!(
+                "{}: {other} (interior depth {:.3e} of the force scale): nothing to sample; summary in {}",
+                pr.packing.source,
+                s.depth,
+                a.out.display()
+            );
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn own_total(pr: &ensemble::Prepared) -> Option<f64> {
+    let c = &pr.network.contacts;
+    c.iter()
+        .all(|c| c.force.is_some())
+        .then(|| c.iter().map(|c| c.force.unwrap().f_n).sum())
+}

@@ -1,0 +1,187 @@
+//! The ensemble's files: `forces.csv`, `observables.csv`, `loop_sums.csv`, `summary.json` and
+//! two figures, written atomically into the output folder.
+
+use super::{observed_loops, Prepared, Samples, Summary, OBSERVABLES};
+use crate::draw::chart::{chart, Series, PALETTE};
+use crate::error::{Error, Result};
+use crate::output::write_atomic;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The figures' file names.
+pub const FIGURES: [&str; 2] = ["ensemble_fn_distribution.svg", "ensemble_loop_sums.svg"];
+
+/// `A-B` names of the contacts, the lower body first (the network's grain end, then the other
+/// grain or the body), as the JSON report names them.
+pub fn contact_names(pr: &Prepared) -> Vec<String> {
+    let name = |v: u32| match pr.network.vertex_name(&pr.packing, v) {
+        serde_json::Value::String(s) => s,
+        other => other.to_string(),
+    };
+    pr.network
+        .contacts
+        .iter()
+        .map(|c| format!("{}-{}", name(c.a), name(c.b)))
+        .collect()
+}
+
+/// A CSV of numbers: the header through the csv crate (names are quoted as needed), the rows
+/// (`chain`, `sample`, then numbers in Rust's shortest round-trip form) written directly — the
+/// csv crate's per-field records cost ten times more on millions of numbers.
+fn write_numeric(path: &Path, head: &[String], rows: &[Vec<Vec<f64>>]) -> Result<()> {
+    let err = |e: String| Error::Write {
+        file: path.display().to_string(),
+        source: std::io::Error::other(e),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(head).map_err(|e| err(e.to_string()))?;
+    let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
+    let mut out = String::from_utf8(bytes).map_err(|e| err(e.to_string()))?;
+    for (c, chain) in rows.iter().enumerate() {
+        for (k, row) in chain.iter().enumerate() {
+            let _ = write!(out, "{c},{k}");
+            for v in row {
+                let _ = write!(out, ",{v:e}");
+            }
+            out.push('\n');
+        }
+    }
+    write_atomic(path, &out)
+}
+
+/// A normalised histogram of `xs / mean`: (bin centre, density) on [0, 6) in 30 bins.
+fn density(xs: &[f64]) -> Vec<(f64, f64)> {
+    let v: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+    let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
+    if !(m > 0.0) {
+        return Vec::new();
+    }
+    let (bins, hi) = (30usize, 6.0);
+    let w = hi / bins as f64;
+    let mut h = vec![0usize; bins];
+    for x in &v {
+        let b = (x / m / w) as usize;
+        if b < bins {
+            h[b] += 1;
+        }
+    }
+    h.iter()
+        .enumerate()
+        .map(|(b, &c)| ((b as f64 + 0.5) * w, c as f64 / (v.len() as f64 * w)))
+        .collect()
+}
+
+/// Write every file of a run into `dir` (created if needed).
+pub fn write(dir: &Path, pr: &Prepared, summary: &Summary, samples: Option<&Samples>) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        file: dir.display().to_string(),
+        source,
+    })?;
+    let js = serde_json::to_string_pretty(summary).map_err(|e| Error::Write {
+        file: dir.join("summary.json").display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    write_atomic(&dir.join("summary.json"), &(js + "\n"))?;
+    let Some(s) = samples else {
+        return Ok(());
+    };
+    let names = contact_names(pr);
+    // forces.csv
+    let mut head = vec!["chain".to_string(), "sample".to_string()];
+    head.extend(names.iter().map(|n| format!("fn:{n}")));
+    head.extend(names.iter().map(|n| format!("ft:{n}")));
+    write_numeric(&dir.join("forces.csv"), &head, &s.forces)?;
+    // observables.csv
+    let mut head = vec!["chain".to_string(), "sample".to_string()];
+    head.extend(OBSERVABLES.iter().map(|s| s.to_string()));
+    write_numeric(&dir.join("observables.csv"), &head, &s.observables)?;
+    // loop_sums.csv: α of every loop (G its length), then β of every even loop.
+    let loops = observed_loops(pr);
+    let mut head = vec!["chain".to_string(), "sample".to_string()];
+    head.extend(
+        loops
+            .iter()
+            .enumerate()
+            .map(|(i, l)| format!("alpha:{i}:G{}", l.len())),
+    );
+    head.extend(
+        loops
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.len() % 2 == 0)
+            .map(|(i, l)| format!("beta:{i}:G{}", l.len())),
+    );
+    write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
+    // Figures: P(f_n/⟨f_n⟩), and the odd-loop |α| with e^(−x), the ensemble beside the file's.
+    let k = pr.network.k();
+    let fn_all: Vec<f64> = s.forces.iter().flatten().flat_map(|f| f[..k].to_vec()).collect();
+    let odd: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+    let a_all: Vec<f64> = s
+        .loop_alpha
+        .iter()
+        .flatten()
+        .flat_map(|v| odd.iter().map(|&l| v[l].abs()).collect::<Vec<_>>())
+        .collect();
+    let own = pr
+        .network
+        .contacts
+        .iter()
+        .all(|c| c.force.is_some())
+        .then(|| {
+            let fnv: Vec<f64> = pr.network.contacts.iter().map(|c| c.force.unwrap().f_n).collect();
+            let ft: Vec<f64> = pr.network.contacts.iter().map(|c| c.force.unwrap().f_t).collect();
+            let a: Vec<f64> = odd
+                .iter()
+                .map(|&l| crate::stability::moments::alpha_beta(loops[l], &ft).0.abs())
+                .collect();
+            (fnv, a)
+        });
+    let mut s1 = vec![Series {
+        name: "ensemble".into(),
+        colour: PALETTE[0],
+        points: density(&fn_all),
+    }];
+    let mut s2 = vec![Series {
+        name: "ensemble".into(),
+        colour: PALETTE[0],
+        points: density(&a_all),
+    }];
+    if let Some((f, a)) = &own {
+        s1.push(Series {
+            name: "the file's network".into(),
+            colour: PALETTE[1],
+            points: density(f),
+        });
+        s2.push(Series {
+            name: "the file's network".into(),
+            colour: PALETTE[1],
+            points: density(a),
+        });
+    }
+    s2.push(Series {
+        name: "e^(−x)".into(),
+        colour: PALETTE[7],
+        points: (0..60).map(|i| i as f64 * 0.1).map(|x| (x, (-x).exp())).collect(),
+    });
+    let mut title = format!("Odd-loop |α| / ⟨|α|⟩ over the ensemble (μ = {})", summary.mu);
+    if let Some(f) = &summary.gibbs_odd {
+        let _ = write!(title, "; Gibbs R² = {:.3} (a Gibbs sample: {:.3})", f.r2, f.r2_gibbs_mean);
+    }
+    write_atomic(
+        &dir.join(FIGURES[0]),
+        &chart(
+            &format!("P(f_n / ⟨f_n⟩) over the ensemble (μ = {})", summary.mu),
+            "f_n / ⟨f_n⟩",
+            "density",
+            &s1,
+            false,
+            true,
+            true,
+        ),
+    )?;
+    write_atomic(
+        &dir.join(FIGURES[1]),
+        &chart(&title, "|α| / ⟨|α|⟩", "density", &s2, false, true, true),
+    )?;
+    Ok(())
+}
