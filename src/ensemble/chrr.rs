@@ -77,7 +77,9 @@ pub fn round(p: &Polytope, max_newton: usize) -> Rounded {
     let (mut steps, mut dec) = (0, f64::NAN);
     for _ in 0..max_newton {
         let h = hessian(&dy, &s);
-        let g = Mat::from_fn(d, 1, |j, _| -(0..s.len()).map(|i| dy[(i, j)] / s[i]).sum::<f64>());
+        let g = Mat::from_fn(d, 1, |j, _| {
+            -(0..s.len()).map(|i| dy[(i, j)] / s[i]).sum::<f64>()
+        });
         let Ok(llt) = h.llt(Side::Lower) else { break };
         let step = llt.solve(&g);
         dec = (0..d).map(|j| g[(j, 0)] * step[(j, 0)]).sum::<f64>();
@@ -154,7 +156,11 @@ impl Chain {
     /// uniform fraction (up to 0.9) of the way to the boundary.
     pub fn start(r: &Rounded, seed: u64, chain: u64) -> Chain {
         let d = r.m.ncols();
-        let mut rng = Rng::new(seed ^ chain.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(chain));
+        let mut rng = Rng::new(
+            seed ^ chain
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(chain),
+        );
         let dir: Vec<f64> = (0..d)
             .map(|_| {
                 // Box–Muller.
@@ -168,13 +174,12 @@ impl Chain {
                 *x += r.dz[(i, j)] * v;
             }
         }
-        let hi = r
-            .s0
-            .iter()
-            .zip(&ds)
-            .filter(|(_, d)| **d < 0.0)
-            .map(|(s, d)| s / -d)
-            .fold(f64::INFINITY, f64::min);
+        let hi =
+            r.s0.iter()
+                .zip(&ds)
+                .filter(|(_, d)| **d < 0.0)
+                .map(|(s, d)| s / -d)
+                .fold(f64::INFINITY, f64::min);
         let t = if hi.is_finite() {
             0.9 * rng.uniform() * hi
         } else {
@@ -260,7 +265,9 @@ mod tests {
     use super::*;
 
     fn draws(b: Built, chains: u64, n: usize, thin: usize, seed: u64) -> Vec<Vec<f64>> {
-        let Built::Ready(p) = b else { panic!("not built") };
+        let Built::Ready(p) = b else {
+            panic!("not built")
+        };
         let r = round(&p, 8);
         let mut out = Vec::new();
         for c in 0..chains {
@@ -284,14 +291,23 @@ mod tests {
     /// dimension a sweep is an independent uniform draw on the chord).
     #[test]
     fn an_interval_is_sampled_uniformly() {
-        let x = draws(from_parts(1, 0.5, vec![(0, 0, 1.0)], vec![1.0], 1.0), 4, 2000, 1, 11);
+        let x = draws(
+            from_parts(1, 0.5, vec![(0, 0, 1.0)], vec![1.0], 1.0),
+            4,
+            2000,
+            1,
+            11,
+        );
         let ft: Vec<f64> = x.iter().map(|v| v[1]).collect();
         let n = ft.len() as f64;
         let mean = ft.iter().sum::<f64>() / n;
         let var = ft.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
         // Standard errors: √(1/12 / n) for the mean, about √(1/180/n) for the variance.
         assert!(mean.abs() < 4.0 * (1.0 / 12.0 / n).sqrt(), "{mean}");
-        assert!((var - 1.0 / 12.0).abs() < 4.0 * (1.0 / 180.0 / n).sqrt(), "{var}");
+        assert!(
+            (var - 1.0 / 12.0).abs() < 4.0 * (1.0 / 180.0 / n).sqrt(),
+            "{var}"
+        );
         let mut h = [0usize; 10];
         for v in &ft {
             assert!(v.abs() <= 0.5 + 1e-12);
@@ -329,15 +345,30 @@ mod tests {
             .sum();
         assert!(chi2 < 16.27, "χ² = {chi2}, {cells:?}");
         let f = upper as f64 / n;
-        assert!((f - 0.25).abs() < 4.0 * (0.25 * 0.75 / n).sqrt() * 2.0, "{f}");
+        assert!(
+            (f - 0.25).abs() < 4.0 * (0.25 * 0.75 / n).sqrt() * 2.0,
+            "{f}"
+        );
     }
 
     /// The same seed gives the same draws; another seed other draws.
     #[test]
     fn the_same_seed_gives_the_same_draws() {
         let eq = vec![(0, 0, 1.0), (0, 1, 1.0), (1, 3, 1.0)];
-        let a = draws(from_parts(2, 0.3, eq.clone(), vec![2.0, 0.0], 1.0), 2, 50, 1, 9);
-        let b = draws(from_parts(2, 0.3, eq.clone(), vec![2.0, 0.0], 1.0), 2, 50, 1, 9);
+        let a = draws(
+            from_parts(2, 0.3, eq.clone(), vec![2.0, 0.0], 1.0),
+            2,
+            50,
+            1,
+            9,
+        );
+        let b = draws(
+            from_parts(2, 0.3, eq.clone(), vec![2.0, 0.0], 1.0),
+            2,
+            50,
+            1,
+            9,
+        );
         let c = draws(from_parts(2, 0.3, eq, vec![2.0, 0.0], 1.0), 2, 50, 1, 10);
         assert_eq!(a, b);
         assert_ne!(a, c);

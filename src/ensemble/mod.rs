@@ -97,7 +97,9 @@ impl EnsembleParams {
         require((1..=1_000_000).contains(&self.thin), "thin", || {
             format!("1 to 10⁶ sweeps between samples, got {}", self.thin)
         })?;
-        require(self.burn <= 10_000_000, "burn", || "at most 10⁷ sweeps".into())?;
+        require(self.burn <= 10_000_000, "burn", || {
+            "at most 10⁷ sweeps".into()
+        })?;
         require((1..=10_000_000).contains(&self.batch), "batch", || {
             "1 to 10⁷ samples".into()
         })?;
@@ -239,7 +241,12 @@ pub fn prepare(packing: Packing, params: &ContactParams) -> Result<Prepared> {
 }
 
 /// Observables of a network (forces in N).
-fn observe(pr: &Prepared, mu: f64, f: &[f64], loops: &[&crate::loops::Loop]) -> (Vec<f64>, Vec<f64>) {
+fn observe(
+    pr: &Prepared,
+    mu: f64,
+    f: &[f64],
+    loops: &[&crate::loops::Loop],
+) -> (Vec<f64>, Vec<f64>) {
     let k = pr.network.k();
     let (f_n, f_t) = (&f[..k], &f[k..]);
     let (mut odd, mut ea, mut eb) = (Vec::new(), Vec::new(), Vec::new());
@@ -361,7 +368,12 @@ pub fn sample(
         polytope::Built::NoInterior { depth } => {
             // Below zero: no network in the cone at all; at zero: the set is flat (some contact
             // must sit on the cone's edge or carry nothing).
-            summary.status = if depth < -1e-6 { "infeasible" } else { "no-interior" }.into();
+            summary.status = if depth < -1e-6 {
+                "infeasible"
+            } else {
+                "no-interior"
+            }
+            .into();
             summary.depth = depth;
             summary.time_s = t0.elapsed().as_secs_f64();
             return Ok((summary, None));
@@ -504,12 +516,16 @@ pub fn sample(
                 all.iter().filter(|s| s[l].abs() < per[l].abs()).count() as f64 / all.len() as f64
             })
             .collect();
-        let odd_idx: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+        let odd_idx: Vec<usize> = (0..loops.len())
+            .filter(|&l| loops[l].len() % 2 == 1)
+            .collect();
         let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l].abs()).collect() };
         let own_odd = pick(&per);
         let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
         let half = all.len() / 2;
-        let null: Vec<f64> = (0..half).map(|i| ks(&pick(all[i]), &pick(all[half + i]))).collect();
+        let null: Vec<f64> = (0..half)
+            .map(|i| ks(&pick(all[i]), &pick(all[half + i])))
+            .collect();
         let dm = d.iter().sum::<f64>() / d.len().max(1) as f64;
         summary.own = Some(OwnComparison {
             mean_percentile: loop_percentiles.iter().sum::<f64>()
@@ -517,12 +533,13 @@ pub fn sample(
             loop_percentiles,
             ks_distance: dm,
             ks_null_mean: null.iter().sum::<f64>() / null.len().max(1) as f64,
-            ks_p_value: null.iter().filter(|v| **v >= dm).count() as f64
-                / null.len().max(1) as f64,
+            ks_p_value: null.iter().filter(|v| **v >= dm).count() as f64 / null.len().max(1) as f64,
             own: obs,
         });
     }
-    let odd_idx: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+    let odd_idx: Vec<usize> = (0..loops.len())
+        .filter(|&l| loops[l].len() % 2 == 1)
+        .collect();
     let a_all: Vec<f64> = samples
         .loop_alpha
         .iter()
@@ -536,7 +553,11 @@ pub fn sample(
         r2_gibbs_mean: f.r2_gibbs_mean,
         r2_gibbs_sd: f.r2_gibbs_sd,
         own_r2: summary.own.as_ref().and_then(|_| {
-            let ft: Vec<f64> = net.contacts.iter().map(|c| c.force.map_or(0.0, |f| f.f_t)).collect();
+            let ft: Vec<f64> = net
+                .contacts
+                .iter()
+                .map(|c| c.force.map_or(0.0, |f| f.f_t))
+                .collect();
             let own: Vec<f64> = odd_idx
                 .iter()
                 .map(|&l| alpha_beta(loops[l], &ft).0.abs())
@@ -561,8 +582,8 @@ fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
             let all: Vec<f64> = chains.iter().flatten().copied().collect();
             let n = all.len().max(1) as f64;
             let mean = all.iter().sum::<f64>() / n;
-            let sd = (all.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
-                .sqrt();
+            let sd =
+                (all.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
             ObservableStats {
                 name,
                 mean,

@@ -53,7 +53,7 @@ fn write_numeric(path: &Path, head: &[String], rows: &[Vec<Vec<f64>>]) -> Result
 fn density(xs: &[f64]) -> Vec<(f64, f64)> {
     let v: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
     let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
-    if !(m > 0.0) {
+    if m.is_nan() || m <= 0.0 {
         return Vec::new();
     }
     let (bins, hi) = (30usize, 6.0);
@@ -72,7 +72,12 @@ fn density(xs: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Write every file of a run into `dir` (created if needed).
-pub fn write(dir: &Path, pr: &Prepared, summary: &Summary, samples: Option<&Samples>) -> Result<()> {
+pub fn write(
+    dir: &Path,
+    pr: &Prepared,
+    summary: &Summary,
+    samples: Option<&Samples>,
+) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         file: dir.display().to_string(),
         source,
@@ -114,8 +119,15 @@ pub fn write(dir: &Path, pr: &Prepared, summary: &Summary, samples: Option<&Samp
     write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
     // Figures: P(f_n/⟨f_n⟩), and the odd-loop |α| with e^(−x), the ensemble beside the file's.
     let k = pr.network.k();
-    let fn_all: Vec<f64> = s.forces.iter().flatten().flat_map(|f| f[..k].to_vec()).collect();
-    let odd: Vec<usize> = (0..loops.len()).filter(|&l| loops[l].len() % 2 == 1).collect();
+    let fn_all: Vec<f64> = s
+        .forces
+        .iter()
+        .flatten()
+        .flat_map(|f| f[..k].to_vec())
+        .collect();
+    let odd: Vec<usize> = (0..loops.len())
+        .filter(|&l| loops[l].len() % 2 == 1)
+        .collect();
     let a_all: Vec<f64> = s
         .loop_alpha
         .iter()
@@ -128,8 +140,18 @@ pub fn write(dir: &Path, pr: &Prepared, summary: &Summary, samples: Option<&Samp
         .iter()
         .all(|c| c.force.is_some())
         .then(|| {
-            let fnv: Vec<f64> = pr.network.contacts.iter().map(|c| c.force.unwrap().f_n).collect();
-            let ft: Vec<f64> = pr.network.contacts.iter().map(|c| c.force.unwrap().f_t).collect();
+            let fnv: Vec<f64> = pr
+                .network
+                .contacts
+                .iter()
+                .map(|c| c.force.unwrap().f_n)
+                .collect();
+            let ft: Vec<f64> = pr
+                .network
+                .contacts
+                .iter()
+                .map(|c| c.force.unwrap().f_t)
+                .collect();
             let a: Vec<f64> = odd
                 .iter()
                 .map(|&l| crate::stability::moments::alpha_beta(loops[l], &ft).0.abs())
@@ -161,11 +183,21 @@ pub fn write(dir: &Path, pr: &Prepared, summary: &Summary, samples: Option<&Samp
     s2.push(Series {
         name: "e^(−x)".into(),
         colour: PALETTE[7],
-        points: (0..60).map(|i| i as f64 * 0.1).map(|x| (x, (-x).exp())).collect(),
+        points: (0..60)
+            .map(|i| i as f64 * 0.1)
+            .map(|x| (x, (-x).exp()))
+            .collect(),
     });
-    let mut title = format!("Odd-loop |α| / ⟨|α|⟩ over the ensemble (μ = {})", summary.mu);
+    let mut title = format!(
+        "Odd-loop |α| / ⟨|α|⟩ over the ensemble (μ = {})",
+        summary.mu
+    );
     if let Some(f) = &summary.gibbs_odd {
-        let _ = write!(title, "; Gibbs R² = {:.3} (a Gibbs sample: {:.3})", f.r2, f.r2_gibbs_mean);
+        let _ = write!(
+            title,
+            "; Gibbs R² = {:.3} (a Gibbs sample: {:.3})",
+            f.r2, f.r2_gibbs_mean
+        );
     }
     write_atomic(
         &dir.join(FIGURES[0]),

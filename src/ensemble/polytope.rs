@@ -187,7 +187,9 @@ pub enum Built {
     Ready(Box<Polytope>),
     /// The deepest point has no positive cone slack (`depth`, in F₀): some contact must be fully
     /// mobilized or carry nothing, so the set has no interior to sample uniformly.
-    NoInterior { depth: f64 },
+    NoInterior {
+        depth: f64,
+    },
     /// Clarabel did not solve the interior-point or the boundedness problem.
     SolverFailed {
         stage: &'static str,
@@ -382,7 +384,11 @@ mod tests {
         assert!(p.bounded);
         assert!((p.max_total_fn.unwrap() - 1.0).abs() < 1e-8);
         assert!(p.residual(&p.x0) < 1e-14);
-        assert!((p.x0[1]).abs() < 1e-6 && (p.depth - 0.5).abs() < 1e-6, "{:?}", p.x0);
+        assert!(
+            (p.x0[1]).abs() < 1e-6 && (p.depth - 0.5).abs() < 1e-6,
+            "{:?}",
+            p.x0
+        );
         // Without the equality the set is a cone: unbounded.
         let Built::Ready(q) = from_parts(1, 0.5, vec![(0, 1, 1.0)], vec![0.0], 1.0) else {
             panic!("not built")

@@ -22,29 +22,62 @@ fn tmp(tag: &str) -> std::path::PathBuf {
 fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
     let f = "fixtures/periodic/torus-500.json";
     let (d1, d2) = (tmp("t1"), tmp("t2"));
-    let common = ["--mu", "0.1", "--samples", "30", "--chains", "2", "--burn", "5", "--seed", "3"];
+    let common = [
+        "--mu",
+        "0.1",
+        "--samples",
+        "30",
+        "--chains",
+        "2",
+        "--burn",
+        "5",
+        "--seed",
+        "3",
+    ];
     let mut a: Vec<&str> = vec![f];
     a.extend_from_slice(&common);
     let o1 = d1.display().to_string();
     let o2 = d2.display().to_string();
     let out = run(&[&a[..], &["--out", &o1]].concat());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = run(&[&a[..], &["--out", &o2, "--threads", "2"]].concat());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d1.join("summary.json")).unwrap()).unwrap();
-    let (g, k) = (s["grains"].as_i64().unwrap(), s["contacts"].as_i64().unwrap());
+    let (g, k) = (
+        s["grains"].as_i64().unwrap(),
+        s["contacts"].as_i64().unwrap(),
+    );
     assert_eq!(s["dimension"].as_i64().unwrap(), 2 * k - 3 * g + 1);
     assert_eq!(s["bounded"], true);
     assert_eq!(s["status"], "sampled");
     assert_eq!(s["chains"], 2);
     assert_eq!(s["samples"], 30);
     assert_eq!(s["samples_checked"], true);
-    for key in ["ess", "ess_min", "rhat_max", "time_s", "acceptance", "own", "gibbs_odd"] {
+    for key in [
+        "ess",
+        "ess_min",
+        "rhat_max",
+        "time_s",
+        "acceptance",
+        "own",
+        "gibbs_odd",
+    ] {
         assert!(!s[key].is_null(), "{key}");
     }
     let forces = std::fs::read_to_string(d1.join("forces.csv")).unwrap();
-    assert_eq!(forces, std::fs::read_to_string(d2.join("forces.csv")).unwrap());
+    assert_eq!(
+        forces,
+        std::fs::read_to_string(d2.join("forces.csv")).unwrap()
+    );
     let mut r = csv::Reader::from_reader(forces.as_bytes());
     let h = r.headers().unwrap().clone();
     assert_eq!(h.len() as i64, 2 + 2 * k);
@@ -56,10 +89,18 @@ fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
         let v: Vec<f64> = row.iter().skip(2).map(|x| x.parse().unwrap()).collect();
         let fmax = v[..k as usize].iter().fold(0.0f64, |m, x| m.max(*x));
         for c in 0..k as usize {
-            assert!(v[k as usize + c].abs() <= 0.1 * v[c] + 1e-9 * fmax, "contact {c}");
+            assert!(
+                v[k as usize + c].abs() <= 0.1 * v[c] + 1e-9 * fmax,
+                "contact {c}"
+            );
         }
     }
-    for f in ["observables.csv", "loop_sums.csv", "ensemble_fn_distribution.svg", "ensemble_loop_sums.svg"] {
+    for f in [
+        "observables.csv",
+        "loop_sums.csv",
+        "ensemble_fn_distribution.svg",
+        "ensemble_loop_sums.svg",
+    ] {
         assert!(d1.join(f).exists(), "{f}");
     }
     let _ = std::fs::remove_dir_all(&d1);
@@ -76,17 +117,40 @@ fn box_ensemble_reports_unbounded_and_infeasible_sets() {
     let out = run(&[&f, "--mu", "5", "--samples", "10", "--out", &o]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("unbounded") && err.contains("--total-fn"), "{err}");
+    assert!(
+        err.contains("unbounded") && err.contains("--total-fn"),
+        "{err}"
+    );
     assert_eq!(err.trim().lines().count(), 1);
     let out = run(&[&f, "--mu", "0.5", "--samples", "10", "--out", &o]);
     assert_eq!(out.status.code(), Some(1));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "infeasible");
-    let out = run(&[&f, "--mu", "1", "--samples", "10", "--chains", "1", "--out", &o]);
+    let out = run(&[
+        &f,
+        "--mu",
+        "1",
+        "--samples",
+        "10",
+        "--chains",
+        "1",
+        "--out",
+        &o,
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("chains"));
-    let out = run(&[&f, "--mu", "1", "--mu-roll", "1", "--samples", "10", "--out", &o]);
+    let out = run(&[
+        &f,
+        "--mu",
+        "1",
+        "--mu-roll",
+        "1",
+        "--samples",
+        "10",
+        "--out",
+        &o,
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&d);
 }
