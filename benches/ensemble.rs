@@ -1,0 +1,54 @@
+//! The force-network ensemble (`cargo bench --bench ensemble`): the setup (null basis, interior
+//! point, boundedness, rounding) and sweeps of coordinate hit-and-run per second, on the box
+//! fixture of 200 grains (d = 186 at μ = 1) and the LAMMPS torus of 500 (d = 308 at μ = 0.1).
+//! Divan reports sweeps (one move per coordinate) per second for one chain; the README turns
+//! them, with the measured autocorrelation times, into effective samples per minute.
+
+use divan::counter::ItemsCount;
+use divan::Bencher;
+use hyperstat::ensemble::{chrr, polytope, prepare};
+use hyperstat::scene::{self, Format, ReadOptions};
+
+fn main() {
+    divan::main();
+}
+
+fn load(name: &str) -> hyperstat::ensemble::Prepared {
+    let path = format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let p = scene::parse(&path, &text, Format::Json, &ReadOptions::default()).unwrap();
+    prepare(p, &Default::default()).unwrap()
+}
+
+const CASES: [(&str, f64); 2] = [("dense-200.json", 1.0), ("periodic/torus-500.json", 0.1)];
+
+/// Null basis, interior point, boundedness LP and rounding.
+#[divan::bench(sample_count = 3, sample_size = 1, args = CASES)]
+fn setup(bencher: Bencher, case: (&str, f64)) {
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    bencher.bench_local(|| {
+        let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap()
+        else {
+            panic!("not sampleable")
+        };
+        chrr::round(&p, 60)
+    });
+}
+
+/// 20 sweeps of one chain.
+#[divan::bench(sample_count = 5, sample_size = 1, args = CASES)]
+fn sweeps(bencher: Bencher, case: (&str, f64)) {
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap() else {
+        panic!("not sampleable")
+    };
+    let r = chrr::round(&p, 60);
+    let mut c = chrr::Chain::start(&r, 1, 0);
+    bencher.counter(ItemsCount::new(20usize)).bench_local(|| {
+        for _ in 0..20 {
+            c.sweep(&r);
+        }
+    });
+}
