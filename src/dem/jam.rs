@@ -189,6 +189,23 @@ pub struct Jam {
     /// The last window's means.
     pub mean_p: f64,
     pub mean_e: f64,
+    /// Threads of the force evaluation (not part of the state: any count gives the same bits).
+    #[serde(skip, default = "one")]
+    pub threads: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// One pair's force, computed by a worker and gathered per grain in pair order.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairOut {
+    touching: bool,
+    /// Force on i, the torques on i and j, and f_n d (the virial).
+    f: [f64; 2],
+    t: [f64; 2],
+    virial: f64,
 }
 
 /// What a finished run reports.
@@ -299,6 +316,7 @@ impl Jam {
             in_window: 0,
             mean_p: 0.0,
             mean_e: f64::INFINITY,
+            threads: 1,
         })
     }
 
@@ -340,8 +358,13 @@ impl Jam {
     }
 
     /// Forces, torques (contacts in canonical pair order, then the background damping) and the
-    /// virial pressure.
+    /// virial pressure. With `threads` > 1 the pairs are shared out and each grain's sum is
+    /// gathered in canonical pair order — the sequence of additions of the serial loop, so the
+    /// bits are the same (the DEM's scheme, `src/dem/team.rs`).
     fn forces(&mut self, law: &Law, gamma: f64, gamma_r: f64) {
+        if self.threads > 1 {
+            return self.forces_threaded(law, gamma, gamma_r);
+        }
         let n = self.r.len();
         let l = self.l;
         let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
@@ -386,6 +409,116 @@ impl Jam {
             tq[i] += r[i] * pf.f_t + pf.m;
             tq[j] += r[j] * pf.f_t - pf.m;
             virial += pf.f_n * d;
+        }
+        self.p = virial / (2.0 * l * l);
+    }
+
+    fn forces_threaded(&mut self, law: &Law, gamma: f64, gamma_r: f64) {
+        use super::team;
+        let n = self.r.len();
+        let t = self.threads.min(n.max(1));
+        let tm = team::team(t);
+        let l = self.l;
+        let np = self.pairs.len();
+        let mut out = vec![PairOut::default(); np];
+        {
+            let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
+            let pairs = team::parts(&mut self.pairs, t);
+            let outs = team::parts(&mut out, t);
+            tm.run(&|k| {
+                let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
+                let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
+                for (p, o) in ps.iter_mut().zip(os.iter_mut()) {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    let mut dx = x[j][0] - x[i][0];
+                    let mut dy = x[j][1] - x[i][1];
+                    dx -= l * (dx / l).round();
+                    dy -= l * (dy / l).round();
+                    let sum = r[i] + r[j];
+                    let d2 = dx * dx + dy * dy;
+                    if d2 >= sum * sum {
+                        p.h = History::default();
+                        p.touching = false;
+                        *o = PairOut::default();
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    let nn = [dx / d, dy / d];
+                    let si = Side {
+                        v: v[i],
+                        w: w[i],
+                        r: r[i],
+                    };
+                    let sj = Side {
+                        v: v[j],
+                        w: w[j],
+                        r: r[j],
+                    };
+                    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
+                    p.last = [pf.f_n, pf.f_t, pf.m];
+                    p.touching = true;
+                    *o = PairOut {
+                        touching: true,
+                        f: pf.f,
+                        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
+                        virial: pf.f_n * d,
+                    };
+                }
+            });
+        }
+        // Per grain: its pairs as j (in pair order), then as i (contiguous: pairs are sorted).
+        let mut i_start = vec![0u32; n + 1];
+        let mut j_start = vec![0u32; n + 1];
+        for p in &self.pairs {
+            i_start[p.i as usize + 1] += 1;
+            j_start[p.j as usize + 1] += 1;
+        }
+        for g in 0..n {
+            i_start[g + 1] += i_start[g];
+            j_start[g + 1] += j_start[g];
+        }
+        let mut fill = j_start.clone();
+        let mut j_pairs = vec![0u32; np];
+        for (k, p) in self.pairs.iter().enumerate() {
+            j_pairs[fill[p.j as usize] as usize] = k as u32;
+            fill[p.j as usize] += 1;
+        }
+        {
+            let (v, w) = (&self.v, &self.w);
+            let fs = team::parts(&mut self.f, t);
+            let tqs = team::parts(&mut self.tq, t);
+            let (out, i_start, j_start, j_pairs) = (&out, &i_start, &j_start, &j_pairs);
+            tm.run(&|k| {
+                let first = team::share(n, k, t).start;
+                let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
+                let mut tq = tqs[k].lock().unwrap_or_else(|e| e.into_inner());
+                for q in 0..f.len() {
+                    let g = first + q;
+                    let mut acc = [-gamma * v[g][0], -gamma * v[g][1]];
+                    let mut tt = -gamma_r * w[g];
+                    for &pk in &j_pairs[j_start[g] as usize..j_start[g + 1] as usize] {
+                        let o = &out[pk as usize];
+                        if o.touching {
+                            acc[0] -= o.f[0];
+                            acc[1] -= o.f[1];
+                            tt += o.t[1];
+                        }
+                    }
+                    for o in &out[i_start[g] as usize..i_start[g + 1] as usize] {
+                        if o.touching {
+                            acc[0] += o.f[0];
+                            acc[1] += o.f[1];
+                            tt += o.t[0];
+                        }
+                    }
+                    f[q] = acc;
+                    tq[q] = tt;
+                }
+            });
+        }
+        let mut virial = 0.0;
+        for o in out.iter().filter(|o| o.touching) {
+            virial += o.virial;
         }
         self.p = virial / (2.0 * l * l);
     }
@@ -715,6 +848,32 @@ pub fn summary(pk: &Packing, mu: f64) -> Result<JamSummary> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The threaded force evaluation gives the serial bits (forces, torques, pressure, contact
+    /// histories) on a compressed state, and a whole threaded run ends with the serial run's
+    /// state, bit for bit.
+    #[test]
+    fn threads_give_the_same_bits_as_the_serial_forces() {
+        let mut a = Jam::new(small(0.3)).unwrap();
+        a.run_until(20_000, 1000, |_| {});
+        let law = Law::of(&a.params.dem());
+        let mut b = a.clone();
+        a.forces(&law, 0.1, 0.01);
+        b.threads = 3;
+        b.forces_threaded(&law, 0.1, 0.01);
+        assert!(a.pairs.iter().any(|p| p.touching));
+        assert_eq!(a.f, b.f);
+        assert_eq!(a.tq, b.tq);
+        assert_eq!(a.p.to_bits(), b.p.to_bits());
+        assert_eq!(a.pairs, b.pairs);
+        let mut c = Jam::new(small(0.3)).unwrap();
+        let mut d = Jam::new(small(0.3)).unwrap();
+        d.threads = 2;
+        c.run_until(40_000, 1000, |_| {});
+        d.run_until(40_000, 1000, |_| {});
+        d.threads = 1;
+        assert_eq!(c, d);
+    }
 
     fn small(mu: f64) -> JamParams {
         let mut p = JamParams::new(64, 10.0, mu, 1, 3);
