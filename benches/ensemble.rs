@@ -41,7 +41,8 @@ fn setup(bencher: Bencher, case: (&str, f64)) {
 fn sweeps(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);
     let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
-    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap() else {
+    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap()
+    else {
         panic!("not sampleable")
     };
     let r = chrr::round(&p, 60);

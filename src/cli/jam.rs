@@ -42,6 +42,9 @@ pub struct JamArgs {
     /// Output packing (native JSON: the periodic cell, the contacts with their forces).
     #[arg(long)]
     pub out: PathBuf,
+    /// Threads of the force evaluation (any count gives the same bits).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
 }
 
 /// Run `jam`.
@@ -52,7 +55,9 @@ pub fn run(a: JamArgs) -> anyhow::Result<ExitCode> {
     p.p_tol = a.p_tol;
     p.e_tol = a.e_tol;
     p.max_steps = a.max_steps;
+    hyperstat::dem::check_threads(a.threads)?;
     let mut jam = Jam::new(p)?;
+    jam.threads = a.threads;
     let t0 = std::time::Instant::now();
     let mut last = std::time::Instant::now();
     let out = jam.run(1000, |j| {
@@ -151,6 +156,9 @@ pub struct JamSweepArgs {
     /// Continue from the folder's checkpoint.
     #[arg(long)]
     pub resume: bool,
+    /// Threads of the force evaluation (any count gives the same bits).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
 }
 
 /// Run `jam-sweep`.
@@ -176,10 +184,12 @@ pub fn run_sweep(a: JamSweepArgs) -> anyhow::Result<ExitCode> {
     j.mu_roll = a.mu_roll;
     j.bidisperse = a.bidisperse;
     j.max_steps = a.max_steps;
-    let sp = match &a.pressures {
+    hyperstat::dem::check_threads(a.threads)?;
+    let mut sp = match &a.pressures {
         Some(ps) => JamSweepParams::pressure_ladder(j, mu0, ps),
         None => JamSweepParams::mu_ladder(j, a.mus.as_deref().unwrap_or(&MU_LADDER), p0),
     };
+    sp.threads = a.threads;
     let t0 = std::time::Instant::now();
     let records = jam_sweep(&a.out, &sp, a.resume, |m| note!("{m}"))?;
     let done = records.len() == sp.stages.len();

@@ -192,6 +192,27 @@ pub struct Jam {
     /// Threads of the force evaluation (not part of the state: any count gives the same bits).
     #[serde(skip, default = "one")]
     pub threads: usize,
+    /// Scratch of the threaded path: per-pair results, and the per-grain pair lists of the
+    /// current neighbour list (made at each rebuild).
+    #[serde(skip)]
+    scratch: JamScratch,
+}
+
+#[derive(Clone, Debug, Default)]
+struct JamScratch {
+    out: Vec<PairOut>,
+    i_start: Vec<u32>,
+    j_start: Vec<u32>,
+    j_pairs: Vec<u32>,
+    /// Whether the lists describe the current pairs.
+    fresh: bool,
+}
+
+impl PartialEq for JamScratch {
+    /// Scratch is not state.
+    fn eq(&self, _: &JamScratch) -> bool {
+        true
+    }
 }
 
 fn one() -> usize {
@@ -317,6 +338,7 @@ impl Jam {
             mean_p: 0.0,
             mean_e: f64::INFINITY,
             threads: 1,
+            scratch: JamScratch::default(),
         })
     }
 
@@ -353,6 +375,7 @@ impl Jam {
         let near =
             crate::contact::cells::near_pairs(&self.x, &self.r, skin, [Some(self.l), Some(self.l)]);
         self.pairs = super::carry_histories(std::mem::take(&mut self.pairs), near);
+        self.scratch.fresh = false;
         self.x_build.clone_from(&self.x);
         self.l_build = self.l;
     }
@@ -420,7 +443,30 @@ impl Jam {
         let tm = team::team(t);
         let l = self.l;
         let np = self.pairs.len();
-        let mut out = vec![PairOut::default(); np];
+        if !self.scratch.fresh || self.scratch.i_start.len() != n + 1 {
+            // Per grain: its pairs as j (in pair order), then as i (contiguous: pairs are
+            // sorted).
+            let sc = &mut self.scratch;
+            sc.i_start = vec![0u32; n + 1];
+            sc.j_start = vec![0u32; n + 1];
+            for p in &self.pairs {
+                sc.i_start[p.i as usize + 1] += 1;
+                sc.j_start[p.j as usize + 1] += 1;
+            }
+            for g in 0..n {
+                sc.i_start[g + 1] += sc.i_start[g];
+                sc.j_start[g + 1] += sc.j_start[g];
+            }
+            let mut fill = sc.j_start.clone();
+            sc.j_pairs = vec![0u32; np];
+            for (k, p) in self.pairs.iter().enumerate() {
+                sc.j_pairs[fill[p.j as usize] as usize] = k as u32;
+                fill[p.j as usize] += 1;
+            }
+            sc.fresh = true;
+        }
+        let mut out = std::mem::take(&mut self.scratch.out);
+        out.resize(np, PairOut::default());
         {
             let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
             let pairs = team::parts(&mut self.pairs, t);
@@ -466,28 +512,12 @@ impl Jam {
                 }
             });
         }
-        // Per grain: its pairs as j (in pair order), then as i (contiguous: pairs are sorted).
-        let mut i_start = vec![0u32; n + 1];
-        let mut j_start = vec![0u32; n + 1];
-        for p in &self.pairs {
-            i_start[p.i as usize + 1] += 1;
-            j_start[p.j as usize + 1] += 1;
-        }
-        for g in 0..n {
-            i_start[g + 1] += i_start[g];
-            j_start[g + 1] += j_start[g];
-        }
-        let mut fill = j_start.clone();
-        let mut j_pairs = vec![0u32; np];
-        for (k, p) in self.pairs.iter().enumerate() {
-            j_pairs[fill[p.j as usize] as usize] = k as u32;
-            fill[p.j as usize] += 1;
-        }
         {
             let (v, w) = (&self.v, &self.w);
             let fs = team::parts(&mut self.f, t);
             let tqs = team::parts(&mut self.tq, t);
-            let (out, i_start, j_start, j_pairs) = (&out, &i_start, &j_start, &j_pairs);
+            let sc = &self.scratch;
+            let (out, i_start, j_start, j_pairs) = (&out, &sc.i_start, &sc.j_start, &sc.j_pairs);
             tm.run(&|k| {
                 let first = team::share(n, k, t).start;
                 let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
@@ -521,6 +551,7 @@ impl Jam {
             virial += o.virial;
         }
         self.p = virial / (2.0 * l * l);
+        self.scratch.out = out;
     }
 
     /// Run until phase C ends or the step limit; `tick` is called every `every` steps.

@@ -29,6 +29,13 @@ pub struct JamSweepParams {
     /// Stop (with a checkpoint) after this many steps in all (tests of `resume`).
     #[serde(default)]
     pub stop_after: Option<u64>,
+    /// Threads of the force evaluation (the bits do not depend on it; not checked on resume).
+    #[serde(default = "one_thread")]
+    pub threads: usize,
+}
+
+fn one_thread() -> usize {
+    1
 }
 
 /// The friction ladder of the frictional-jamming literature at fixed pressure: 10 down to 10⁻³.
@@ -42,6 +49,7 @@ impl JamSweepParams {
             jam,
             checkpoint_every: 200_000,
             stop_after: None,
+            threads: 1,
         }
     }
 
@@ -52,6 +60,7 @@ impl JamSweepParams {
             jam,
             checkpoint_every: 200_000,
             stop_after: None,
+            threads: 1,
         }
     }
 
@@ -68,6 +77,9 @@ impl JamSweepParams {
             j.pressure = s.pressure;
             j.validate()?;
         }
+        require((1..=256).contains(&self.threads), "threads", || {
+            format!("1 to 256 threads, got {}", self.threads)
+        })?;
         require(self.checkpoint_every > 0, "checkpoint-every", || {
             "must be positive".into()
         })
@@ -196,6 +208,7 @@ pub fn jam_sweep(
             stage_time: 0.0,
         }
     };
+    cp.jam.threads = sp.threads;
     let mut budget = sp.stop_after.unwrap_or(u64::MAX);
     while cp.stage < cp.params.stages.len() {
         let st = cp.params.stages[cp.stage];
