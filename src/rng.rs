@@ -6,7 +6,7 @@
 //! TOMS 47 (2021).
 
 /// xoshiro256** seeded by SplitMix64.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Rng {
     s: [u64; 4],
 }

@@ -43,9 +43,14 @@ pub struct Args {
     /// Chains run side by side (the samples do not depend on it).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Output folder: forces.csv, observables.csv, loop_sums.csv, summary.json, two figures.
+    /// Output folder: forces.csv, observables.csv, loop_sums.csv, summary.json, two figures,
+    /// checkpoint.json.
     #[arg(long)]
     pub out: PathBuf,
+    /// Continue the run in --out from its checkpoint (same packing and parameters; --samples
+    /// may be raised): the result is the same as one uninterrupted run.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Run `ensemble`.
@@ -70,10 +75,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     p.contacts = contact_params(&a.input);
     p.validate()?;
     let pr = ensemble::prepare(packing, &p.contacts)?;
-    let (s, samples) = ensemble::sample(&pr, &p, &|m| note!("{m}"), &mut |s, x| {
-        ensemble::output::write(&a.out, &pr, s, Some(x))
-    })?;
-    ensemble::output::write(&a.out, &pr, &s, samples.as_ref())?;
+    let resume = if a.resume {
+        Some(ensemble::output::read_resume(&a.out, &pr)?)
+    } else {
+        None
+    };
+    let mut last: Option<ensemble::Checkpoint> = None;
+    let (s, samples) = ensemble::sample(
+        &pr,
+        &p,
+        &|m| note!("{m}"),
+        &mut |s, x, cp| {
+            last = Some(cp.clone());
+            ensemble::output::write(&a.out, &pr, s, Some(x), Some(cp))
+        },
+        resume,
+    )?;
+    ensemble::output::write(&a.out, &pr, &s, samples.as_ref(), last.as_ref())?;
     match s.status.as_str() {
         "sampled" => {
             outln!(

@@ -142,10 +142,12 @@ pub fn round(p: &Polytope, max_newton: usize) -> Rounded {
     }
 }
 
-/// One chain of the walk.
-#[derive(Clone, Debug)]
+/// One chain of the walk (its state: z, the random stream and the coordinate order; the
+/// slacks are recomputed from z).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Chain {
     pub z: Vec<f64>,
+    #[serde(skip)]
     s: Vec<f64>,
     rng: Rng,
     order: Vec<usize>,
@@ -194,6 +196,23 @@ impl Chain {
         };
         c.refresh(r);
         c
+    }
+
+    /// A chain read back from a checkpoint: its slacks recomputed (as after every sweep).
+    /// `None` when its sizes do not fit the rounded set.
+    pub fn restored(mut self, r: &Rounded) -> Option<Chain> {
+        let d = r.m.ncols();
+        let mut seen = vec![false; d];
+        let perm = self.order.len() == d
+            && self
+                .order
+                .iter()
+                .all(|&j| j < d && !std::mem::replace(&mut seen[j], true));
+        if self.z.len() != d || !perm || !self.z.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        self.refresh(r);
+        Some(self)
     }
 
     /// Slacks from z (exact recomputation).

@@ -201,6 +201,61 @@ pub struct Summary {
     pub params: EnsembleParams,
 }
 
+/// The state of a run after a batch, to resume it (`checkpoint.json` of the output folder).
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    /// What it is of: the network and the walk's parameters (a resume must match them).
+    pub grains: usize,
+    pub contacts: usize,
+    pub dimension: usize,
+    pub mu: f64,
+    pub total_fn: Option<f64>,
+    pub seed: u64,
+    pub chains: usize,
+    pub thin: usize,
+    pub burn: usize,
+    /// Kept samples per chain, sweeps, empty chords per chain, the checks so far.
+    pub kept: usize,
+    pub sweeps: usize,
+    pub empty: Vec<usize>,
+    pub max_eq: f64,
+    pub max_cone: f64,
+    pub states: Vec<chrr::Chain>,
+}
+
+impl Checkpoint {
+    /// The first field in which this checkpoint differs from a run of `params` on a network of
+    /// g grains, k contacts and a set of dimension d.
+    pub fn mismatch(
+        &self,
+        params: &EnsembleParams,
+        g: usize,
+        k: usize,
+        d: usize,
+    ) -> Option<String> {
+        let checks: [(&str, bool); 9] = [
+            ("grains", self.grains == g),
+            ("contacts", self.contacts == k),
+            ("dimension", self.dimension == d),
+            ("mu", self.mu == params.mu),
+            ("total_fn", self.total_fn == params.total_fn),
+            ("seed", self.seed == params.seed),
+            (
+                "chains",
+                self.chains == params.chains && self.states.len() == params.chains,
+            ),
+            ("thin", self.thin == params.thin),
+            ("burn", self.burn == params.burn),
+        ];
+        checks
+            .iter()
+            .find(|(_, ok)| !ok)
+            .map(|(f, _)| f.to_string())
+            .or_else(|| (self.empty.len() != self.chains).then(|| "empty".into()))
+            .or_else(|| (self.kept > params.samples).then(|| "kept".into()))
+    }
+}
+
 /// Kept samples, as the run produced them (in physical units).
 pub struct Samples {
     /// Per chain, per kept sample: f_n then f_t (2k, N).
@@ -322,7 +377,8 @@ pub fn sample(
     pr: &Prepared,
     params: &EnsembleParams,
     progress: &(dyn Fn(&str) + Sync),
-    on_batch: &mut dyn FnMut(&Summary, &Samples) -> Result<()>,
+    on_batch: &mut dyn FnMut(&Summary, &Samples, &Checkpoint) -> Result<()>,
+    resume: Option<(Checkpoint, Samples)>,
 ) -> Result<(Summary, Option<Samples>)> {
     params.validate()?;
     let t0 = std::time::Instant::now();
@@ -409,16 +465,51 @@ pub fn sample(
         summary.time_setup_s
     ));
     let loops = observed_loops(pr);
-    let mut chains: Vec<chrr::Chain> = (0..params.chains as u64)
-        .map(|c| chrr::Chain::start(&r, params.seed, c))
-        .collect();
-    let mut samples = Samples {
-        forces: vec![Vec::new(); params.chains],
-        observables: vec![Vec::new(); params.chains],
-        loop_alpha: vec![Vec::new(); params.chains],
+    let bad = |field: String| crate::error::Error::BadCheckpoint {
+        file: "checkpoint.json".into(),
+        reason: format!(
+            "field `{field}` does not match this run (another packing or other parameters)"
+        ),
     };
-    let mut empty = vec![0usize; params.chains];
-    let mut sweeps = 0usize;
+    let (mut chains, mut samples, mut empty, mut sweeps, resumed, mut max_eq, mut max_cone) =
+        match resume {
+            None => (
+                (0..params.chains as u64)
+                    .map(|c| chrr::Chain::start(&r, params.seed, c))
+                    .collect::<Vec<_>>(),
+                Samples {
+                    forces: vec![Vec::new(); params.chains],
+                    observables: vec![Vec::new(); params.chains],
+                    loop_alpha: vec![Vec::new(); params.chains],
+                },
+                vec![0usize; params.chains],
+                0usize,
+                false,
+                0.0f64,
+                0.0f64,
+            ),
+            Some((cp, s)) => {
+                if let Some(f) = cp.mismatch(params, g, k, poly.dim()) {
+                    return Err(bad(f));
+                }
+                if s.forces.len() != params.chains
+                    || s.forces.iter().any(|c| c.len() != cp.kept)
+                    || s.observables.iter().any(|c| c.len() != cp.kept)
+                    || s.loop_alpha.iter().any(|c| c.len() != cp.kept)
+                {
+                    return Err(bad("kept (the sample files hold fewer rows)".into()));
+                }
+                let mut states = Vec::with_capacity(params.chains);
+                for c in cp.states {
+                    states.push(c.restored(&r).ok_or_else(|| bad("states".into()))?);
+                }
+                progress(&format!(
+                    "resuming at {} samples per chain ({} sweeps)",
+                    cp.kept, cp.sweeps
+                ));
+                (states, s, cp.empty, cp.sweeps, true, cp.max_eq, cp.max_cone)
+            }
+        };
     // Burn-in.
     let run_sweeps = |chains: &mut [chrr::Chain], empty: &mut [usize], n: usize| {
         let per = chains.len().div_ceil(params.threads);
@@ -435,9 +526,10 @@ pub fn sample(
             }
         });
     };
-    run_sweeps(&mut chains, &mut empty, params.burn);
-    sweeps += params.burn;
-    let (mut max_eq, mut max_cone) = (0.0f64, 0.0f64);
+    if !resumed {
+        run_sweeps(&mut chains, &mut empty, params.burn);
+        sweeps += params.burn;
+    }
     loop {
         let want = params.batch.min(params.samples - samples.forces[0].len());
         for _ in 0..want {
@@ -482,10 +574,27 @@ pub fn sample(
         summary.sweeps = sweeps;
         summary.status = if done { "sampled" } else { "running" }.into();
         summary.time_s = t0.elapsed().as_secs_f64();
+        let cp = Checkpoint {
+            grains: g,
+            contacts: k,
+            dimension: poly.dim(),
+            mu: params.mu,
+            total_fn: params.total_fn,
+            seed: params.seed,
+            chains: params.chains,
+            thin: params.thin,
+            burn: params.burn,
+            kept: n,
+            sweeps,
+            empty: empty.clone(),
+            max_eq,
+            max_cone,
+            states: chains.clone(),
+        };
+        on_batch(&summary, &samples, &cp)?;
         if done {
             break;
         }
-        on_batch(&summary, &samples)?;
     }
     summary.status = "sampled".into();
     summary.samples = samples.forces[0].len();

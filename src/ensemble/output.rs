@@ -71,12 +71,84 @@ fn density(xs: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Read the rows `sample < kept` of every chain from a numeric CSV written by [`write`].
+fn read_numeric(
+    path: &Path,
+    chains: usize,
+    kept: usize,
+    width: usize,
+) -> Result<Vec<Vec<Vec<f64>>>> {
+    let bad = |reason: String| Error::BadCheckpoint {
+        file: path.display().to_string(),
+        reason,
+    };
+    let text = crate::scene::read_text(path)?;
+    let mut out = vec![Vec::with_capacity(kept); chains];
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let mut it = line.split(',');
+        let mut int = |what: &str| -> Result<usize> {
+            it.next()
+                .and_then(|v| v.parse::<usize>().ok())
+                .ok_or_else(|| bad(format!("line {}: field `{what}` is not an index", n + 1)))
+        };
+        let (c, k) = (int("chain")?, int("sample")?);
+        if c >= chains || k >= kept {
+            continue;
+        }
+        if k != out[c].len() {
+            return Err(bad(format!(
+                "line {}: sample {k} of chain {c} out of order",
+                n + 1
+            )));
+        }
+        let row: Vec<f64> = it
+            .map(|v| v.parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| bad(format!("line {}: {e}", n + 1)))?;
+        if row.len() != width {
+            return Err(bad(format!(
+                "line {}: {} values, expected {width}",
+                n + 1,
+                row.len()
+            )));
+        }
+        out[c].push(row);
+    }
+    Ok(out)
+}
+
+/// The checkpoint and the kept samples of a run in `dir`, to resume it.
+pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samples)> {
+    let path = dir.join("checkpoint.json");
+    let text = crate::scene::read_text(&path)?;
+    let cp: super::Checkpoint = serde_json::from_str(&text).map_err(|e| Error::BadCheckpoint {
+        file: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let k = pr.network.k();
+    let loops = observed_loops(pr);
+    let width_l = loops.len() + loops.iter().filter(|l| l.len() % 2 == 0).count();
+    let chains = cp.chains.min(64);
+    let samples = Samples {
+        forces: read_numeric(&dir.join("forces.csv"), chains, cp.kept, 2 * k)?,
+        observables: read_numeric(
+            &dir.join("observables.csv"),
+            chains,
+            cp.kept,
+            OBSERVABLES.len(),
+        )?,
+        loop_alpha: read_numeric(&dir.join("loop_sums.csv"), chains, cp.kept, width_l)?,
+    };
+    Ok((cp, samples))
+}
+
 /// Write every file of a run into `dir` (created if needed).
 pub fn write(
     dir: &Path,
     pr: &Prepared,
     summary: &Summary,
     samples: Option<&Samples>,
+    checkpoint: Option<&super::Checkpoint>,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         file: dir.display().to_string(),
@@ -117,6 +189,14 @@ pub fn write(
             .map(|(i, l)| format!("beta:{i}:G{}", l.len())),
     );
     write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
+    // The checkpoint last: it never claims rows the files do not hold.
+    if let Some(cp) = checkpoint {
+        let js = serde_json::to_string(cp).map_err(|e| Error::Write {
+            file: dir.join("checkpoint.json").display().to_string(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        write_atomic(&dir.join("checkpoint.json"), &js)?;
+    }
     // Figures: P(f_n/⟨f_n⟩), and the odd-loop |α| with e^(−x), the ensemble beside the file's.
     let k = pr.network.k();
     let fn_all: Vec<f64> = s
