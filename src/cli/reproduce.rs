@@ -26,6 +26,10 @@ pub struct Args {
     /// cell (no gravity, no walls), their figures and the literature's claims, in OUT/jamming.
     #[arg(long)]
     pub jamming: bool,
+    /// With --jamming: sample the force-network ensemble of every μ-ladder stage (N kept samples
+    /// per chain, 4 chains) beside the DEM's network (jam_ensemble.csv, one more figure).
+    #[arg(long, value_name = "N", default_value_t = 0, requires = "jamming")]
+    pub ensemble: usize,
 }
 
 /// Run `reproduce`.
@@ -34,7 +38,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         if a.kn_tests.is_some() || a.no_test7 || a.jobs != 1 {
             anyhow::bail!("--kn-tests, --no-test7 and --jobs are options of the seed's protocol, not of --jamming");
         }
-        let p = reproduce::jamming::JammingParams::new(a.quick);
+        let mut p = reproduce::jamming::JammingParams::new(a.quick);
+        p.ensemble_samples = a.ensemble;
         let out = a.out.join("jamming");
         let s = reproduce::jamming::run(&out, &p, &|m| note!("{m}"))?;
         outln!("{}", s.report.split("\n## Z").next().unwrap_or(""));

@@ -51,6 +51,9 @@ pub struct JammingParams {
     pub pressure_mus: Vec<f64>,
     /// Whether this is the small version (for tests).
     pub quick: bool,
+    /// Kept samples per chain of the force-network ensemble of every μ-ladder stage (0: no
+    /// ensemble): the DEM's loop sums beside the ensemble's.
+    pub ensemble_samples: usize,
 }
 
 impl JammingParams {
@@ -80,6 +83,7 @@ impl JammingParams {
             },
             pressure_mus: vec![1e-3, 10.0],
             quick,
+            ensemble_samples: 0,
         }
     }
 
@@ -524,6 +528,9 @@ pub fn run(
             true,
         ),
     )?;
+    if p.ensemble_samples > 0 {
+        ensemble_beside_dem(out, p, &mu_ladder, progress)?;
+    }
     let claims = claims(&stages, &mu_ladder, &fits, &fits4, &names);
     let seconds = t0.elapsed().as_secs_f64();
     let report = report_md(p, &stages, &fits, &claims, seconds);
@@ -535,6 +542,102 @@ pub fn run(
         report,
         seconds,
     })
+}
+
+/// One μ-ladder stage's ensemble beside its DEM network (a row of `jam_ensemble.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnsembleRow {
+    pub mu: f64,
+    pub status: String,
+    pub dimension: usize,
+    pub ess_min: f64,
+    pub rhat_max: f64,
+    /// Mean |α| of the odd loops: the DEM's network and the ensemble's mean.
+    pub dem_abs_alpha_odd: f64,
+    pub ensemble_abs_alpha_odd: f64,
+    /// Gibbs R² of the odd-loop |α|: the DEM's and the ensemble's (and a true Gibbs sample's).
+    pub dem_gibbs_r2: Option<f64>,
+    pub ensemble_gibbs_r2: Option<f64>,
+    pub gibbs_r2_expected: Option<f64>,
+    /// Mean percentile of the DEM's loop sums in the ensemble, and the KS p-value.
+    pub mean_percentile: Option<f64>,
+    pub ks_p_value: Option<f64>,
+}
+
+/// The force-network ensemble of every μ-ladder stage (4 chains of `ensemble_samples`, seed 1),
+/// beside the DEM's network: `jam_ensemble.csv` and `jam_fig6_ensemble_vs_dem.svg`.
+fn ensemble_beside_dem(
+    out: &Path,
+    p: &JammingParams,
+    mu_ladder: &[&JamStage],
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<()> {
+    let mut rows = Vec::new();
+    for st in mu_ladder {
+        let dir = out.join(&st.ladder);
+        let file = dir.join(format!(
+            "stage-{:02}-mu{:e}-p{:e}.json",
+            st.stage,
+            st.mu,
+            p.mu_ladder_p_over_kn * p.kn()
+        ));
+        let (pk, _) = crate::scene::load(&file, None, &Default::default())?;
+        let mut ep = crate::ensemble::EnsembleParams::new(st.mu);
+        ep.samples = p.ensemble_samples;
+        ep.batch = p.ensemble_samples;
+        ep.contacts.max_overlap = crate::dem::jam::JAM_MAX_OVERLAP;
+        let pr = crate::ensemble::prepare(pk, &ep.contacts)?;
+        let (s, _) = crate::ensemble::sample(&pr, &ep, &|_| {}, &mut |_, _, _| Ok(()), None)?;
+        progress(&format!(
+            "  ensemble at μ = {:e}: {} (dimension {}, min ESS {:.0})",
+            st.mu, s.status, s.dimension, s.ess_min
+        ));
+        let mean_of = |name: &str| {
+            s.ess
+                .iter()
+                .find(|o| o.name == name)
+                .map_or(f64::NAN, |o| o.mean)
+        };
+        rows.push(EnsembleRow {
+            mu: st.mu,
+            status: s.status.clone(),
+            dimension: s.dimension,
+            ess_min: s.ess_min,
+            rhat_max: s.rhat_max,
+            dem_abs_alpha_odd: st.mean_abs_alpha_odd,
+            ensemble_abs_alpha_odd: mean_of("mean_abs_alpha_odd"),
+            dem_gibbs_r2: st.gibbs_r2_odd,
+            ensemble_gibbs_r2: s.gibbs_odd.map(|g| g.r2),
+            gibbs_r2_expected: s.gibbs_odd.map(|g| g.r2_gibbs_mean),
+            mean_percentile: s.own.as_ref().map(|o| o.mean_percentile),
+            ks_p_value: s.own.as_ref().map(|o| o.ks_p_value),
+        });
+    }
+    write_csv(&out.join("jam_ensemble.csv"), &[], &rows)?;
+    let pts = |f: fn(&EnsembleRow) -> f64| rows.iter().map(|r| (r.mu, f(r))).collect();
+    write_text(
+        &out.join("jam_fig6_ensemble_vs_dem.svg"),
+        &chart(
+            "Mean odd-loop |α| against μ: the DEM's network and the force-network ensemble",
+            "μ",
+            "mean |α| of odd loops (N)",
+            &[
+                Series {
+                    name: "DEM".into(),
+                    colour: PALETTE[0],
+                    points: pts(|r| r.dem_abs_alpha_odd),
+                },
+                Series {
+                    name: "ensemble (mean)".into(),
+                    colour: PALETTE[1],
+                    points: pts(|r| r.ensemble_abs_alpha_odd),
+                },
+            ],
+            true,
+            true,
+            true,
+        ),
+    )
 }
 
 /// The claims table (rules in each row).

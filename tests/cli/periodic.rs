@@ -393,3 +393,45 @@ fn reproduce_jamming_writes_figures_claims_and_resumes_to_the_same_bits() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `reproduce --jamming --quick --ensemble N`: the force-network ensemble of every μ-ladder
+/// stage beside the DEM's network, one row per μ, each sampled, with the DEM's and the
+/// ensemble's mean odd-loop |α| and where the DEM's loop sums fall in the ensemble.
+#[test]
+fn reproduce_jamming_puts_the_ensemble_beside_the_dem() {
+    let dir = std::env::temp_dir().join(format!("hyperstat-rje-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.display().to_string();
+    let out = hyperstat(&[
+        "reproduce",
+        "--jamming",
+        "--quick",
+        "--ensemble",
+        "20",
+        "--out",
+        &d,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j = dir.join("jamming");
+    assert!(j.join("jam_fig6_ensemble_vs_dem.svg").exists());
+    let text = std::fs::read_to_string(j.join("jam_ensemble.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 5);
+    for row in &rows {
+        assert_eq!(&row[col("status")], "sampled");
+        assert!(row[col("dimension")].parse::<usize>().unwrap() >= 1);
+        let e: f64 = row[col("ensemble_abs_alpha_odd")].parse().unwrap();
+        let dem: f64 = row[col("dem_abs_alpha_odd")].parse().unwrap();
+        assert!(e > 0.0 && dem > 0.0);
+        let pct: f64 = row[col("mean_percentile")].parse().unwrap();
+        assert!((0.0..=1.0).contains(&pct));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
