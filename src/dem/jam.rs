@@ -219,6 +219,48 @@ fn one() -> usize {
     1
 }
 
+/// The force of pair `p` through the minimum image of the square cell of side `l`, with the
+/// centre distance; `None` when the disks are apart (the history is reset). The one place both
+/// force loops compute a pair.
+fn pair_force(
+    law: &Law,
+    p: &mut Pair,
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+    l: f64,
+) -> Option<(super::force::PairForce, f64)> {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let mut dx = x[j][0] - x[i][0];
+    let mut dy = x[j][1] - x[i][1];
+    dx -= l * (dx / l).round();
+    dy -= l * (dy / l).round();
+    let sum = r[i] + r[j];
+    let d2 = dx * dx + dy * dy;
+    if d2 >= sum * sum {
+        p.h = History::default();
+        p.touching = false;
+        return None;
+    }
+    let d = d2.sqrt();
+    let nn = [dx / d, dy / d];
+    let si = Side {
+        v: v[i],
+        w: w[i],
+        r: r[i],
+    };
+    let sj = Side {
+        v: v[j],
+        w: w[j],
+        r: r[j],
+    };
+    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
+    p.last = [pf.f_n, pf.f_t, pf.m];
+    p.touching = true;
+    Some((pf, d))
+}
+
 /// One pair's force, computed by a worker and gathered per grain in pair order.
 #[derive(Clone, Copy, Debug, Default)]
 struct PairOut {
@@ -398,33 +440,10 @@ impl Jam {
         }
         let mut virial = 0.0;
         for p in self.pairs.iter_mut() {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let mut dx = x[j][0] - x[i][0];
-            let mut dy = x[j][1] - x[i][1];
-            dx -= l * (dx / l).round();
-            dy -= l * (dy / l).round();
-            let sum = r[i] + r[j];
-            let d2 = dx * dx + dy * dy;
-            if d2 >= sum * sum {
-                p.h = History::default();
-                p.touching = false;
+            let Some((pf, d)) = pair_force(law, p, x, v, w, r, l) else {
                 continue;
-            }
-            let d = d2.sqrt();
-            let nn = [dx / d, dy / d];
-            let si = Side {
-                v: v[i],
-                w: w[i],
-                r: r[i],
             };
-            let sj = Side {
-                v: v[j],
-                w: w[j],
-                r: r[j],
-            };
-            let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
-            p.last = [pf.f_n, pf.f_t, pf.m];
-            p.touching = true;
+            let (i, j) = (p.i as usize, p.j as usize);
             f[i][0] += pf.f[0];
             f[i][1] += pf.f[1];
             f[j][0] -= pf.f[0];
@@ -475,34 +494,11 @@ impl Jam {
                 let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
                 let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
                 for (p, o) in ps.iter_mut().zip(os.iter_mut()) {
-                    let (i, j) = (p.i as usize, p.j as usize);
-                    let mut dx = x[j][0] - x[i][0];
-                    let mut dy = x[j][1] - x[i][1];
-                    dx -= l * (dx / l).round();
-                    dy -= l * (dy / l).round();
-                    let sum = r[i] + r[j];
-                    let d2 = dx * dx + dy * dy;
-                    if d2 >= sum * sum {
-                        p.h = History::default();
-                        p.touching = false;
+                    let Some((pf, d)) = pair_force(law, p, x, v, w, r, l) else {
                         *o = PairOut::default();
                         continue;
-                    }
-                    let d = d2.sqrt();
-                    let nn = [dx / d, dy / d];
-                    let si = Side {
-                        v: v[i],
-                        w: w[i],
-                        r: r[i],
                     };
-                    let sj = Side {
-                        v: v[j],
-                        w: w[j],
-                        r: r[j],
-                    };
-                    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
-                    p.last = [pf.f_n, pf.f_t, pf.m];
-                    p.touching = true;
+                    let (i, j) = (p.i as usize, p.j as usize);
                     *o = PairOut {
                         touching: true,
                         f: pf.f,
