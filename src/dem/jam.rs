@@ -27,7 +27,7 @@
 //!
 //! Cost: O(N) per step (the cell lists of [`crate::contact::cells`] with periodic axes).
 
-use super::force::{contact, History, Law, Side};
+use super::force::Law;
 use super::params::DemParams;
 use super::Pair;
 use crate::error::{in_range, in_range_open, require, Result};
@@ -236,29 +236,7 @@ fn pair_force(
     let mut dy = x[j][1] - x[i][1];
     dx -= l * (dx / l).round();
     dy -= l * (dy / l).round();
-    let sum = r[i] + r[j];
-    let d2 = dx * dx + dy * dy;
-    if d2 >= sum * sum {
-        p.h = History::default();
-        p.touching = false;
-        return None;
-    }
-    let d = d2.sqrt();
-    let nn = [dx / d, dy / d];
-    let si = Side {
-        v: v[i],
-        w: w[i],
-        r: r[i],
-    };
-    let sj = Side {
-        v: v[j],
-        w: w[j],
-        r: r[j],
-    };
-    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
-    p.last = [pf.f_n, pf.f_t, pf.m];
-    p.touching = true;
-    Some((pf, d))
+    super::touch(law, p, [dx, dy], v, w, r)
 }
 
 /// One pair's force, computed by a worker and gathered per grain in pair order.

@@ -689,24 +689,26 @@ pub(crate) fn carry_histories(old: Vec<Pair>, near: Vec<(u32, u32)>) -> Vec<Pair
     pairs
 }
 
-/// The force of one pair on its grain i, updating the pair's history (see [`force`]).
+/// The contact force of pair `p` whose centres are `d` = x_j − x_i apart (through the image a
+/// periodic cell uses), with the distance; `None` when the disks are apart (the history reset).
+/// The one place the box DEM and the jam compute a pair.
 #[inline(always)]
-fn pair_force(
+pub(crate) fn touch(
     law: &Law,
     p: &mut Pair,
-    x: &[[f64; 2]],
+    d: [f64; 2],
     v: &[[f64; 2]],
     w: &[f64],
     r: &[f64],
-) -> PairOut {
+) -> Option<(force::PairForce, f64)> {
     let (i, j) = (p.i as usize, p.j as usize);
-    let (dx, dy) = (x[j][0] - x[i][0], x[j][1] - x[i][1]);
+    let [dx, dy] = d;
     let sum = r[i] + r[j];
     let d2 = dx * dx + dy * dy;
     if d2 >= sum * sum {
         p.h = History::default();
         p.touching = false;
-        return PairOut::default();
+        return None;
     }
     let d = d2.sqrt();
     let nn = [dx / d, dy / d];
@@ -723,6 +725,23 @@ fn pair_force(
     let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
     p.last = [pf.f_n, pf.f_t, pf.m];
     p.touching = true;
+    Some((pf, d))
+}
+
+/// The force of one pair on its grain i, updating the pair's history (see [`force`]).
+#[inline(always)]
+fn pair_force(
+    law: &Law,
+    p: &mut Pair,
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+) -> PairOut {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let Some((pf, _)) = touch(law, p, [x[j][0] - x[i][0], x[j][1] - x[i][1]], v, w, r) else {
+        return PairOut::default();
+    };
     PairOut {
         f: pf.f,
         t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],

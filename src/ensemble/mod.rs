@@ -335,6 +335,24 @@ fn observe(
     (vec![mean(&odd), mean(&ea), mean(&eb), mean(f_n), mob], per)
 }
 
+/// Indices of the odd loops among `loops`.
+pub fn odd_loops(loops: &[&crate::loops::Loop]) -> Vec<usize> {
+    (0..loops.len())
+        .filter(|&l| loops[l].len() % 2 == 1)
+        .collect()
+}
+
+/// |α| of every odd loop of every kept sample, pooled (chain by chain, sample by sample).
+pub fn pooled_odd_abs_alpha(loops: &[&crate::loops::Loop], samples: &Samples) -> Vec<f64> {
+    let odd = odd_loops(loops);
+    samples
+        .loop_alpha
+        .iter()
+        .flatten()
+        .flat_map(|v| odd.iter().map(|&l| v[l].abs()).collect::<Vec<_>>())
+        .collect()
+}
+
 /// The face loops the observables use (every face's loops, the free surface left out).
 pub fn observed_loops(pr: &Prepared) -> Vec<&crate::loops::Loop> {
     pr.faces
@@ -625,9 +643,7 @@ pub fn sample(
                 all.iter().filter(|s| s[l].abs() < per[l].abs()).count() as f64 / all.len() as f64
             })
             .collect();
-        let odd_idx: Vec<usize> = (0..loops.len())
-            .filter(|&l| loops[l].len() % 2 == 1)
-            .collect();
+        let odd_idx = odd_loops(&loops);
         let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l].abs()).collect() };
         let own_odd = pick(&per);
         let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
@@ -646,15 +662,8 @@ pub fn sample(
             own: obs,
         });
     }
-    let odd_idx: Vec<usize> = (0..loops.len())
-        .filter(|&l| loops[l].len() % 2 == 1)
-        .collect();
-    let a_all: Vec<f64> = samples
-        .loop_alpha
-        .iter()
-        .flatten()
-        .flat_map(|v| odd_idx.iter().map(|&l| v[l].abs()).collect::<Vec<_>>())
-        .collect();
+    let odd_idx = odd_loops(&loops);
+    let a_all = pooled_odd_abs_alpha(&loops, &samples);
     let stride = a_all.len().div_ceil(20_000).max(1);
     let sub: Vec<f64> = a_all.iter().step_by(stride).copied().collect();
     summary.gibbs_odd = crate::stats::gibbs_fit(&sub, 20, 100, 5).map(|f| GibbsSummary {

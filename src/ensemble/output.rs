@@ -205,15 +205,8 @@ pub fn write(
         .flatten()
         .flat_map(|f| f[..k].to_vec())
         .collect();
-    let odd: Vec<usize> = (0..loops.len())
-        .filter(|&l| loops[l].len() % 2 == 1)
-        .collect();
-    let a_all: Vec<f64> = s
-        .loop_alpha
-        .iter()
-        .flatten()
-        .flat_map(|v| odd.iter().map(|&l| v[l].abs()).collect::<Vec<_>>())
-        .collect();
+    let odd = super::odd_loops(&loops);
+    let a_all = super::pooled_odd_abs_alpha(&loops, s);
     let own = pr
         .network
         .contacts
