@@ -25,7 +25,7 @@ fn main() {
         initial(n, width, 1e-4, 1.5e-4, 12345, p)
     };
     s.threads = threads;
-    let r = settle(&mut s, steps, 0, |_| {});
+    let r = settle(&mut s, steps, 0, |_| std::ops::ControlFlow::Continue(()));
     println!(
         "{mode}: {} steps of {n} disks, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s, E* = {:.3e}, pairs listed {}, hash {:#x}",
         r.steps,

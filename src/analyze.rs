@@ -92,6 +92,28 @@ pub fn analyze(
     format: Option<Format>,
     params: &AnalyzeParams,
 ) -> Result<Analysis> {
+    analyze_checked(packing, format, params, &mut |_| true)
+}
+
+/// [`analyze`], asking `keep_going(next_stage)` between the stages (contacts, loops, the
+/// minimum cycle basis, theorems and forces): `false` stops it with [`Error::Interrupted`]
+/// (the Python package's Ctrl-C).
+pub fn analyze_checked(
+    packing: Packing,
+    format: Option<Format>,
+    params: &AnalyzeParams,
+    keep_going: &mut dyn FnMut(&'static str) -> bool,
+) -> Result<Analysis> {
+    let source = packing.source.clone();
+    let mut stage = |name: &'static str| {
+        if keep_going(name) {
+            Ok(())
+        } else {
+            Err(Error::Interrupted {
+                what: format!("{source}: analyze, before {name}"),
+            })
+        }
+    };
     params.validate()?;
     if params.loops != LoopsMode::Faces
         && params.mcb_method != McbMethod::Horton
@@ -114,6 +136,7 @@ pub fn analyze(
             ),
         });
     }
+    stage("contacts")?;
     let listed = packing.contacts.is_some();
     let contacts = if listed {
         contact::from_listed(&packing, &params.contacts)?
@@ -176,6 +199,7 @@ pub fn analyze(
         has_forces: contacts.iter().any(|c| c.force.is_some()),
     };
     let mut report = Report::new(input, params, &packing, &network);
+    stage("loops")?;
     let faces = loops::faces::faces(&packing, &network);
     let (euler, z_g) = loops::euler(&network, &faces, packing.boundary.topology());
     let face_loops = loops::face_report(&network, &faces);
@@ -185,6 +209,7 @@ pub fn analyze(
     if params.loops == LoopsMode::Faces {
         report.loops = Some(face_loops);
     } else {
+        stage("the minimum cycle basis")?;
         let (m, agree, times) = minimum_cycle_basis(&network, &faces, params.mcb_method);
         let mr = loops::mcb_report(
             &packing,
@@ -216,13 +241,16 @@ pub fn analyze(
             (Some(m), LoopsMode::Mcb) => LoopChoice::Basis(&m.cycles),
             _ => LoopChoice::Faces(None),
         };
+        stage("the loop rows")?;
         let rows = LoopRows::build(&packing, &network, &faces, choice);
         if params.theorems {
+            stage("the theorem checks")?;
             report.theorems = Some(crate::stability::theorems::theorems(
                 &packing, &network, &faces, &rows,
             ));
         }
         if want_forces {
+            stage("the forces")?;
             let fp = crate::solve::report::ForcesParams {
                 mu,
                 mu_min: params.mu_min,

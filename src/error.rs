@@ -22,6 +22,9 @@ pub fn source_of(path: &std::path::Path) -> Source {
 /// Bad input or parameters.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// A long computation was stopped by its caller (Ctrl-C in Python) between two stages.
+    #[error("interrupted: {what}")]
+    Interrupted { what: String },
     /// The file could not be read.
     #[error("{file}: cannot read: {source}")]
     Io {

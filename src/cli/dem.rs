@@ -99,6 +99,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
             );
             last = std::time::Instant::now();
         }
+        std::ops::ControlFlow::Continue(())
     });
     let (z, g, ratt, k) = sweep::coordination(&state)?;
     let meta = serde_json::json!({
@@ -199,7 +200,10 @@ pub fn run_sweep(a: SweepArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| PathBuf::from(format!("out/test-{:02}", a.test)));
     note!("sweep: test {} ({} disks, {} stages) in {}; each stage settles until ⟨E*⟩ < {:e} or the larger of {} steps and {} s of physical time", a.test, sp.n, sp.ladder.len(), dir.display(), sp.e_tol, sp.max_steps, sp.max_time);
     let t0 = std::time::Instant::now();
-    let records = sweep::sweep(&dir, &sp, a.resume, |m| note!("{m}"))?;
+    let records = sweep::sweep(&dir, &sp, a.resume, |m| {
+        note!("{m}");
+        std::ops::ControlFlow::Continue(())
+    })?;
     outln!(
         "sweep test {}: {} stages in {:.1} s; summary in {}",
         a.test,

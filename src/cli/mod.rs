@@ -34,11 +34,7 @@ mod verify;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-/// The embedded default scene: 1681 disks of radius U[0.1, 0.15] mm in a box 10 mm wide, made by
-/// rolling deposition (`cargo run --example make_fixtures`).
-pub const DEFAULT_SCENE: &str = include_str!("../../fixtures/dense-1681.json");
-/// Name of the embedded scene in messages and reports.
-pub const DEFAULT_SCENE_NAME: &str = "<embedded fixtures/dense-1681.json>";
+pub use hyperstat::scene::{EMBEDDED as DEFAULT_SCENE, EMBEDDED_NAME as DEFAULT_SCENE_NAME};
 
 #[derive(Parser)]
 #[command(

@@ -1,8 +1,8 @@
 //! `hyperstat loop G`: the single-loop theorems on a ring of G touching disks, for teaching.
 
-use hyperstat::exact::{bareiss, ring, IntMatrix};
+use hyperstat::exact::lesson::Lesson;
 use num_rational::BigRational;
-use num_traits::{ToPrimitive, Zero};
+use num_traits::ToPrimitive;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,153 +24,21 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-const EXPLAIN_ODD: &str = "An odd loop is like an odd ring of gears: it cannot turn, so its torque equations have exactly one solution (det = 2) and the exterior loads fix every tangential force, α and β included. \
-The plain sum α = Σ f_t is half the sum of the exterior loads, as on every loop.";
-const EXPLAIN_EVEN: &str = "An even loop can counter-rotate: the alternating vector (+1, −1, …) solves its torque equations with no load (det = 0), so they fix α = ½ Σ e but leave the alternating sum β free. \
-β is the loop's hyperstatic unknown: one extra equation per even loop (its β row) is what makes the packing's torque system square.";
-
-fn q(v: &BigRational) -> String {
-    if v.is_integer() {
-        v.numer().to_string()
-    } else {
-        format!("{}/{}", v.numer(), v.denom())
-    }
-}
-
 /// Run `loop`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let g = a.g as usize;
-    let r = 1e-3; // metres
-    let m = ring::ring_matrix(g);
-    let det = bareiss::determinant(&m);
-    let even = g % 2 == 0;
-    // Null space, checked: the alternating vector for even G (rank G − 1, certified mod p).
-    let rank = m
-        .echelon(
-            hyperstat::exact::modp::Field::new(hyperstat::exact::modp::P61),
-            None,
-        )
-        .rank();
-    let alt = ring::alternating(g);
-    let alt_ok = m
-        .rows
-        .iter()
-        .all(|row| row.iter().map(|&(c, v)| v * alt[c as usize]).sum::<i64>() == 0);
-    let loads = ring::sample_loads(g, a.seed, true);
-    let sol = ring::solve_ring(&loads).expect("balanced loads");
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "A ring of G = {g} grains of radius r = 1 mm; contact n joins grains n and n+1 (mod G)."
-    );
-    let _ = writeln!(
-        s,
-        "Torque balance of grain n: r (f_(n-1) + f_n) = -τ_n, i.e. A f = r e with e_n = -τ_n / r."
-    );
-    if g <= 12 {
-        let _ = writeln!(s, "A = r ×");
-        for row in &m.rows {
-            let mut line = vec!["0"; g];
-            for &(c, _) in row {
-                line[c as usize] = "1";
-            }
-            let _ = writeln!(s, "    [{}]", line.join(" "));
-        }
-    } else {
-        let _ = writeln!(
-            s,
-            "A = r × (I + S), S the cyclic shift ({g} × {g}, two ones per row)"
-        );
-    }
-    let det_a = if det.is_zero() {
-        "0".to_string()
-    } else {
-        format!("{det} r^{g}")
-    };
-    let _ = writeln!(
-        s,
-        "det(A / r) = {det} (exact, Bareiss), so det A = {det_a}; rank {rank} of {g}"
-    );
-    if even {
-        let _ = writeln!(
-            s,
-            "null space: spanned by the alternating vector (+1, -1, ...): {}",
-            if alt_ok && rank == g - 1 {
-                "checked exactly"
-            } else {
-                "CHECK FAILED"
-            }
-        );
-    } else {
-        let _ = writeln!(s, "null space: {{0}} (A is invertible)");
-    }
-    let show = |v: &[BigRational]| -> String {
-        let items: Vec<String> = v.iter().take(12).map(q).collect();
-        format!(
-            "{}{}",
-            items.join(", "),
-            if v.len() > 12 { ", ..." } else { "" }
-        )
-    };
-    let _ = writeln!(
-        s,
-        "exterior loads e (N){}: {}",
-        if even {
-            ", balanced: Σ (-1)^n e_n = 0"
-        } else {
-            ""
-        },
-        show(&loads)
-    );
-    let _ = writeln!(
-        s,
-        "tangential forces f_t (N){}: {}",
-        if even {
-            ", the solution with f_(G-1) = 0"
-        } else {
-            ""
-        },
-        show(&sol.f)
-    );
-    let _ = writeln!(
-        s,
-        "α = Σ f_t = {}   (½ Σ e = {})",
-        q(&sol.alpha),
-        q(&ring::half_sum(&loads))
-    );
-    if even {
-        let _ = writeln!(s, "β = Σ (-1)^n f_t = {} for this solution; f + t(+1, -1, ...) solves too, with β + {g} t: β is free", q(&sol.beta));
-    } else {
-        let _ = writeln!(s, "β = Σ (-1)^n f_t = {} (fixed)", q(&sol.beta));
-    }
-    let _ = writeln!(s, "{}", if even { EXPLAIN_EVEN } else { EXPLAIN_ODD });
+    let lesson = Lesson::new(a.g as usize, a.seed)?;
+    let s = lesson.text();
     if let Some(path) = &a.svg {
-        std::fs::write(path, ring_svg(g, r, &sol.f)).map_err(|source| hyperstat::Error::Write {
-            file: path.display().to_string(),
-            source,
+        std::fs::write(path, ring_svg(lesson.g, lesson.radius, &lesson.f_t)).map_err(|source| {
+            hyperstat::Error::Write {
+                file: path.display().to_string(),
+                source,
+            }
         })?;
     }
     match &a.json {
         Some(path) => {
-            let doc = serde_json::json!({
-                "g": g,
-                "parity": if even { "even" } else { "odd" },
-                "radius": r,
-                "det": det.to_string(),
-                "det_statement": "det(A / r) where A = diag(r) (I + S); det A = det · r^G",
-                "rank": rank,
-                "matrix": if g <= 64 { serde_json::to_value(dense(&m)).unwrap() } else { serde_json::Value::Null },
-                "null_space": if even { serde_json::to_value(&alt).unwrap() } else { serde_json::json!([]) },
-                "null_space_checked": if even { alt_ok && rank == g - 1 } else { rank == g },
-                "loads": loads.iter().map(q).collect::<Vec<_>>(),
-                "f_t": sol.f.iter().map(q).collect::<Vec<_>>(),
-                "alpha": q(&sol.alpha),
-                "half_sum_of_loads": q(&ring::half_sum(&loads)),
-                "beta": q(&sol.beta),
-                "beta_free": even,
-                "explanation": if even { EXPLAIN_EVEN } else { EXPLAIN_ODD },
-            });
-            super::emit(path, &serde_json::to_string_pretty(&doc)?)?;
+            super::emit(path, &serde_json::to_string_pretty(&lesson.to_json())?)?;
             if path.as_os_str() != "-" {
                 out!("{s}");
             }
@@ -178,19 +46,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         None => out!("{s}"),
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn dense(m: &IntMatrix) -> Vec<Vec<i64>> {
-    m.rows
-        .iter()
-        .map(|r| {
-            let mut v = vec![0; m.ncols];
-            for &(c, x) in r {
-                v[c as usize] = x;
-            }
-            v
-        })
-        .collect()
 }
 
 /// The ring with its contact points and tangential forces (arrows along t, length ∝ |f_t|).

@@ -817,12 +817,13 @@ pub struct StageResult {
 }
 
 /// Run a stage until settled or `max_steps`; `tick(state)` is called every `every` steps (for
-/// progress and checkpoints).
+/// progress and checkpoints) and stops the stage, unsettled, when it returns `Break` (an
+/// interrupt: the state is left at that step, and a later call continues from it).
 pub fn settle(
     state: &mut State,
     max_steps: u64,
     every: u64,
-    mut tick: impl FnMut(&State),
+    mut tick: impl FnMut(&State) -> std::ops::ControlFlow<()>,
 ) -> StageResult {
     let law = Law::of(&state.params);
     let p = state.params;
@@ -849,8 +850,8 @@ pub fn settle(
                 break;
             }
         }
-        if every > 0 && state.step % every == 0 {
-            tick(state);
+        if every > 0 && state.step % every == 0 && tick(state).is_break() {
+            break;
         }
     }
     let secs = t0.elapsed().as_secs_f64();

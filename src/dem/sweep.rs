@@ -13,6 +13,7 @@ use super::{initial, settle, StageResult, State};
 use crate::contact::{ContactNetwork, ContactParams};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 /// Parameters of a sweep.
@@ -224,7 +225,7 @@ pub fn sweep(
     dir: &Path,
     sp: &SweepParams,
     resume: bool,
-    mut progress: impl FnMut(&str),
+    mut progress: impl FnMut(&str) -> ControlFlow<()>,
 ) -> Result<Vec<StageRecord>> {
     sp.validate()?;
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
@@ -259,7 +260,7 @@ pub fn sweep(
                 ),
             });
         }
-        progress(&format!(
+        let _ = progress(&format!(
             "resuming at stage {} (μ = {:e}), step {}",
             cp.stage,
             cp.params.ladder[cp.stage.min(cp.params.ladder.len() - 1)],
@@ -295,6 +296,7 @@ pub fn sweep(
         let stage = cp.stage;
         let mut last_tick = std::time::Instant::now();
         let mut pending: Option<String> = None;
+        let mut interrupted = false;
         let result: StageResult = {
             let records = cp.records.clone();
             let params = cp.params.clone();
@@ -319,12 +321,14 @@ pub fn sweep(
                 }
                 let el = last_tick.elapsed().as_secs_f64();
                 last_tick = std::time::Instant::now();
-                progress(&format!(
+                let go = progress(&format!(
                     "  stage {stage} μ = {mu:e}: step {} ({:.0} steps/s), E* = {:.3e}, checkpoint written",
                     s.step,
                     every as f64 / el.max(1e-9),
                     s.e_star()
                 ));
+                interrupted |= go.is_break();
+                go
             });
             budget = budget.saturating_sub(cp.state.step - start_step);
             r
@@ -333,22 +337,32 @@ pub fn sweep(
             .state
             .params
             .step_limit(cp.params.max_steps, cp.params.max_time);
-        if !result.settled && cp.state.step < limit && budget == 0 {
-            // Stopped by `stop_after`: leave a checkpoint, as the periodic ones would.
+        if !result.settled && cp.state.step < limit && (budget == 0 || interrupted) {
+            // Stopped by `stop_after` or an interrupt: leave a checkpoint, as the periodic ones
+            // would.
             cp.stage_time = before + result.wall_time_s;
             let text = serde_json::to_string(&cp).map_err(|e| Error::BadParam {
                 name: "checkpoint",
                 reason: e.to_string(),
             })?;
             write_atomic(&cp_path, &text)?;
-            progress(&format!(
+            let _ = progress(&format!(
                 "stopped at stage {stage}, step {} (checkpoint written)",
                 cp.state.step
             ));
+            if interrupted {
+                return Err(Error::Interrupted {
+                    what: format!(
+                        "sweep in {} at stage {stage}, step {} (checkpoint written: resume continues)",
+                        dir.display(),
+                        cp.state.step
+                    ),
+                });
+            }
             return Ok(cp.records);
         }
         if let Some(e) = pending {
-            progress(&format!("warning: checkpoint not written: {e}"));
+            let _ = progress(&format!("warning: checkpoint not written: {e}"));
         }
         let time_s = before + result.wall_time_s;
         let (z, g, ratt, k) = coordination(&cp.state)?;
@@ -385,7 +399,7 @@ pub fn sweep(
             step_limit: limit,
         });
         crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
-        progress(&format!(
+        let go = progress(&format!(
             "stage {stage} μ = {mu:e}: {} after {} steps, ⟨Z⟩ = {z:.4}, {ratt} rattlers, {:.1} s, {:.2e} particle-steps/s → {file}",
             if result.settled { "settled" } else { "NOT settled (max steps)" },
             result.steps,
@@ -403,6 +417,14 @@ pub fn sweep(
             reason: e.to_string(),
         })?;
         write_atomic(&cp_path, &text)?;
+        if go.is_break() && cp.stage < cp.params.ladder.len() {
+            return Err(Error::Interrupted {
+                what: format!(
+                    "sweep in {} after stage {stage} (checkpoint written: resume continues)",
+                    dir.display()
+                ),
+            });
+        }
     }
     Ok(cp.records)
 }

@@ -161,7 +161,7 @@ fn settled_packing_is_analysable_and_its_forces_lie_in_the_cone() {
         ..params(0.1, 0.5)
     };
     let mut s = initial(90, 0.003, 1e-4, 1.5e-4, 4, p);
-    let r = settle(&mut s, 400_000, 0, |_| {});
+    let r = settle(&mut s, 400_000, 0, |_| std::ops::ControlFlow::Continue(()));
     assert!(r.settled, "{r:?}");
     let mut pk = s.to_packing(serde_json::Value::Null);
     pk.source = "dem-test".into();
@@ -221,7 +221,7 @@ fn resumed_sweep_equals_uninterrupted_sweep() {
         ..SweepParams::seed_protocol(1)
     };
     let a = base.join("a");
-    let ra = sweep(&a, &sp, false, |_| {}).unwrap();
+    let ra = sweep(&a, &sp, false, |_| std::ops::ControlFlow::Continue(())).unwrap();
     let b = base.join("b");
     let stopped = sweep(
         &b,
@@ -230,11 +230,32 @@ fn resumed_sweep_equals_uninterrupted_sweep() {
             ..sp.clone()
         },
         false,
-        |_| {},
+        |_| std::ops::ControlFlow::Continue(()),
     )
     .unwrap();
     assert!(stopped.is_empty(), "stopped inside the first stage");
-    let rb = sweep(&b, &sp, true, |_| {}).unwrap();
+    let rb = sweep(&b, &sp, true, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    // Interrupted by its caller (Python's Ctrl-C) at the second checkpoint: an error naming
+    // the checkpoint, and the resumed run is the same run.
+    let c = base.join("c");
+    let mut ticks = 0;
+    let stop = sweep(&c, &sp, false, |m| {
+        ticks += usize::from(m.contains("checkpoint written"));
+        if ticks >= 2 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    });
+    match stop {
+        Err(crate::Error::Interrupted { what }) => assert!(what.contains("resume"), "{what}"),
+        other => panic!("not interrupted: {:?}", other.map(|r| r.len())),
+    }
+    let rc = sweep(&c, &sp, true, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    assert_eq!(
+        ra.iter().map(|r| (r.steps, r.z_mean)).collect::<Vec<_>>(),
+        rc.iter().map(|r| (r.steps, r.z_mean)).collect::<Vec<_>>()
+    );
     assert_eq!(ra.len(), 2);
     assert_eq!(ra.len(), rb.len());
     for (x, y) in ra.iter().zip(&rb) {

@@ -399,7 +399,8 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) ->
                 let Some((_, job)) = next else { return };
                 let name = job.name.clone();
                 match sweep::sweep(&job.dir, &job.sp, true, |m| {
-                    progress(&format!("  {name}: {m}"))
+                    progress(&format!("  {name}: {m}"));
+                    std::ops::ControlFlow::Continue(())
                 }) {
                     Ok(recs) => {
                         progress(&format!(

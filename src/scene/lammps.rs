@@ -340,16 +340,7 @@ pub fn last_frame_typed(
         name: "ITEM: ATOMS".into(),
     })?;
     let disks = disks_of(file, &frame)?;
-    let types = if with_type {
-        let at = frame.width - 1;
-        let mut t = Vec::with_capacity(frame.rows());
-        for r in 0..frame.rows() {
-            t.push(integer_id(file, frame.lines[r], "type", frame.get(r, at))?);
-        }
-        Some(t)
-    } else {
-        None
-    };
+    let types = frame_types(file, &frame, with_type)?;
     Ok((disks, frame.header, types))
 }
 
@@ -417,6 +408,102 @@ fn disks_of(file: &str, frame: &Frame) -> Result<Vec<Disk>> {
 /// Parse a LAMMPS atoms dump (and the local contact file of `opts`, if any).
 pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
     let (disks, h, types) = last_frame_typed(file, content, !opts.fixed_types.is_empty())?;
+    packing_of(file, disks, &h, types.as_deref(), opts)
+}
+
+/// Every snapshot of an atoms dump, one packing each, streamed: one frame in memory at a time.
+/// Each packing is validated and carries its `ITEM: TIMESTEP` as `meta.timestep`; a `dump
+/// local` contact list is not read (it would need one list per snapshot).
+pub struct Trajectory<R: BufRead> {
+    file: String,
+    reader: FrameReader<R>,
+    opts: ReadOptions,
+    done: bool,
+}
+
+impl<R: BufRead> Trajectory<R> {
+    /// The snapshots of `input` (`file` names it in errors). `opts.lammps_local` must be unset.
+    pub fn new(file: &str, input: R, opts: &ReadOptions) -> Result<Self> {
+        if opts.lammps_local.is_some() {
+            return Err(Error::BadParam {
+                name: "lammps-local",
+                reason: format!(
+                    "{file}: a trajectory is read frame by frame without a `dump local` contact list (contacts come from geometry)"
+                ),
+            });
+        }
+        Ok(Trajectory {
+            file: file.into(),
+            reader: FrameReader::atoms(file, input),
+            opts: opts.clone(),
+            done: false,
+        })
+    }
+}
+
+impl<R: BufRead> Iterator for Trajectory<R> {
+    type Item = Result<Packing>;
+
+    fn next(&mut self) -> Option<Result<Packing>> {
+        if self.done {
+            return None;
+        }
+        let with_type = !self.opts.fixed_types.is_empty();
+        let file = self.file.clone();
+        let step = (|| {
+            let Some(frame) = self
+                .reader
+                .next_frame(|h| atom_columns(&file, h, with_type))?
+            else {
+                return Ok(None);
+            };
+            let disks = disks_of(&file, &frame)?;
+            let types = frame_types(&file, &frame, with_type)?;
+            let mut p = packing_of(&file, disks, &frame.header, types.as_deref(), &self.opts)?;
+            if let Some(b) = self.opts.boxed {
+                p.boundary = Boundary::Box(b);
+            }
+            p.mu = self.opts.mu;
+            p.meta = serde_json::json!({ "timestep": frame.header.timestep });
+            super::validate(&p)?;
+            Ok(Some(p))
+        })();
+        match step {
+            Ok(Some(p)) => Some(Ok(p)),
+            Ok(None) => {
+                self.done = true;
+                None
+            }
+            Err(e) => {
+                self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// The atom types of a frame read with `with_type` (the last selected column).
+fn frame_types(file: &str, frame: &Frame, with_type: bool) -> Result<Option<Vec<i64>>> {
+    if !with_type {
+        return Ok(None);
+    }
+    let at = frame.width - 1;
+    let mut t = Vec::with_capacity(frame.rows());
+    for r in 0..frame.rows() {
+        t.push(integer_id(file, frame.lines[r], "type", frame.get(r, at))?);
+    }
+    Ok(Some(t))
+}
+
+/// The packing of one snapshot: its boundary from the box flags, fixed grains from the types,
+/// the `dump local` contacts of `opts` when given.
+fn packing_of(
+    file: &str,
+    disks: Vec<Disk>,
+    h: &FrameHeader,
+    types: Option<&[i64]>,
+    opts: &ReadOptions,
+) -> Result<Packing> {
     if h.triclinic {
         return Err(Error::Unsupported {
             file: file.into(),
@@ -487,7 +574,7 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
     };
     // Fixed grains: one rigid body per listed type.
     let mut rigid = Vec::new();
-    if let Some(types) = &types {
+    if let Some(types) = types {
         for &t in &opts.fixed_types {
             let grains: Vec<crate::ids::GrainId> = (0..disks.len())
                 .filter(|&k| types[k] == t)

@@ -519,6 +519,22 @@ pub struct ReadOptions {
     pub fixed_types: Vec<i64>,
 }
 
+/// The embedded default scene: 1681 disks of radius U[0.1, 0.15] mm in a box 10 mm wide, made by
+/// rolling deposition (`cargo run --example make_fixtures`).
+pub const EMBEDDED: &str = include_str!("../../fixtures/dense-1681.json");
+/// Name of the embedded scene in messages and reports.
+pub const EMBEDDED_NAME: &str = "<embedded fixtures/dense-1681.json>";
+
+/// The embedded default scene, parsed.
+pub fn embedded() -> Result<Packing> {
+    parse(
+        EMBEDDED_NAME,
+        EMBEDDED,
+        Format::Json,
+        &ReadOptions::default(),
+    )
+}
+
 /// The largest input file read whole (bytes): 4 GiB. A 10⁶-grain JSON packing is about 80 MB.
 pub const MAX_INPUT_BYTES: u64 = 4 << 30;
 

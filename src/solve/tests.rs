@@ -110,7 +110,12 @@ fn rolling_cone_recovers_rigid_at_zero_and_holds_own_dem_packing() {
         ..DemParams::preset(1, 1e6).unwrap()
     };
     let mut s = initial(150, 0.0033, 1e-4, 1.5e-4, 21, p);
-    let r = settle(&mut s, 2_000_000, 0, |_| {});
+    let r = settle(
+        &mut s,
+        2_000_000,
+        0,
+        |_| std::ops::ControlFlow::Continue(()),
+    );
     assert!(r.settled);
     let mut pk = s.to_packing(serde_json::Value::Null);
     pk.source = "dem-150".into();

@@ -1,0 +1,50 @@
+//! `hyperstat._hyperstat`: the compiled half of the Python package `hyperstat`.
+//!
+//! It calls the library directly (no files, no CLI): numpy arrays or a file in, a report with
+//! the CLI's JSON and numpy arrays out. Library errors become `hyperstat.InputError` (a
+//! `ValueError`) with the CLI's one-line message; outcomes stay values, as in the JSON. Every
+//! long call releases the GIL and asks Python for pending signals between its stages, so
+//! Ctrl-C interrupts it (`KeyboardInterrupt`).
+
+mod arrays;
+mod packing;
+mod report;
+mod work;
+
+use pyo3::create_exception;
+use pyo3::prelude::*;
+
+create_exception!(
+    _hyperstat,
+    InputError,
+    pyo3::exceptions::PyValueError,
+    "Bad input or a bad parameter: the message is the command line's one line, naming the file or argument and the field."
+);
+
+/// A library error as an `InputError` (an interrupt as `KeyboardInterrupt`).
+pub fn input_err(e: hyperstat::Error) -> PyErr {
+    match e {
+        hyperstat::Error::Interrupted { .. } => {
+            pyo3::exceptions::PyKeyboardInterrupt::new_err(e.to_string())
+        }
+        e => InputError::new_err(e.to_string()),
+    }
+}
+
+#[pymodule]
+fn _hyperstat(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<packing::PyPacking>()?;
+    m.add_class::<report::PyReport>()?;
+    m.add_function(wrap_pyfunction!(work::read, m)?)?;
+    m.add_function(wrap_pyfunction!(work::read_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(work::embedded, m)?)?;
+    m.add_function(wrap_pyfunction!(work::analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(work::analyze_many, m)?)?;
+    m.add_function(wrap_pyfunction!(work::ring_lesson, m)?)?;
+    m.add_function(wrap_pyfunction!(work::settle, m)?)?;
+    m.add_function(wrap_pyfunction!(work::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(work::ensemble, m)?)?;
+    Ok(())
+}

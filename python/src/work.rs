@@ -1,0 +1,650 @@
+//! The module's functions: reading, analysing (one packing or many in parallel), the ring
+//! lesson, the DEM, the force-network ensemble. Each long one releases the GIL and checks for
+//! Ctrl-C between stages.
+
+use crate::packing::{format_of, read_options, PyPacking};
+use crate::report::PyReport;
+use crate::{input_err, InputError};
+use hyperstat::analyze::{analyze_checked, AnalyzeParams};
+use hyperstat::contact::{ContactParams, ContactRule};
+use hyperstat::loops::{LoopsMode, McbMethod};
+use hyperstat::scene::{self, Format, Packing, ReadOptions};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// Whether Ctrl-C is pending (checked with the GIL taken back for a moment). The error is kept
+/// in `slot` to be raised when the call returns.
+fn interrupted(slot: &Mutex<Option<PyErr>>) -> bool {
+    Python::attach(|py| match py.check_signals() {
+        Ok(()) => false,
+        Err(e) => {
+            if let Ok(mut s) = slot.lock() {
+                s.get_or_insert(e);
+            }
+            true
+        }
+    })
+}
+
+/// The keyword arguments of `analyze` (those of `hyperstat analyze`, in snake case).
+pub const ANALYZE_KEYS: &[&str] = &[
+    "mu",
+    "mu_roll",
+    "mu_min",
+    "mu_roll_min",
+    "loops",
+    "mcb_method",
+    "theorems",
+    "gap_tol",
+    "rattler_min",
+    "contact_rule",
+    "max_overlap",
+    "pressure",
+    "allow_disconnected",
+    "method",
+];
+
+fn named<T: serde::de::DeserializeOwned>(
+    key: &str,
+    v: &Bound<'_, PyAny>,
+    names: &[&str],
+) -> PyResult<T> {
+    let s: String = v.extract()?;
+    hyperstat::names::from_name::<T>(&s).ok_or_else(|| {
+        InputError::new_err(format!("{key}: {s:?} is not one of {}", names.join(", ")))
+    })
+}
+
+/// Analysis parameters from keyword arguments, with the command line's defaults.
+pub fn analyze_params(kw: Option<&Bound<'_, PyDict>>) -> PyResult<AnalyzeParams> {
+    let d = ContactParams::default();
+    let mut p = AnalyzeParams {
+        contacts: ContactParams {
+            gap_tol: d.gap_tol,
+            max_overlap: d.max_overlap,
+            rattler_min: d.rattler_min,
+            rule: ContactRule::default(),
+        },
+        loops: LoopsMode::Faces,
+        mcb_method: McbMethod::Horton,
+        theorems: true,
+        ..Default::default()
+    };
+    if let Some(kw) = kw {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            if v.is_none() {
+                continue;
+            }
+            let bad = |e: PyErr| InputError::new_err(format!("{key}: {e}"));
+            match key.as_str() {
+                "mu" => p.mu = Some(v.extract().map_err(bad)?),
+                "mu_roll" => p.mu_roll = Some(v.extract().map_err(bad)?),
+                "mu_min" => p.mu_min = v.extract().map_err(bad)?,
+                "mu_roll_min" => p.mu_roll_min = v.extract().map_err(bad)?,
+                "loops" => p.loops = named(&key, &v, LoopsMode::NAMES)?,
+                "mcb_method" => p.mcb_method = named(&key, &v, McbMethod::NAMES)?,
+                "theorems" => p.theorems = v.extract().map_err(bad)?,
+                "gap_tol" => p.contacts.gap_tol = v.extract().map_err(bad)?,
+                "rattler_min" => p.contacts.rattler_min = v.extract().map_err(bad)?,
+                "contact_rule" => p.contacts.rule = named(&key, &v, ContactRule::NAMES)?,
+                "max_overlap" => p.contacts.max_overlap = v.extract().map_err(bad)?,
+                "pressure" => p.pressure = Some(v.extract().map_err(bad)?),
+                "allow_disconnected" => p.allow_disconnected = v.extract().map_err(bad)?,
+                "method" => {
+                    p.solve.method = named(&key, &v, hyperstat::solve::Method::NAMES)?;
+                }
+                _ => {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                        "analyze() got an unexpected keyword argument '{key}' (known: {})",
+                        ANALYZE_KEYS.join(", ")
+                    )))
+                }
+            }
+        }
+    }
+    p.validate().map_err(input_err)?;
+    Ok(p)
+}
+
+/// Analyse one packing: the library's `analyze`, with a stage hook.
+fn run_analyze(
+    mut packing: Packing,
+    format: Option<Format>,
+    params: &AnalyzeParams,
+    keep_going: &mut dyn FnMut(&'static str) -> bool,
+) -> hyperstat::Result<PyReport> {
+    // As `hyperstat analyze --mu M`: μ is recorded with a packing that has none.
+    if packing.mu.is_none() {
+        packing.mu = params.mu;
+    }
+    let t = std::time::Instant::now();
+    let analysis = analyze_checked(packing, format, params, keep_going)?;
+    Ok(PyReport {
+        analysis,
+        rust_seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// `Packing.analyze(**kwargs)` (the GIL released; Ctrl-C between stages).
+#[pyfunction]
+#[pyo3(signature = (packing, **kwargs))]
+pub fn analyze(
+    py: Python<'_>,
+    packing: &PyPacking,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyReport> {
+    let params = analyze_params(kwargs)?;
+    let p = packing.inner.clone();
+    let format = packing.format;
+    let slot = Mutex::new(None);
+    let r = py.detach(|| run_analyze(p, format, &params, &mut |_| !interrupted(&slot)));
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    r.map_err(input_err)
+}
+
+/// Read a packing file in any format the CLI reads.
+#[pyfunction]
+#[pyo3(signature = (path, format=None, *, lammps_local=None, fixed_types=None, r#box=None))]
+pub fn read(
+    py: Python<'_>,
+    path: PathBuf,
+    format: Option<&str>,
+    lammps_local: Option<PathBuf>,
+    fixed_types: Option<Vec<i64>>,
+    r#box: Option<Vec<Option<f64>>>,
+) -> PyResult<PyPacking> {
+    let fmt = format_of(format)?;
+    let opts = read_options(lammps_local, fixed_types, r#box)?;
+    let (p, f) = py
+        .detach(|| scene::load(&path, fmt, &opts))
+        .map_err(input_err)?;
+    Ok(PyPacking {
+        inner: p,
+        format: Some(f),
+    })
+}
+
+/// Every snapshot of a LAMMPS atoms dump, as a list of packings (`meta_json` has the timestep).
+#[pyfunction]
+#[pyo3(signature = (path, *, fixed_types=None, r#box=None))]
+pub fn read_trajectory(
+    py: Python<'_>,
+    path: PathBuf,
+    fixed_types: Option<Vec<i64>>,
+    r#box: Option<Vec<Option<f64>>>,
+) -> PyResult<Vec<PyPacking>> {
+    let opts = read_options(None, fixed_types, r#box)?;
+    let file = hyperstat::error::source_of(&path);
+    let out = py.detach(|| -> hyperstat::Result<Vec<Packing>> {
+        let f = std::fs::File::open(&path).map_err(|source| hyperstat::Error::Io {
+            file: file.clone(),
+            source,
+        })?;
+        if !f.metadata().map(|m| m.is_file()).unwrap_or(false) {
+            return Err(hyperstat::Error::NotText {
+                file: file.clone(),
+                reason: "not a regular file".into(),
+            });
+        }
+        scene::lammps::Trajectory::new(&file, std::io::BufReader::new(f), &opts)?.collect()
+    });
+    let frames = out.map_err(input_err)?;
+    if frames.is_empty() {
+        return Err(InputError::new_err(format!(
+            "{file}: no snapshot (no ITEM: ATOMS)"
+        )));
+    }
+    Ok(frames
+        .into_iter()
+        .map(|p| PyPacking {
+            inner: p,
+            format: Some(Format::Lammps),
+        })
+        .collect())
+}
+
+/// The embedded 1681-grain scene (the CLI's default).
+#[pyfunction]
+pub fn embedded() -> PyResult<PyPacking> {
+    Ok(PyPacking {
+        inner: scene::embedded().map_err(input_err)?,
+        format: Some(Format::Json),
+    })
+}
+
+enum Job {
+    Packing(Box<Packing>, Option<Format>),
+    Path(PathBuf),
+}
+
+/// Many analyses on `threads` threads, results in input order. `errors="raise"` raises the
+/// first failure (in input order); `"return"` puts the `InputError` in its slot.
+#[pyfunction]
+#[pyo3(signature = (items, *, threads=1, errors="raise", format=None, **kwargs))]
+pub fn analyze_many(
+    py: Python<'_>,
+    items: &Bound<'_, PyAny>,
+    threads: usize,
+    errors: &str,
+    format: Option<&str>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyList>> {
+    if !(1..=256).contains(&threads) {
+        return Err(InputError::new_err(format!(
+            "threads: 1 to 256, got {threads}"
+        )));
+    }
+    let raise = match errors {
+        "raise" => true,
+        "return" => false,
+        e => {
+            return Err(InputError::new_err(format!(
+                "errors: \"raise\" or \"return\", got {e:?}"
+            )))
+        }
+    };
+    let fmt = format_of(format)?;
+    let params = analyze_params(kwargs)?;
+    let mut jobs = Vec::new();
+    for (k, it) in items.try_iter()?.enumerate() {
+        let it = it?;
+        if let Ok(p) = it.cast::<PyPacking>() {
+            let p = p.get();
+            jobs.push(Job::Packing(Box::new(p.inner.clone()), p.format));
+        } else if let Ok(path) = it.extract::<PathBuf>() {
+            jobs.push(Job::Path(path));
+        } else {
+            return Err(InputError::new_err(format!(
+                "items[{k}]: expected a Packing or a path, got {}",
+                it.get_type().name()?
+            )));
+        }
+    }
+    let n = jobs.len();
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let slot = Mutex::new(None);
+    let results: Vec<Mutex<Option<hyperstat::Result<PyReport>>>> =
+        (0..n).map(|_| Mutex::new(None)).collect();
+    let opts = ReadOptions::default();
+    py.detach(|| {
+        std::thread::scope(|s| {
+            for _ in 0..threads.min(n.max(1)) {
+                s.spawn(|| loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= n || stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let mut go = |_: &'static str| !stop.load(Ordering::Relaxed);
+                    let r = match &jobs[k] {
+                        Job::Packing(p, f) => run_analyze((**p).clone(), *f, &params, &mut go),
+                        Job::Path(path) => scene::load(path, fmt, &opts)
+                            .and_then(|(p, f)| run_analyze(p, Some(f), &params, &mut go)),
+                    };
+                    if let Ok(mut slot) = results[k].lock() {
+                        *slot = Some(r);
+                    }
+                    done.fetch_add(1, Ordering::Release);
+                });
+            }
+            // This (calling) thread watches for Ctrl-C while the workers run.
+            while done.load(Ordering::Acquire) < n && !stop.load(Ordering::Relaxed) {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if interrupted(&slot) {
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+        });
+    });
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let out = PyList::empty(py);
+    for r in results {
+        match r.into_inner().ok().flatten() {
+            Some(Ok(rep)) => out.append(Py::new(py, rep)?)?,
+            Some(Err(e)) if raise => return Err(input_err(e)),
+            Some(Err(e)) => out.append(input_err(e).value(py))?,
+            None => return Err(InputError::new_err("analyze_many: a worker did not finish")),
+        }
+    }
+    Ok(out.unbind())
+}
+
+/// The ring lesson of `hyperstat loop G` as the JSON of `--json` (text under `"text"`).
+#[pyfunction]
+#[pyo3(signature = (g, seed=1))]
+pub fn ring_lesson(g: i64, seed: u64) -> PyResult<String> {
+    if g < 2 {
+        return Err(InputError::new_err(format!(
+            "G: a ring has 2 to {} grains, got {g}",
+            hyperstat::exact::lesson::MAX_G
+        )));
+    }
+    let l = hyperstat::exact::lesson::Lesson::new(g as usize, seed).map_err(input_err)?;
+    let mut j = l.to_json();
+    j["text"] = serde_json::Value::String(l.text());
+    Ok(j.to_string())
+}
+
+/// Progress of a DEM stage, for the callback.
+fn progress_dict<'py>(
+    py: Python<'py>,
+    s: &hyperstat::dem::State,
+    t0: std::time::Instant,
+    start: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let el = t0.elapsed().as_secs_f64();
+    d.set_item("step", s.step)?;
+    d.set_item("e_star", s.e_star())?;
+    d.set_item("elapsed_s", el)?;
+    d.set_item(
+        "particle_steps_per_s",
+        (s.step - start) as f64 * s.len() as f64 / el.max(1e-9),
+    )?;
+    Ok(d)
+}
+
+/// `hyperstat settle`: the seed's DEM, from a lattice of `n` disks or from `packing`.
+#[pyfunction]
+#[pyo3(signature = (n=1681, *, test=1, mu=1e6, mu_roll=None, seed=12345, threads=1, max_steps=None, max_time=None, e_tol=1e-8, packing=None, progress=None, every=20000))]
+#[allow(clippy::too_many_arguments)]
+pub fn settle(
+    py: Python<'_>,
+    n: usize,
+    test: u32,
+    mu: f64,
+    mu_roll: Option<f64>,
+    seed: u64,
+    threads: usize,
+    max_steps: Option<u64>,
+    max_time: Option<f64>,
+    e_tol: f64,
+    packing: Option<&PyPacking>,
+    progress: Option<Py<PyAny>>,
+    every: u64,
+) -> PyResult<PyPacking> {
+    use hyperstat::dem::{self, params::DemParams, sweep, State};
+    hyperstat::error::in_range("mu", mu, 0.0, 1e12).map_err(input_err)?;
+    let mut p = DemParams::preset(test, mu).ok_or_else(|| {
+        InputError::new_err(format!("test: stiffness presets are 1 to 15, got {test}"))
+    })?;
+    p.mu_roll = mu_roll.unwrap_or(mu);
+    p.e_tol = e_tol;
+    p.validate().map_err(input_err)?;
+    dem::check_threads(threads).map_err(input_err)?;
+    if !(1..=100_000_000).contains(&every) {
+        return Err(InputError::new_err("every: 1 to 10⁸ steps"));
+    }
+    let max_time = max_time.unwrap_or(sweep::DEFAULT_MAX_TIME);
+    hyperstat::error::in_range("max-time", max_time, 0.0, 1e6).map_err(input_err)?;
+    let mut state = match packing {
+        Some(pk) => State::from_packing(&pk.inner, p).ok_or_else(|| {
+            InputError::new_err(format!(
+                "{}: only a packing in a box can be settled (not a periodic cell, an open plane, segment walls or fixed grains)",
+                pk.inner.source
+            ))
+        })?,
+        None => {
+            dem::check_grains(n).map_err(input_err)?;
+            dem::initial(
+                n,
+                0.01 * (n as f64 / 1681.0).sqrt().max(0.05),
+                1e-4,
+                1.5e-4,
+                seed,
+                p,
+            )
+        }
+    };
+    state.threads = threads;
+    let limit = state
+        .params
+        .step_limit(max_steps.unwrap_or(sweep::DEFAULT_MAX_STEPS), max_time);
+    let slot: Mutex<Option<PyErr>> = Mutex::new(None);
+    let t0 = std::time::Instant::now();
+    let start = state.step;
+    let r = py.detach(|| {
+        dem::settle(&mut state, limit, every, |s| {
+            let stop = Python::attach(|py| {
+                let call = || -> PyResult<()> {
+                    if let Some(cb) = &progress {
+                        cb.call1(py, (progress_dict(py, s, t0, start)?,))?;
+                    }
+                    py.check_signals()
+                };
+                match call() {
+                    Ok(()) => false,
+                    Err(e) => {
+                        if let Ok(mut g) = slot.lock() {
+                            g.get_or_insert(e);
+                        }
+                        true
+                    }
+                }
+            });
+            if stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+    });
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let (z, g, ratt, k) = sweep::coordination(&state).map_err(input_err)?;
+    let meta = serde_json::json!({
+        "generator": "hyperstat settle (python)",
+        "seed": seed,
+        "steps": r.steps,
+        "step_limit": limit,
+        "sim_time_s": r.steps as f64 * state.params.dt(),
+        "settled": r.settled,
+        "e_star": r.e_star_mean,
+        "wall_time_s": r.wall_time_s,
+        "particle_steps_per_s": r.particle_steps_per_s,
+        "z_mean": z,
+        "grains": g,
+        "rattlers": ratt,
+        "contacts": k,
+        "dem": state.params,
+    });
+    let mut pk = state.to_packing(meta);
+    pk.source = "<settle>".into();
+    Ok(PyPacking {
+        inner: pk,
+        format: None,
+    })
+}
+
+/// `hyperstat sweep`: the seed's μ ladder for one stiffness preset, into `out` (resumable).
+/// Returns the stage records as JSON text.
+#[pyfunction]
+#[pyo3(signature = (out, *, test=1, quick=false, n=None, seed=12345, max_steps=None, max_time=None, threads=1, stages=None, resume=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep(
+    py: Python<'_>,
+    out: PathBuf,
+    test: u32,
+    quick: bool,
+    n: Option<usize>,
+    seed: u64,
+    max_steps: Option<u64>,
+    max_time: Option<f64>,
+    threads: usize,
+    stages: Option<usize>,
+    resume: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    use hyperstat::dem::{params::DemParams, sweep::SweepParams};
+    if DemParams::preset(test, 1.0).is_none() {
+        return Err(InputError::new_err(format!(
+            "test: stiffness presets are 1 to 15, got {test}"
+        )));
+    }
+    let mut sp = SweepParams::seed_protocol(test);
+    if quick {
+        sp.n = 300;
+        sp.width = 0.0042;
+        sp.e_tol = 1e-6;
+        sp.max_steps = 600_000;
+    }
+    if let Some(n) = n {
+        sp.n = n;
+        sp.width = 0.01 * (n as f64 / 1681.0).sqrt();
+    }
+    if let Some(m) = max_steps {
+        sp.max_steps = m;
+    }
+    if let Some(t) = max_time {
+        sp.max_time = t;
+    }
+    if let Some(k) = stages {
+        sp.ladder.truncate(k.max(1));
+    }
+    sp.seed = seed;
+    sp.threads = threads;
+    let slot: Mutex<Option<PyErr>> = Mutex::new(None);
+    let records = py.detach(|| {
+        hyperstat::dem::sweep::sweep(&out, &sp, resume, |m| {
+            let stop = Python::attach(|py| {
+                let call = || -> PyResult<()> {
+                    if let Some(cb) = &progress {
+                        cb.call1(py, (m,))?;
+                    }
+                    py.check_signals()
+                };
+                match call() {
+                    Ok(()) => false,
+                    Err(e) => {
+                        if let Ok(mut g) = slot.lock() {
+                            g.get_or_insert(e);
+                        }
+                        true
+                    }
+                }
+            });
+            if stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+    });
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let records = records.map_err(input_err)?;
+    serde_json::to_string(&records).map_err(|e| InputError::new_err(e.to_string()))
+}
+
+/// `hyperstat ensemble`: uniform samples of the admissible force networks at μ. Returns the
+/// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
+/// columns); with `out`, the CLI's files are written too (after every batch).
+#[pyfunction]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn ensemble<'py>(
+    py: Python<'py>,
+    packing: &PyPacking,
+    mu: f64,
+    samples: usize,
+    chains: usize,
+    thin: usize,
+    burn: usize,
+    ess: Option<f64>,
+    seed: u64,
+    threads: usize,
+    total_fn: Option<f64>,
+    out: Option<PathBuf>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hyperstat::ensemble::{self as ens, EnsembleParams};
+    let mut p = EnsembleParams::new(mu);
+    p.total_fn = total_fn;
+    p.samples = samples;
+    p.chains = chains;
+    p.thin = thin;
+    p.burn = burn;
+    p.ess = ess;
+    p.seed = seed;
+    p.threads = threads;
+    p.batch = (samples / 5).max(100).min(samples);
+    p.validate().map_err(input_err)?;
+    let slot: Mutex<Option<PyErr>> = Mutex::new(None);
+    let pk = packing.inner.clone();
+    let res = py.detach(|| -> hyperstat::Result<_> {
+        let pr = ens::prepare(pk, &p.contacts)?;
+        let mut last = None;
+        let msg = |m: &str| {
+            if let Some(cb) = &progress {
+                Python::attach(|py| {
+                    if let Err(e) = cb.call1(py, (m,)) {
+                        if let Ok(mut g) = slot.lock() {
+                            g.get_or_insert(e);
+                        }
+                    }
+                });
+            }
+        };
+        let (s, x) = ens::sample(
+            &pr,
+            &p,
+            &msg,
+            &mut |s, x, cp| {
+                last = Some(cp.clone());
+                if let Some(dir) = &out {
+                    ens::output::write(dir, &pr, s, Some(x), Some(cp))?;
+                }
+                let stop = slot.lock().map(|g| g.is_some()).unwrap_or(false) || interrupted(&slot);
+                if stop {
+                    return Err(hyperstat::Error::Interrupted {
+                        what: "ensemble, after a batch".into(),
+                    });
+                }
+                Ok(())
+            },
+            None,
+        )?;
+        if let Some(dir) = &out {
+            ens::output::write(dir, &pr, &s, x.as_ref(), last.as_ref())?;
+        }
+        let names = ens::output::contact_names(&pr);
+        Ok((s, x, names))
+    });
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let (summary, x, names) = res.map_err(input_err)?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "summary_json",
+        serde_json::to_string(&summary).map_err(|e| InputError::new_err(e.to_string()))?,
+    )?;
+    d.set_item("contacts", names)?;
+    let cube = |v: &Vec<Vec<Vec<f64>>>| -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
+        let c = v.len();
+        let s = v.first().map_or(0, |x| x.len());
+        let w = v.first().and_then(|x| x.first()).map_or(0, |x| x.len());
+        let flat: Vec<f64> = v.iter().flatten().flatten().copied().collect();
+        PyArray1::from_vec(py, flat).reshape([c, s, w])
+    };
+    if let Some(x) = x {
+        d.set_item("forces", cube(&x.forces)?)?;
+        d.set_item("observables", cube(&x.observables)?)?;
+        d.set_item("loop_sums", cube(&x.loop_alpha)?)?;
+        d.set_item("observable_names", ens::OBSERVABLES.to_vec())?;
+    }
+    Ok(d)
+}
