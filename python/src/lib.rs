@@ -15,7 +15,7 @@ use pyo3::create_exception;
 use pyo3::prelude::*;
 
 create_exception!(
-    _hyperstat,
+    hyperstat,
     InputError,
     pyo3::exceptions::PyValueError,
     "Bad input or a bad parameter: the message is the command line's one line, naming the file or argument and the field."

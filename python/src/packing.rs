@@ -15,7 +15,7 @@ use std::path::PathBuf;
 pub const ARRAYS: &str = "<arrays>";
 
 /// A packing of disks with its boundary (immutable; validated when made).
-#[pyclass(name = "Packing", module = "hyperstat._hyperstat", frozen)]
+#[pyclass(name = "Packing", module = "hyperstat", frozen)]
 #[derive(Clone)]
 pub struct PyPacking {
     pub inner: Packing,
@@ -133,7 +133,8 @@ impl PyPacking {
                 lx: c[1] - c[0],
                 ly: c[3] - c[2],
                 periodic: [true, lid.is_none()],
-                upper_wall: lid.unwrap_or(false),
+                // As the JSON reader: a torus records `lid: true` (it has no bounded axis).
+                upper_wall: lid.unwrap_or(true),
             })
         } else {
             Boundary::Open

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The result of `Packing.analyze`.
-#[pyclass(name = "Report", module = "hyperstat._hyperstat", frozen)]
+#[pyclass(name = "Report", module = "hyperstat", frozen)]
 pub struct PyReport {
     pub analysis: Analysis,
     /// Seconds spent in the library's `analyze` (reading excluded), for the overhead benchmark.

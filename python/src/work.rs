@@ -271,36 +271,47 @@ pub fn analyze_many(
     let n = jobs.len();
     let next = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
-    let done = AtomicUsize::new(0);
     let slot = Mutex::new(None);
     let results: Vec<Mutex<Option<hyperstat::Result<PyReport>>>> =
         (0..n).map(|_| Mutex::new(None)).collect();
     let opts = ReadOptions::default();
     py.detach(|| {
+        let (tx, rx) = std::sync::mpsc::channel::<()>();
         std::thread::scope(|s| {
             for _ in 0..threads.min(n.max(1)) {
-                s.spawn(|| loop {
+                let tx = tx.clone();
+                let (next, stop, jobs, results, params, opts) =
+                    (&next, &stop, &jobs, &results, &params, &opts);
+                s.spawn(move || loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     if k >= n || stop.load(Ordering::Relaxed) {
                         break;
                     }
                     let mut go = |_: &'static str| !stop.load(Ordering::Relaxed);
                     let r = match &jobs[k] {
-                        Job::Packing(p, f) => run_analyze((**p).clone(), *f, &params, &mut go),
-                        Job::Path(path) => scene::load(path, fmt, &opts)
-                            .and_then(|(p, f)| run_analyze(p, Some(f), &params, &mut go)),
+                        Job::Packing(p, f) => run_analyze((**p).clone(), *f, params, &mut go),
+                        Job::Path(path) => scene::load(path, fmt, opts)
+                            .and_then(|(p, f)| run_analyze(p, Some(f), params, &mut go)),
                     };
                     if let Ok(mut slot) = results[k].lock() {
                         *slot = Some(r);
                     }
-                    done.fetch_add(1, Ordering::Release);
+                    let _ = tx.send(());
                 });
             }
-            // This (calling) thread watches for Ctrl-C while the workers run.
-            while done.load(Ordering::Acquire) < n && !stop.load(Ordering::Relaxed) {
-                std::thread::sleep(std::time::Duration::from_millis(20));
+            drop(tx);
+            // This (calling) thread watches for Ctrl-C while the workers run, and wakes as
+            // soon as the last one is done.
+            let mut done = 0;
+            while done < n {
+                match rx.recv_timeout(std::time::Duration::from_millis(50)) {
+                    Ok(()) => done += 1,
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                }
                 if interrupted(&slot) {
                     stop.store(true, Ordering::Relaxed);
+                    break;
                 }
             }
         });

@@ -1,0 +1,85 @@
+"""The ring lesson, the DEM and the ensemble from Python give the command line's results."""
+
+import csv
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import hyperstat
+
+
+@pytest.mark.parametrize("G", [2, 3, 4, 5, 9, 64, 65])
+def test_loop_equals_cli_loop_json(cli, G):
+    p = subprocess.run([cli, "loop", str(G), "--json", "-"], capture_output=True, text=True, check=True)
+    want = json.loads(p.stdout)
+    got = hyperstat.loop(G)
+    text = got.pop("text")
+    assert got == want
+    assert text == subprocess.run([cli, "loop", str(G)], capture_output=True, text=True, check=True).stdout
+    assert got["det"] == ("0" if G % 2 == 0 else "2")
+
+
+def test_loop_refuses_bad_sizes():
+    for G in (1, 0, -3, 100_001):
+        with pytest.raises(hyperstat.InputError):
+            hyperstat.loop(G)
+
+
+def test_settle_equals_cli_settle_bit_for_bit(cli, tmp_path):
+    out = tmp_path / "settled.json"
+    subprocess.run([cli, "settle", "--n", "60", "--max-steps", "30000", "--max-time", "0", "--out", str(out)], check=True, capture_output=True)
+    want = hyperstat.read(out)
+    seen = []
+    got = hyperstat.settle(60, max_steps=30000, max_time=0.0, progress=seen.append, every=5000)
+    assert np.array_equal(got.x, want.x) and np.array_equal(got.y, want.y) and np.array_equal(got.r, want.r)
+    assert [s["step"] for s in seen] == list(range(5000, 30001, 5000))[: len(seen)] and len(seen) >= 1
+    assert all(set(s) == {"step", "e_star", "elapsed_s", "particle_steps_per_s"} for s in seen)
+    two = hyperstat.settle(60, max_steps=30000, max_time=0.0, threads=2)
+    assert np.array_equal(two.x, got.x) and np.array_equal(two.y, got.y)
+    meta = json.loads(got.meta_json)
+    assert meta["steps"] == json.loads(want.meta_json)["steps"]
+    with pytest.raises(hyperstat.InputError):
+        hyperstat.settle(60, test=16)
+    with pytest.raises(hyperstat.InputError):
+        hyperstat.settle(0)
+    with pytest.raises(hyperstat.InputError):
+        hyperstat.settle(packing=hyperstat.read(__import__("pathlib").Path(__file__).parents[2] / "fixtures/periodic/square-4x4.json"))
+
+
+def test_sweep_equals_cli_sweep(cli, tmp_path):
+    a, b = tmp_path / "cli", tmp_path / "py"
+    args = ["--n", "60", "--stages", "2", "--max-steps", "20000", "--max-time", "0"]
+    subprocess.run([cli, "sweep", "--out", str(a)] + args, check=True, capture_output=True)
+    lines = []
+    recs = hyperstat.sweep(b, n=60, stages=2, max_steps=20000, max_time=0.0, progress=lines.append)
+    with open(a / "summary.csv") as f:
+        want = list(csv.DictReader(f))
+    assert len(recs) == len(want) == 2
+    for r, w in zip(recs, want):
+        assert r["steps"] == int(w["steps"]) and r["z_mean"] == float(w["z_mean"]) and r["file"] == w["file"]
+        pa, pb = hyperstat.read(a / w["file"]), hyperstat.read(b / r["file"])
+        assert np.array_equal(pa.x, pb.x) and np.array_equal(pa.y, pb.y)
+    assert any("stage 1" in l for l in lines)
+
+
+def test_ensemble_equals_cli_ensemble(cli, root, tmp_path):
+    f = root / "fixtures/periodic/torus-500.json"
+    common = ["--mu", "0.1", "--samples", "30", "--chains", "2", "--burn", "5", "--seed", "3"]
+    subprocess.run([cli, "ensemble", str(f), "--out", str(tmp_path / "cli")] + common, check=True, capture_output=True)
+    want = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    got = hyperstat.ensemble(f, 0.1, samples=30, chains=2, burn=5, seed=3, out=tmp_path / "py")
+    s = got["summary"]
+    strip = lambda d: {k: v for k, v in d.items() if not k.startswith("time")}
+    assert strip(s) == strip(want)
+    k = s["contacts"]
+    assert got["forces"].shape == (2, 30, 2 * k)
+    assert got["observables"].shape == (2, 30, len(got["observable_names"]))
+    assert len(got["contacts"]) == k
+    # The samples are the CLI's forces.csv rows.
+    with open(tmp_path / "cli" / "forces.csv") as fh:
+        rows = list(csv.reader(fh))
+    first = np.array([float(v) for v in rows[1][2:]])
+    assert np.allclose(first, got["forces"][0, 0], rtol=1e-15, atol=0)
+    assert (tmp_path / "py" / "summary.json").exists()
