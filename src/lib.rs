@@ -58,6 +58,7 @@ pub mod report;
 pub mod reproduce;
 pub mod rng;
 pub mod scene;
+pub mod series;
 pub mod solve;
 pub mod stability;
 pub mod stats;

@@ -56,6 +56,20 @@ pub struct Args {
     /// Print nothing but the JSON (when --json is given).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Analyse the frames of a multi-frame LAMMPS dump: `all`, one frame `N`, or `A:B[:S]`
+    /// (from 0, B exclusive, every S-th); streamed. `--json` then writes one report per line.
+    #[arg(long, value_name = "SPEC")]
+    pub frames: Option<String>,
+    /// With --frames: the time series as CSV (frame, timestep, g, k, ⟨Z⟩, rattlers, λ, loop
+    /// counts by length, verdicts), a row written as each frame is done.
+    #[arg(long, value_name = "PATH")]
+    pub series: Option<PathBuf>,
+    /// With --frames: frames analysed side by side (the output is the same for any count).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub jobs: usize,
+    /// With --frames --series: continue a killed run after the last frame in the series file.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The options that say how to read a packing and find its contacts (shared by commands).
@@ -177,6 +191,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         cone: Default::default(),
     };
     params.validate()?;
+    if a.frames.is_some() || a.series.is_some() || a.resume || a.jobs != 1 {
+        return super::frames::run(&a, &opts, &params);
+    }
     let (packing, format) = load(a.file.as_ref(), a.input.format, &opts)?;
     let analysis = analyze(packing, format, &params)?;
     if let Some(path) = &a.write_forces {

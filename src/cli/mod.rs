@@ -26,6 +26,7 @@ mod analyze;
 mod bench;
 mod dem;
 mod ensemble;
+mod frames;
 mod jam;
 mod reproduce;
 mod ring;

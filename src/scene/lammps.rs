@@ -28,6 +28,9 @@ use crate::ids::GrainId;
 use std::collections::HashMap;
 use std::io::BufRead;
 
+/// The longest line read (bytes): 1 MiB.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
 /// The header of one snapshot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameHeader {
@@ -112,11 +115,13 @@ impl<R: BufRead> FrameReader<R> {
         }
     }
 
-    /// The next line (without its end), or `None` at the end of the input.
+    /// The next line (without its end), or `None` at the end of the input. A line longer than
+    /// [`MAX_LINE_BYTES`] is an error (memory stays bounded on a file without newlines).
     fn next_line(&mut self) -> Result<Option<(usize, &str)>> {
+        use std::io::Read as _;
         self.buf.clear();
-        let n = self
-            .input
+        let n = (&mut self.input)
+            .take(MAX_LINE_BYTES as u64 + 1)
             .read_line(&mut self.buf)
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::InvalidData => Error::NotText {
@@ -132,6 +137,13 @@ impl<R: BufRead> FrameReader<R> {
             return Ok(None);
         }
         self.line += 1;
+        if n > MAX_LINE_BYTES && !self.buf.ends_with('\n') {
+            return Err(Error::BadLine {
+                file: self.file.clone(),
+                line: self.line,
+                reason: format!("longer than {} MiB", MAX_LINE_BYTES >> 20),
+            });
+        }
         Ok(Some((self.line, self.buf.trim_end_matches(['\n', '\r']))))
     }
 

@@ -646,6 +646,57 @@ pub fn read_text(path: &Path) -> Result<String> {
     })
 }
 
+/// Open a text file to be read as a stream (a trajectory: never whole in memory). The same
+/// checks as [`read_text`] on its first 64 KiB: not a directory, no NUL byte, valid UTF-8; a
+/// FIFO works. Lines are limited by the reader ([`lammps::MAX_LINE_BYTES`]).
+pub fn read_text_stream(path: &Path) -> Result<Box<dyn std::io::BufRead + Send>> {
+    use std::io::Read as _;
+    let file = crate::error::source_of(path);
+    let io = |source| Error::Io {
+        file: file.clone(),
+        source,
+    };
+    let mut f = std::fs::File::open(path).map_err(io)?;
+    if f.metadata().map_err(io)?.is_dir() {
+        return Err(Error::NotText {
+            file,
+            reason: "it is a directory".into(),
+        });
+    }
+    let mut buf = Vec::new();
+    (&mut f)
+        .take(SNIFF_BYTES as u64)
+        .read_to_end(&mut buf)
+        .map_err(io)?;
+    if let Some(k) = buf.iter().position(|&b| b == 0) {
+        return Err(Error::NotText {
+            file,
+            reason: format!("not a text file (a NUL byte at byte {k})"),
+        });
+    }
+    if let Err(e) = std::str::from_utf8(&buf) {
+        // A character cut by the end of the sniffed block is fine.
+        if e.error_len().is_some() {
+            return Err(Error::NotText {
+                file,
+                reason: format!(
+                    "not a text file (invalid UTF-8 at byte {})",
+                    e.valid_up_to()
+                ),
+            });
+        }
+    }
+    if buf.is_empty() {
+        return Err(Error::NotText {
+            file,
+            reason: "the file is empty".into(),
+        });
+    }
+    Ok(Box::new(std::io::BufReader::new(
+        std::io::Cursor::new(buf).chain(f),
+    )))
+}
+
 /// Read a packing from a file, detecting its format unless `format` is given. Returns the
 /// packing and the format it was read as. The file is read once.
 pub fn load(path: &Path, format: Option<Format>, opts: &ReadOptions) -> Result<(Packing, Format)> {

@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 mod adversarial;
 mod boundaries;
 mod ensemble;
+mod frames;
 mod fuzz_replay;
 mod periodic;
 

@@ -1,0 +1,177 @@
+//! `hyperstat analyze DUMP --frames SPEC [--series CSV] [--json JSONL] [--jobs N] [--resume]`.
+
+use super::analyze::Args;
+use hyperstat::analyze::AnalyzeParams;
+use hyperstat::scene::{lammps::Trajectory, ReadOptions};
+use hyperstat::series::{self, FrameSpec, SeriesRow};
+use std::io::Write as _;
+use std::process::ExitCode;
+
+/// The frames of the series file already written (complete rows), for `--resume`.
+fn done_frames(path: &std::path::Path) -> anyhow::Result<Option<usize>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let mut r = csv::Reader::from_path(path).map_err(|e| {
+        anyhow::anyhow!("{}: cannot read the series to resume: {e}", path.display())
+    })?;
+    let mut last = None;
+    for rec in r.records() {
+        let rec = rec.map_err(|e| anyhow::anyhow!("{}: field `frame`: {e}", path.display()))?;
+        let f: usize = rec.get(0).and_then(|v| v.parse().ok()).ok_or_else(|| {
+            anyhow::anyhow!("{}: field `frame`: not a frame number", path.display())
+        })?;
+        if last.is_some_and(|l| f <= l) {
+            anyhow::bail!(
+                "{}: field `frame`: {f} after {} (not the series of one run)",
+                path.display(),
+                last.unwrap_or(0)
+            );
+        }
+        last = Some(f);
+    }
+    Ok(last)
+}
+
+/// Run `analyze --frames`.
+pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Result<ExitCode> {
+    let Some(file) = &a.file else {
+        anyhow::bail!("--frames needs a LAMMPS dump (the embedded scene has one frame)");
+    };
+    let Some(text) = &a.frames else {
+        anyhow::bail!("--series, --jobs and --resume go with --frames (a multi-frame LAMMPS dump)");
+    };
+    let spec = FrameSpec::parse(text)?;
+    hyperstat::error::require((1..=256).contains(&a.jobs), "jobs", || {
+        format!("1 to 256 workers, got {}", a.jobs)
+    })?;
+    if a.resume && a.series.is_none() {
+        anyhow::bail!("--resume continues a --series file; give --series PATH");
+    }
+    if a.input
+        .format
+        .is_some_and(|f| f != hyperstat::scene::Format::Lammps)
+    {
+        anyhow::bail!("--frames reads LAMMPS dumps (--format lammps)");
+    }
+    if a.write_forces.is_some() || a.svg.is_some() {
+        anyhow::bail!("--write-forces and --svg are for one packing, not --frames");
+    }
+    let name = hyperstat::error::source_of(file);
+    let content = hyperstat::scene::read_text_stream(file)?;
+    let frames = Trajectory::new(&name, content, opts)?;
+    let resume_after = match (&a.series, a.resume) {
+        (Some(p), true) => done_frames(p)?,
+        _ => None,
+    };
+    let mut series = match &a.series {
+        Some(p) => {
+            let f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(resume_after.is_some())
+                .write(true)
+                .truncate(resume_after.is_none())
+                .open(p)
+                .map_err(|source| hyperstat::Error::Write {
+                    file: p.display().to_string(),
+                    source,
+                })?;
+            Some(
+                csv::WriterBuilder::new()
+                    .has_headers(resume_after.is_none())
+                    .from_writer(f),
+            )
+        }
+        None => None,
+    };
+    let mut jsonl: Option<Box<dyn std::io::Write>> = match &a.json {
+        None => None,
+        Some(p) if p.as_os_str() == "-" => Some(Box::new(std::io::stdout())),
+        Some(p) => Some(Box::new(
+            std::fs::OpenOptions::new()
+                .create(true)
+                .append(resume_after.is_some())
+                .write(true)
+                .truncate(resume_after.is_none())
+                .open(p)
+                .map_err(|source| hyperstat::Error::Write {
+                    file: p.display().to_string(),
+                    source,
+                })?,
+        )),
+    };
+    let spec = match resume_after {
+        Some(last) if spec.stop.is_some_and(|b| last + 1 >= b) => {
+            note!("{}: every chosen frame is in the series already", name);
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(last) => {
+            // The first chosen frame after `last`.
+            let mut start = last + 1;
+            while !spec.contains(start) {
+                start += 1;
+            }
+            note!("resuming after frame {last} (from frame {start})");
+            FrameSpec { start, ..spec }
+        }
+        None => spec,
+    };
+    let t0 = std::time::Instant::now();
+    let (mut done, mut ok) = (0usize, 0usize);
+    let mut last_note = std::time::Instant::now();
+    let series_path = a.series.clone();
+    let read = series::run(frames, spec, params, a.jobs, &mut |r| {
+        let row = SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
+        done += 1;
+        ok += usize::from(r.report.is_ok());
+        let wfail = |e: String| hyperstat::Error::Write {
+            file: series_path
+                .as_ref()
+                .map_or("series".into(), |p| p.display().to_string()),
+            source: std::io::Error::other(e),
+        };
+        if let Some(w) = &mut series {
+            w.serialize(&row).map_err(|e| wfail(e.to_string()))?;
+            w.flush().map_err(|e| wfail(e.to_string()))?;
+        }
+        if let (Some(w), Ok(rep)) = (&mut jsonl, &r.report) {
+            let line = serde_json::to_string(rep).map_err(|e| wfail(e.to_string()))?;
+            writeln!(w, "{line}").map_err(|e| wfail(e.to_string()))?;
+        }
+        if last_note.elapsed().as_secs_f64() > 1.0 || !a.quiet {
+            note!(
+                "frame {} (timestep {}): {}",
+                row.frame,
+                row.timestep.map_or("?".into(), |t| t.to_string()),
+                match (&r.report, row.z_mean) {
+                    (Ok(_), Some(z)) => format!(
+                        "g {} k {} ⟨Z⟩ {z:.4} λ {}",
+                        row.grains.unwrap_or(0),
+                        row.contacts.unwrap_or(0),
+                        row.lambda.unwrap_or(0)
+                    ),
+                    _ => row.status.clone(),
+                }
+            );
+            last_note = std::time::Instant::now();
+        }
+        Ok(())
+    })?;
+    if let Some(w) = &mut jsonl {
+        w.flush()?;
+    }
+    let msg = format!(
+        "{name}: {read} frames read, {done} analysed ({ok} with a contact network) in {:.2} s on {} job(s){}",
+        t0.elapsed().as_secs_f64(),
+        a.jobs,
+        a.series
+            .as_ref()
+            .map_or(String::new(), |p| format!("; series in {}", p.display()))
+    );
+    if a.json.as_ref().is_some_and(|p| p.as_os_str() == "-") {
+        note!("{msg}");
+    } else {
+        outln!("{msg}");
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,370 @@
+//! Trajectories: every chosen snapshot of a multi-frame LAMMPS dump analysed, in order, with a
+//! bounded number of frames in memory, optionally on several threads.
+//!
+//! The frames are streamed by [`crate::scene::lammps::Trajectory`] (one frame parsed at a time);
+//! the chosen ones go through a bounded channel to `jobs` workers that run [`analyze`]; the
+//! results come back out of order and are handed to the caller in frame order. At most
+//! `2 · jobs + 1` frames (read, queued or being analysed) and the reports waiting for an earlier
+//! frame are held at once, so memory is bounded by a few frames whatever the file's length.
+//! Cost: the frames' parsing (linear in the file) plus one analysis per chosen frame.
+//!
+//! A frame that cannot be analysed (its grains still in flight: no contact network; a
+//! disconnected network without `allow_disconnected`) is an outcome of that frame, not an error
+//! of the run: its [`SeriesRow`] says why. A malformed file is an error (the frames before it
+//! have been delivered).
+
+use crate::analyze::{analyze, AnalyzeParams};
+use crate::error::{Error, Result};
+use crate::report::Report;
+use crate::scene::{Format, Packing};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::mpsc;
+
+/// Which frames: `all`, one frame `N`, or `A:B[:S]` (frames A, A + S, … below B; B empty:
+/// to the end). Frames are counted from 0 in file order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameSpec {
+    pub start: usize,
+    /// One past the last frame (`None`: the end of the file).
+    pub stop: Option<usize>,
+    pub step: usize,
+}
+
+impl FrameSpec {
+    /// Every frame.
+    pub const ALL: FrameSpec = FrameSpec {
+        start: 0,
+        stop: None,
+        step: 1,
+    };
+
+    /// Parse `all`, `N` or `A:B[:S]`.
+    pub fn parse(s: &str) -> Result<FrameSpec> {
+        let bad = |why: &str| Error::BadParam {
+            name: "frames",
+            reason: format!("{s:?}: {why} (give all, N, or A:B[:S])"),
+        };
+        let num = |t: &str| -> Result<usize> {
+            t.trim()
+                .parse::<usize>()
+                .map_err(|_| bad(&format!("{t:?} is not a frame number")))
+        };
+        if s.trim() == "all" {
+            return Ok(FrameSpec::ALL);
+        }
+        let parts: Vec<&str> = s.split(':').collect();
+        let spec = match parts.as_slice() {
+            [n] => {
+                let n = num(n)?;
+                FrameSpec {
+                    start: n,
+                    stop: Some(n + 1),
+                    step: 1,
+                }
+            }
+            [a, b] | [a, b, _] => FrameSpec {
+                start: if a.trim().is_empty() { 0 } else { num(a)? },
+                stop: if b.trim().is_empty() {
+                    None
+                } else {
+                    Some(num(b)?)
+                },
+                step: match parts.get(2) {
+                    Some(t) => num(t)?,
+                    None => 1,
+                },
+            },
+            _ => return Err(bad("too many colons")),
+        };
+        if spec.step == 0 {
+            return Err(bad("the step must be at least 1"));
+        }
+        if spec.stop.is_some_and(|b| b <= spec.start) {
+            return Err(bad("the range is empty"));
+        }
+        Ok(spec)
+    }
+
+    /// Whether frame `k` is chosen.
+    pub fn contains(&self, k: usize) -> bool {
+        k >= self.start && self.stop.is_none_or(|b| k < b) && (k - self.start) % self.step == 0
+    }
+
+    /// Whether no frame at or after `k` is chosen (reading can stop).
+    pub fn done(&self, k: usize) -> bool {
+        self.stop.is_some_and(|b| k >= b)
+    }
+}
+
+/// The longest loop length with a column of its own in the series (longer ones are pooled).
+pub const SERIES_MAX_LOOP: usize = 9;
+
+/// One frame of the time series (one CSV row).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeriesRow {
+    pub frame: usize,
+    pub timestep: Option<i64>,
+    /// `ok`, or why the frame has no analysis (the error's message).
+    pub status: String,
+    pub grains_in_file: usize,
+    pub grains: Option<usize>,
+    pub contacts: Option<usize>,
+    pub z_mean: Option<f64>,
+    pub rattlers: Option<usize>,
+    pub lambda: Option<usize>,
+    pub loops_3: Option<usize>,
+    pub loops_4: Option<usize>,
+    pub loops_5: Option<usize>,
+    pub loops_6: Option<usize>,
+    pub loops_7: Option<usize>,
+    pub loops_8: Option<usize>,
+    pub loops_9: Option<usize>,
+    /// Loops longer than [`SERIES_MAX_LOOP`] (and degenerate ones of length 1 or 2).
+    pub loops_other: Option<usize>,
+    pub odd_loops: Option<usize>,
+    pub euler_holds: Option<bool>,
+    /// The augmented torque system's verdict (`None` without the theorem checks).
+    pub nonsingular: Option<bool>,
+    /// The friction cone's verdict at μ (`None` without μ).
+    pub cone: Option<String>,
+    pub max_mobilization: Option<f64>,
+}
+
+impl SeriesRow {
+    /// The row of an analysed frame, or of one that could not be.
+    pub fn of(
+        frame: usize,
+        timestep: Option<i64>,
+        grains_in_file: usize,
+        r: &Result<Report>,
+    ) -> SeriesRow {
+        let mut row = SeriesRow {
+            frame,
+            timestep,
+            status: String::new(),
+            grains_in_file,
+            grains: None,
+            contacts: None,
+            z_mean: None,
+            rattlers: None,
+            lambda: None,
+            loops_3: None,
+            loops_4: None,
+            loops_5: None,
+            loops_6: None,
+            loops_7: None,
+            loops_8: None,
+            loops_9: None,
+            loops_other: None,
+            odd_loops: None,
+            euler_holds: None,
+            nonsingular: None,
+            cone: None,
+            max_mobilization: None,
+        };
+        let rep = match r {
+            Ok(rep) => rep,
+            Err(e) => {
+                row.status = e.to_string();
+                return row;
+            }
+        };
+        row.status = "ok".into();
+        row.grains = Some(rep.grains);
+        row.contacts = Some(rep.contacts);
+        row.z_mean = Some(rep.z_mean);
+        row.rattlers = Some(rep.rattlers);
+        if let Some(l) = &rep.loops {
+            let h = &l.stats.histogram;
+            let at = |n: usize| Some(h.get(&n).copied().unwrap_or(0));
+            row.lambda = Some(l.stats.count);
+            row.loops_3 = at(3);
+            row.loops_4 = at(4);
+            row.loops_5 = at(5);
+            row.loops_6 = at(6);
+            row.loops_7 = at(7);
+            row.loops_8 = at(8);
+            row.loops_9 = at(9);
+            row.loops_other = Some(
+                h.iter()
+                    .filter(|(n, _)| !(3..=SERIES_MAX_LOOP).contains(*n))
+                    .map(|(_, c)| c)
+                    .sum(),
+            );
+            row.odd_loops = Some(l.stats.odd);
+        }
+        row.euler_holds = rep.euler.as_ref().map(|e| e.holds);
+        row.nonsingular = rep.theorems.as_ref().map(|t| t.nonsingular);
+        if let Some(f) = &rep.forces {
+            row.cone = f
+                .feasible
+                .map(|v| crate::names::name_of(&v))
+                .filter(|s| !s.is_empty());
+            row.max_mobilization = f.max_mobilization;
+        }
+        row
+    }
+}
+
+/// What [`run`] hands back for each chosen frame, in frame order.
+pub struct FrameResult {
+    pub frame: usize,
+    pub timestep: Option<i64>,
+    pub grains_in_file: usize,
+    pub report: Result<Report>,
+}
+
+/// Analyse the chosen frames of `frames` with `jobs` workers; `emit` gets each result in frame
+/// order (it may stop the run by returning an error, which [`run`] returns). `keep_going(frame)`
+/// is asked before each frame is read (an interrupt). Returns the number of frames read.
+pub fn run<I>(
+    frames: I,
+    spec: FrameSpec,
+    params: &AnalyzeParams,
+    jobs: usize,
+    emit: &mut dyn FnMut(FrameResult) -> Result<()>,
+) -> Result<usize>
+where
+    I: Iterator<Item = Result<Packing>>,
+{
+    params.validate()?;
+    crate::error::require((1..=256).contains(&jobs), "jobs", || {
+        format!("1 to 256 workers, got {jobs}")
+    })?;
+    let (work_tx, work_rx) = mpsc::sync_channel::<(usize, Packing)>(jobs);
+    let work_rx = std::sync::Mutex::new(work_rx);
+    let (done_tx, done_rx) = mpsc::sync_channel::<FrameResult>(jobs);
+    std::thread::scope(|s| -> Result<usize> {
+        for _ in 0..jobs {
+            let done_tx = done_tx.clone();
+            let work_rx = &work_rx;
+            s.spawn(move || loop {
+                let next = match work_rx.lock() {
+                    Ok(rx) => rx.recv(),
+                    Err(_) => break,
+                };
+                let Ok((frame, p)) = next else { break };
+                let timestep = p.meta.get("timestep").and_then(|t| t.as_i64());
+                let grains_in_file = p.len();
+                let report = analyze(p, Some(Format::Lammps), params).map(|a| a.report);
+                if done_tx
+                    .send(FrameResult {
+                        frame,
+                        timestep,
+                        grains_in_file,
+                        report,
+                    })
+                    .is_err()
+                {
+                    break;
+                }
+            });
+        }
+        drop(done_tx);
+        // The reader: this thread feeds frames and delivers results in order.
+        let mut waiting: BTreeMap<usize, FrameResult> = BTreeMap::new();
+        let mut next_out = 0usize;
+        let mut order: std::collections::VecDeque<usize> = Default::default();
+        let mut read = 0usize;
+        let mut failure: Option<Error> = None;
+        let mut deliver = |r: FrameResult,
+                           waiting: &mut BTreeMap<usize, FrameResult>,
+                           order: &mut std::collections::VecDeque<usize>,
+                           next_out: &mut usize|
+         -> Result<()> {
+            waiting.insert(r.frame, r);
+            while let Some(&want) = order.front() {
+                let Some(r) = waiting.remove(&want) else {
+                    break;
+                };
+                order.pop_front();
+                *next_out += 1;
+                emit(r)?;
+            }
+            Ok(())
+        };
+        let mut in_flight = 0usize;
+        for (k, item) in frames.enumerate() {
+            if spec.done(k) {
+                break;
+            }
+            read = k + 1;
+            let p = match item {
+                Ok(p) => p,
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            };
+            if !spec.contains(k) {
+                continue;
+            }
+            order.push_back(k);
+            // At most 2 · jobs frames held: queued, being analysed, or analysed and waiting
+            // for an earlier one.
+            while in_flight + waiting.len() >= 2 * jobs {
+                match done_rx.recv() {
+                    Ok(r) => {
+                        in_flight -= 1;
+                        if let Err(e) = deliver(r, &mut waiting, &mut order, &mut next_out) {
+                            failure = Some(e);
+                            break;
+                        }
+                    }
+                    Err(_) => break,
+                }
+            }
+            if failure.is_some() || work_tx.send((k, p)).is_err() {
+                break;
+            }
+            in_flight += 1;
+        }
+        drop(work_tx);
+        while in_flight > 0 {
+            let Ok(r) = done_rx.recv() else { break };
+            in_flight -= 1;
+            if failure.is_none() {
+                if let Err(e) = deliver(r, &mut waiting, &mut order, &mut next_out) {
+                    failure = Some(e);
+                }
+            }
+        }
+        match failure {
+            Some(e) => Err(e),
+            None => Ok(read),
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_spec_parses_and_selects() {
+        let s = FrameSpec::parse("2:11:3").unwrap();
+        let picked: Vec<usize> = (0..20).filter(|&k| s.contains(k)).collect();
+        assert_eq!(picked, vec![2, 5, 8]);
+        assert!(s.done(11) && !s.done(10));
+        assert_eq!(
+            (0..5)
+                .filter(|&k| FrameSpec::parse("3").unwrap().contains(k))
+                .collect::<Vec<_>>(),
+            vec![3]
+        );
+        assert!(FrameSpec::parse("all").unwrap().contains(1000));
+        assert_eq!(
+            FrameSpec::parse(":4").unwrap(),
+            FrameSpec {
+                start: 0,
+                stop: Some(4),
+                step: 1
+            }
+        );
+        assert!(FrameSpec::parse("5:").unwrap().contains(99));
+        for bad in ["", "x", "1:2:0", "4:2", "1:2:3:4", "-1"] {
+            assert!(FrameSpec::parse(bad).is_err(), "{bad}");
+        }
+    }
+}
