@@ -44,28 +44,35 @@ def test_analyze_many_errors_raise_or_return(root):
 
 
 def test_the_gil_is_released_during_a_long_call(root):
-    # A Python thread counts while the main thread is inside Rust; with the GIL held it
-    # could not run at all until the call returned.
-    count = [0]
+    # A Python thread stamps the time while the main thread is inside Rust (the cone check of
+    # the 1681-grain scene, about 0.25 s). With the GIL held it could not run at all inside the
+    # call (it would catch up only after the call returns), so stamps strictly inside the call's
+    # span prove the GIL was released.
+    stamps = []
     running = threading.Event()
     stop = threading.Event()
 
     def counter():
         running.set()
+        n = 0
         while not stop.is_set():
-            count[0] += 1
+            n += 1
+            if n % 200 == 0:
+                stamps.append(time.perf_counter())
 
+    p = hyperstat.read(root / "fixtures/dense-1681.json")
     t = threading.Thread(target=counter)
     t.start()
     running.wait()
-    # Let the counter have the GIL, then measure only the span inside the Rust call.
-    p = hyperstat.read(root / "fixtures/dense-1681.json")
-    before = count[0]
+    t0 = time.perf_counter()
     p.analyze(mu=0.5)
-    during = count[0] - before
+    t1 = time.perf_counter()
     stop.set()
     t.join()
-    assert during > 1000, during
+    margin = 0.2 * (t1 - t0)
+    inside = [s for s in stamps if t0 + margin < s < t1 - margin]
+    assert t1 - t0 > 0.05
+    assert len(inside) > 10, (len(inside), t1 - t0)
 
 
 INTERRUPT = """
