@@ -20,7 +20,7 @@ import os as _os
 from typing import Any, Callable, Iterable, Optional, Sequence, Union
 
 from . import _hyperstat
-from ._hyperstat import InputError, Packing, Report, __version__, read, read_trajectory
+from ._hyperstat import InputError, Packing, Report, __version__, generate, read, read_trajectory
 
 __all__ = [
     "InputError",
@@ -30,6 +30,7 @@ __all__ = [
     "analyze_many",
     "embedded",
     "ensemble",
+    "generate",
     "loop",
     "read",
     "read_trajectory",
@@ -81,7 +82,9 @@ def _progress(progress: Any, total: Optional[int] = None, unit: str = "step") ->
         import sys
 
         def line(p: Any) -> None:
-            print(p if isinstance(p, str) else ", ".join(f"{k} {v:.4g}" for k, v in p.items()), file=sys.stderr)
+            if not isinstance(p, str):
+                p = ", ".join(f"{k} {v}" if isinstance(v, int) else f"{k} {v:.4g}" for k, v in p.items())
+            print(p, file=sys.stderr)
 
         return line
     bar = tqdm(total=total, unit=unit)

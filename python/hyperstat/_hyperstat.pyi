@@ -140,6 +140,15 @@ def read_trajectory(
     """Every snapshot of a LAMMPS atoms dump (meta_json has its timestep)."""
 
 def embedded() -> Packing: ...
+def generate(
+    n: int = 1681,
+    *,
+    seed: int = 1,
+    width: Optional[float] = None,
+    r_min: float = 1e-4,
+    r_max: float = 1.5e-4,
+) -> Packing:
+    """``hyperstat generate``: a rolling-deposition packing of n disks (width ∝ √n by default)."""
 def analyze(packing: Packing, **kwargs: Any) -> Report: ...
 def analyze_many(
     items: list[Union[_Path, Packing]],

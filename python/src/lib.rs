@@ -40,6 +40,7 @@ fn _hyperstat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(work::read, m)?)?;
     m.add_function(wrap_pyfunction!(work::read_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(work::embedded, m)?)?;
+    m.add_function(wrap_pyfunction!(work::generate, m)?)?;
     m.add_function(wrap_pyfunction!(work::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(work::analyze_many, m)?)?;
     m.add_function(wrap_pyfunction!(work::ring_lesson, m)?)?;

@@ -211,6 +211,34 @@ pub fn read_trajectory(
         .collect())
 }
 
+/// `hyperstat generate`: a rolling-deposition packing of `n` disks (the fixtures' scene).
+#[pyfunction]
+#[pyo3(signature = (n=1681, *, seed=1, width=None, r_min=1e-4, r_max=1.5e-4))]
+pub fn generate(
+    py: Python<'_>,
+    n: usize,
+    seed: u64,
+    width: Option<f64>,
+    r_min: f64,
+    r_max: f64,
+) -> PyResult<PyPacking> {
+    use hyperstat::scene::generate::{deposition, DepositionParams};
+    let p = DepositionParams {
+        n,
+        width: width.unwrap_or(DepositionParams::square(n, seed).width),
+        r_min,
+        r_max,
+        seed,
+    };
+    p.validate().map_err(input_err)?;
+    let mut pk = py.detach(|| deposition(&p));
+    pk.source = "<generate>".into();
+    Ok(PyPacking {
+        inner: pk,
+        format: None,
+    })
+}
+
 /// The embedded 1681-grain scene (the CLI's default).
 #[pyfunction]
 pub fn embedded() -> PyResult<PyPacking> {

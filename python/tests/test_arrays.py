@@ -148,3 +148,15 @@ for path in [{str(fifo)!r}, {str(tmp_path)!r}, '/dev/zero', {str(dump)!r}]:
     assert p.returncode == 0, p.stderr
     lines = p.stdout.strip().splitlines()
     assert len(lines) == 4 and all(l.startswith("InputError") for l in lines), lines
+
+
+def test_generate_equals_cli_generate(cli, tmp_path):
+    out = tmp_path / "g.json"
+    subprocess.run([cli, "generate", "--grains", "500", "--seed", "4", "--out", str(out)], check=True, capture_output=True)
+    want = hyperstat.read(out)
+    got = hyperstat.generate(500, seed=4)
+    assert np.array_equal(got.x, want.x) and np.array_equal(got.y, want.y) and np.array_equal(got.r, want.r)
+    assert without_source(got.analyze().to_dict()) == without_source(want.analyze().to_dict())
+    for bad in (dict(n=0), dict(n=10, r_min=1.0), dict(n=10, width=1e-6)):
+        with pytest.raises(hyperstat.InputError):
+            hyperstat.generate(**bad)

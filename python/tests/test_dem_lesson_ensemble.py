@@ -83,3 +83,17 @@ def test_ensemble_equals_cli_ensemble(cli, root, tmp_path):
     first = np.array([float(v) for v in rows[1][2:]])
     assert np.allclose(first, got["forces"][0, 0], rtol=1e-15, atol=0)
     assert (tmp_path / "py" / "summary.json").exists()
+
+
+def test_progress_true_prints_lines_without_tqdm(capsys):
+    try:
+        import tqdm  # noqa: F401
+    except ImportError:
+        hyperstat.settle(60, max_steps=10000, max_time=0.0, every=5000, progress=True)
+        err = capsys.readouterr().err
+        lines = err.strip().splitlines()
+        assert [l.split(",")[0] for l in lines] == ["step 5000", "step 10000"], err
+        assert all("e_star" in l for l in lines)
+    else:
+        hyperstat.settle(60, max_steps=10000, max_time=0.0, every=5000, progress=True)
+        assert "it" in capsys.readouterr().err

@@ -27,6 +27,7 @@ mod bench;
 mod dem;
 mod ensemble;
 mod frames;
+mod generate;
 mod jam;
 mod reproduce;
 mod ring;
@@ -70,6 +71,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Sample the force networks a contact network admits (uniformly, several chains).
     Ensemble(ensemble::Args),
+    /// Make a rolling-deposition packing of N disks (the fixtures' and benchmarks' scene).
+    Generate(generate::Args),
 }
 
 /// A clap parser for one of the library's named enums (its names listed in `--help`).
@@ -107,6 +110,7 @@ pub fn run() -> ExitCode {
         Command::JamSweep(a) => jam::run_sweep(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Ensemble(a) => ensemble::run(a),
+        Command::Generate(a) => generate::run(a),
     };
     match result {
         Ok(code) => code,

@@ -302,7 +302,32 @@ impl Default for DepositionParams {
     }
 }
 
+/// The most disks [`deposition`] makes (its memory is about 100 bytes a disk).
+pub const MAX_DEPOSITION_GRAINS: usize = 50_000_000;
+
 impl DepositionParams {
+    /// Check the ranges (the command line's `generate` and the library's callers): 1 to
+    /// [`MAX_DEPOSITION_GRAINS`] disks, 0 < r_min ≤ r_max ≤ 1 m, a width of at least 2 r_max
+    /// and at most 10⁶ r_max.
+    pub fn validate(&self) -> crate::Result<()> {
+        use crate::error::{in_range_open, require};
+        require(
+            (1..=MAX_DEPOSITION_GRAINS).contains(&self.n),
+            "grains",
+            || format!("1 to {MAX_DEPOSITION_GRAINS} disks, got {}", self.n),
+        )?;
+        in_range_open("r-max", self.r_max, 0.0, 1.0)?;
+        in_range_open("r-min", self.r_min, 0.0, self.r_max)?;
+        in_range_open("width", self.width, 0.0, 1e6 * self.r_max)?;
+        require(self.width >= 2.0 * self.r_max, "width", || {
+            format!(
+                "{:e} m is narrower than the largest disk ({:e} m across)",
+                self.width,
+                2.0 * self.r_max
+            )
+        })
+    }
+
     /// A square-ish scene of `n` disks with the default radii (width ∝ √n, ~41 disks for 1681;
     /// at least 4 r_max).
     pub fn square(n: usize, seed: u64) -> Self {

@@ -8,6 +8,7 @@ mod boundaries;
 mod ensemble;
 mod frames;
 mod fuzz_replay;
+mod generate;
 mod periodic;
 
 fn root() -> PathBuf {
