@@ -23,6 +23,10 @@ pub struct Args {
     /// Also bisect for the smallest μ at which the packing can stand (at --mu-roll if given).
     #[arg(long)]
     pub mu_min: bool,
+    /// Solve the tangential and normal forces (the `forces` section) without a friction coefficient
+    /// (no cone check); --mu implies it.
+    #[arg(long)]
+    pub forces: bool,
     /// Rolling friction μ_r: contact moments |M| ≤ μ_r R_eff f_n in the cone check (model rigid+moments).
     #[arg(long)]
     pub mu_roll: Option<f64>,
@@ -178,7 +182,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         loops: a.loops,
         mcb_method: a.mcb_method,
         theorems: !a.no_theorems,
-        forces: false,
+        forces: a.forces,
         mu: a.mu,
         mu_min: a.mu_min,
         mu_roll: a.mu_roll,

@@ -10,6 +10,7 @@ mod frames;
 mod fuzz_replay;
 mod generate;
 mod periodic;
+mod scale;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The scale benchmark (by hand, not in CI): deposition packings of N grains (hyperstat generate),
+# then each stage of `analyze` on its own, with its wall time and peak memory (GNU time) and a
+# time limit per stage. Writes DIR/scale.csv and prints a Markdown table.
+#   bash benches/scale.sh [DIR] [SIZES] [LIMIT_S]      (defaults: out/scale "10000 100000 1000000" 900)
+# Stages: contacts+faces+Euler (--no-theorems); exact theorems (the default: rank of A3, the
+# augmented k x k rank mod p, the drop relation, single loops); minimum cycle basis (--loops mcb,
+# Horton); forces (--forces: the tangential and normal solves, no cone). inner_ms: the report's
+# own time of the augmented rank (theorems) or of the basis (mcb).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+DIR=${1:-out/scale}
+SIZES=${2:-"10000 100000 1000000"}
+LIMIT=${3:-900}
+mkdir -p "$DIR"
+cargo build --release --quiet
+B=target/release/hyperstat
+echo "grains,stage,status,wall_s,peak_rss_mb,inner_ms" > "$DIR/scale.csv"
+for n in $SIZES; do
+  g="$DIR/g$n.json"
+  /usr/bin/time -f "%e %M" -o "$DIR/t.txt" $B generate --grains "$n" --out "$g" > /dev/null
+  read -r wall rss < "$DIR/t.txt"
+  echo "$n,generate,ok,$wall,$((rss / 1024))," >> "$DIR/scale.csv"
+  for stage in faces theorems mcb forces; do
+    case $stage in
+      faces) args=(--no-theorems) ;;
+      theorems) args=() ;;
+      mcb) args=(--loops mcb --no-theorems) ;;
+      forces) args=(--forces --no-theorems) ;;
+    esac
+    r="$DIR/r-$n-$stage.json"
+    rm -f "$r"
+    /usr/bin/time -f "%e %M" -o "$DIR/t.txt" timeout "$LIMIT" $B analyze "$g" "${args[@]}" --json "$r" -q > /dev/null 2> "$DIR/err.txt"
+    code=$?
+    read -r wall rss < <(tail -1 "$DIR/t.txt")
+    status=ok
+    [ $code -eq 124 ] && status="time limit ${LIMIT} s"
+    [ $code -ne 0 ] && [ $code -ne 124 ] && status="failed ($code: $(head -c 120 "$DIR/err.txt" | tr ',\n' ';  '))"
+    inner=""
+    if [ -s "$r" ]; then
+      inner=$(python3 -c "
+import json, sys
+d = json.load(open('$r'))
+s = '$stage'
+if s == 'theorems': print(round(d['theorems']['time_ms']['augmented_rank']))
+elif s == 'mcb': print(round(sum(d['mcb']['time_ms'].values())))
+else: print('')")
+    fi
+    echo "$n,$stage,$status,$wall,$((rss / 1024)),$inner" >> "$DIR/scale.csv"
+    echo "$n $stage: $status, $wall s, $((rss / 1024)) MB" >&2
+  done
+done
+python3 - "$DIR/scale.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+print("| grains | stage | status | wall (s) | peak RSS (MB) | inner (ms) |")
+print("|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['grains']} | {r['stage']} | {r['status']} | {r['wall_s']} | {r['peak_rss_mb']} | {r['inner_ms']} |")
+PY
