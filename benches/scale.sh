@@ -12,6 +12,8 @@ cd "$(dirname "$0")/.."
 DIR=${1:-out/scale}
 SIZES=${2:-"10000 100000 1000000"}
 LIMIT=${3:-900}
+# Horton's basis is dense (O(λk) bits: 2.8 GB at 10^5 grains, measured): not run above this.
+MCB_MAX=${MCB_MAX:-100000}
 mkdir -p "$DIR"
 cargo build --release --quiet
 B=target/release/hyperstat
@@ -28,6 +30,10 @@ for n in $SIZES; do
       mcb) args=(--loops mcb --no-theorems) ;;
       forces) args=(--forces --no-theorems) ;;
     esac
+    if [ "$stage" = mcb ] && [ "$n" -gt "$MCB_MAX" ]; then
+      echo "$n,mcb,not run (above MCB_MAX=$MCB_MAX),,," >> "$DIR/scale.csv"
+      continue
+    fi
     r="$DIR/r-$n-$stage.json"
     rm -f "$r"
     /usr/bin/time -f "%e %M" -o "$DIR/t.txt" timeout "$LIMIT" $B analyze "$g" "${args[@]}" --json "$r" -q > /dev/null 2> "$DIR/err.txt"

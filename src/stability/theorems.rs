@@ -59,7 +59,18 @@ pub struct NullVector {
     pub grains: Vec<i64>,
     /// Loop rows (indices into the loop set) that meet its support.
     pub loops: Vec<usize>,
+    /// How the exact vector was sought: `one prime` (rational reconstruction from the
+    /// elimination's own prime), `crt` (Chinese remaindering over up to 40 primes), or `not
+    /// tried: ...` (a support above [`CRT_MAX_SUPPORT`] contacts).
+    pub reconstruction: String,
 }
+
+/// The largest support of a null vector for which the 40-prime Chinese remaindering is tried.
+/// Each prime costs one elimination of the k × k system (about 6 s at 10⁵ grains), and measured
+/// exact vectors need about a third of a bit per support entry (900 bits for 2745 contacts, a
+/// LAMMPS packing of 1681 disks), against the 40 primes' 2520: beyond 20 000 contacts the 40
+/// eliminations are spent for nothing (a 10⁵-grain deposition: 242 s, no vector).
+pub const CRT_MAX_SUPPORT: usize = 20_000;
 
 /// The `theorems` section.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -182,12 +193,23 @@ fn null_vector(
 ) -> Option<NullVector> {
     let free = *e.free_columns().first()?;
     let x = e.kernel_vector(free)?;
-    // One prime's reconstruction, else Chinese remaindering over more primes.
-    let exact = exact_null_vector(m, &x, e.field)
-        .or_else(|| crate::exact::reconstruct::exact_null_vector_crt(m, free, &e.order, 40));
     let support: Vec<u32> = (0..x.len() as u32)
         .filter(|&c| x[c as usize] != 0)
         .collect();
+    // One prime's reconstruction, else Chinese remaindering over more primes (when the support
+    // is small enough for it to have a chance).
+    let mut reconstruction = "one prime".to_string();
+    let exact = exact_null_vector(m, &x, e.field).or_else(|| {
+        if support.len() > CRT_MAX_SUPPORT {
+            reconstruction = format!(
+                "not tried: the support has {} contacts, above {CRT_MAX_SUPPORT}",
+                support.len()
+            );
+            return None;
+        }
+        reconstruction = "crt".into();
+        crate::exact::reconstruct::exact_null_vector_crt(m, free, &e.order, 40)
+    });
     let values = match &exact {
         Some(v) => support.iter().map(|&c| v[c as usize].to_string()).collect(),
         None => support
@@ -216,6 +238,7 @@ fn null_vector(
         values,
         grains,
         loops: touched,
+        reconstruction,
     })
 }
 

@@ -458,6 +458,8 @@ fn hex_patch_is_singular_with_an_exact_null_vector() {
     assert_eq!(t["safe_drops"]["rank_with_all_loops"], k - 1);
     assert_eq!(t["safe_drops"]["relations"], 2);
     assert_eq!(t["null_vector"]["exact"], true);
+    let how = t["null_vector"]["reconstruction"].as_str().unwrap();
+    assert!(how == "one prime" || how == "crt", "{how}");
     assert_eq!(
         t["null_vector"]["grains"].as_array().unwrap().len() as u64,
         r["grains"].as_u64().unwrap()
