@@ -41,14 +41,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let t = std::time::Instant::now();
     let mut pk = deposition(&p);
     let secs = t.elapsed().as_secs_f64();
-    pk.meta = serde_json::json!({
-        "generator": "hyperstat generate (rolling deposition)",
-        "grains": p.n,
-        "seed": p.seed,
-        "width": p.width,
-        "r_min": p.r_min,
-        "r_max": p.r_max,
-    });
+    // The generator's own metadata (its parameters, unresolved rolls, redrops) and the command.
+    if let serde_json::Value::Object(m) = &mut pk.meta {
+        m.insert("command".into(), "hyperstat generate".into());
+    }
     pk.source = a.out.display().to_string();
     super::emit(&a.out, &hyperstat::scene::json::to_string(&pk))?;
     let msg = format!(

@@ -303,7 +303,9 @@ fn corner_loop_has_length_two() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
     /// The outer face of an open box holds the topmost grain (it is on the free surface), passes
-    /// through the wall vertex, and is the longest face of a deposition packing.
+    /// through the wall vertex, and, in a pile of 200 grains or more, is the longest face (its
+    /// free surface spans the box, about √n grains; in a handful of disks a pore can be longer:
+    /// n = 7, seed 1987 has an outer face of 4 contacts and a pore of 5).
     #[test]
     fn outer_face_holds_the_topmost_grain(n in 3usize..600, seed in 0u64..5000) {
         let p = generate::deposition(&generate::DepositionParams::square(n, seed));
@@ -319,8 +321,10 @@ proptest! {
             .unwrap();
         prop_assert!(f.faces[o].vertices.contains(&top), "topmost grain not on the outer face");
         prop_assert!(f.faces[o].wall_visits(net.g as u32) > 0);
-        let longest = f.faces.iter().map(Loop::len).max().unwrap();
-        prop_assert_eq!(f.faces[o].len(), longest);
+        if n >= 200 {
+            let longest = f.faces.iter().map(Loop::len).max().unwrap();
+            prop_assert_eq!(f.faces[o].len(), longest);
+        }
     }
 }
 

@@ -387,10 +387,20 @@ pub fn deposition(p: &DepositionParams) -> Packing {
     };
     let mut placed: Vec<Disk> = Vec::with_capacity(p.n);
     let mut stuck = 0usize;
+    let mut redrops = 0usize;
     for k in 0..p.n {
         let r = rng.range(p.r_min, p.r_max);
-        let x0 = rng.range(r, w - r);
-        let c = drop_one(&placed, &grid, w, r, x0, &mut rng, &mut stuck);
+        let mut x0 = rng.range(r, w - r);
+        let mut c = drop_one(&placed, &grid, w, r, x0, &mut rng, &mut stuck);
+        // A roll that ends inside another disk (a rare miss of the roll's event search) is
+        // redone from a new abscissa, so that the packing never overlaps.
+        let mut tries = 0;
+        while overlaps(&placed, &grid, c, r) && tries < 1000 {
+            tries += 1;
+            redrops += 1;
+            x0 = rng.range(r, w - r);
+            c = drop_one(&placed, &grid, w, r, x0, &mut rng, &mut stuck);
+        }
         grid.insert(k as u32, c[0], c[1]);
         placed.push(disk(k as i64 + 1, c[0], c[1], r));
     }
@@ -404,8 +414,25 @@ pub fn deposition(p: &DepositionParams) -> Packing {
         &format!("<generated deposition n={} seed={}>", p.n, p.seed),
         placed,
         b,
-        serde_json::json!({"generator": "rolling deposition (Visscher-Bolsterli 1972)", "params": p, "unresolved_rolls": stuck}),
+        serde_json::json!({"generator": "rolling deposition (Visscher-Bolsterli 1972)", "params": p, "unresolved_rolls": stuck, "redrops": redrops}),
     )
+}
+
+/// Whether a disk of radius `r` at `c` overlaps a placed disk by more than 10⁻⁹ r (the roll
+/// leaves touching disks at rounding distance). The grid's cells are 2 r_max wide, so the 3 × 3
+/// cells around `c` hold every disk that can reach it.
+fn overlaps(placed: &[Disk], grid: &Grid, c: [f64; 2], r: f64) -> bool {
+    let (col, row) = (grid.col(c[0]), grid.row(c[1]));
+    (col - 1..=col + 1).any(|cc| {
+        (row - 1..=row + 1).any(|rr| {
+            grid.cell(cc, rr).iter().any(|&j| {
+                let d = &placed[j as usize];
+                let s = r + d.r;
+                let dist = (c[0] - d.x).hypot(c[1] - d.y);
+                s - dist > 1e-9 * r
+            })
+        })
+    })
 }
 
 /// Where a disk of radius `r` dropped at `x0` comes to rest.
@@ -646,5 +673,42 @@ mod tests {
             }
         }
         assert_eq!(a.meta["unresolved_rolls"], 0);
+    }
+
+    fn assert_no_overlap(d: &[Disk], width: f64) {
+        for i in 0..d.len() {
+            assert!(d[i].x - d[i].r >= -1e-15 && d[i].x + d[i].r <= width + 1e-15);
+            assert!(d[i].y - d[i].r >= -1e-15);
+            for j in 0..i {
+                let dist = (d[i].x - d[j].x).hypot(d[i].y - d[j].y);
+                assert!(
+                    dist - d[i].r - d[j].r > -1e-9 * d[i].r,
+                    "disks {} and {} overlap by {:e} of a radius",
+                    d[j].id,
+                    d[i].id,
+                    (d[i].r + d[j].r - dist) / d[i].r
+                );
+            }
+        }
+    }
+
+    /// The case a property run found (487 disks, seed 2350): a roll ended 8.5 % of a radius
+    /// inside another disk; the disk is now dropped again instead.
+    #[test]
+    fn deposition_487_2350_does_not_overlap() {
+        let p = DepositionParams::square(487, 2350);
+        let a = deposition(&p);
+        assert_no_overlap(&a.disks, p.width);
+        assert!(a.meta["redrops"].as_u64().unwrap() >= 1);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// No deposition packing overlaps, whatever its size and seed.
+        #[test]
+        fn deposition_never_overlaps(n in 2usize..700, seed in 0u64..100_000) {
+            let p = DepositionParams::square(n, seed);
+            assert_no_overlap(&deposition(&p).disks, p.width);
+        }
     }
 }
