@@ -324,3 +324,53 @@ fn inconsistent_checkpoint_is_refused() {
     ]);
     rejects(&out, &["checkpoint.json", "`stage`"]);
 }
+
+/// The streaming reader of `--frames` refuses what the whole-file reader refuses: a directory,
+/// an empty file, `/dev/zero`, absurd counts, a non-finite coordinate in a later frame — one
+/// line, exit 2 — and reads a FIFO.
+#[test]
+fn frames_mode_rejects_the_same_inputs() {
+    let frames = ["--frames", "all", "--allow-disconnected"];
+    let d = tmp("a-directory-frames");
+    std::fs::create_dir_all(&d).unwrap();
+    rejects(&analyze(&d, &frames), &["a-directory-frames", "directory"]);
+    let e = write("empty-frames.dump", "");
+    rejects(&analyze(&e, &frames), &["empty-frames.dump", "empty"]);
+    rejects(
+        &analyze(Path::new("/dev/zero"), &frames),
+        &["/dev/zero", "not a text file"],
+    );
+    let frame = |step: u32, x: &str| {
+        format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS ff ff pp\n0 0.006\n0 0.01\n-1 1\nITEM: ATOMS id x y radius\n1 {x} 0.001 0.001\n2 0.004 0.001 0.001\n3 0.003 0.0027320508075688774 0.001\n")
+    };
+    let s = format!(
+        "{}ITEM: TIMESTEP\n1\nITEM: NUMBER OF ATOMS\n4611686018427387904\nITEM: BOX BOUNDS ff ff pp\n0 1\n0 1\n-1 1\nITEM: ATOMS id x y radius\n1 0.5 0.1 0.1\n",
+        frame(0, "0.002")
+    );
+    let p = write("count-frames.dump", &s);
+    rejects(&analyze(&p, &frames), &["count-frames.dump", "ends early"]);
+    let p = write(
+        "nan-frames.dump",
+        &format!("{}{}", frame(0, "0.002"), frame(1, "nan")),
+    );
+    rejects(&analyze(&p, &frames), &["nan-frames.dump", "not finite"]);
+    // A FIFO: streamed once, both frames analysed.
+    let fifo = tmp("frames.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let text = format!("{}{}", frame(0, "0.002"), frame(1, "0.002"));
+    let f2 = fifo.clone();
+    let writer = std::thread::spawn(move || std::fs::write(&f2, text).unwrap());
+    let out = analyze(&fifo, &["--frames", "all"]);
+    writer.join().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("2 frames read, 2 analysed"));
+}
