@@ -28,6 +28,33 @@ pub fn read_local(data: &[u8]) {
     let _ = scene::lammps::parse_local("<fuzz>", text, &disks);
 }
 
+/// Read bytes as a LAMMPS trajectory, frame by frame, and run the frames (at most 64 grains
+/// each) through the series of `analyze --frames` on two workers.
+pub fn trajectory(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(frames) =
+        scene::lammps::Trajectory::new("<fuzz>", text.as_bytes(), &ReadOptions::default())
+    else {
+        return;
+    };
+    let small = frames
+        .take(8)
+        .filter(|f| f.as_ref().map_or(true, |p| p.len() <= 64));
+    let params = AnalyzeParams {
+        allow_disconnected: true,
+        theorems: true,
+        ..Default::default()
+    };
+    let mut rows = 0usize;
+    let _ = crate::series::run(small, crate::series::FrameSpec::ALL, &params, 2, &mut |r| {
+        let _ = crate::series::SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
+        rows += 1;
+        Ok(())
+    });
+}
+
 /// Read bytes in every format and analyse whatever parses (small inputs only: the analysis of
 /// a large packing is not what is fuzzed here).
 pub fn read_and_analyze(data: &[u8]) {

@@ -27,6 +27,8 @@ fn fuzz_corpus_replays_without_a_panic() {
     let mut total = 0;
     total += replay("json", |d| drop(harness::read(Format::Json, d)));
     total += replay("lammps", |d| drop(harness::read(Format::Lammps, d)));
+    // The trajectory reader on the same inputs (its own target seeds from them).
+    total += replay("lammps", harness::trajectory);
     total += replay("text", |d| drop(harness::read(Format::Text, d)));
     total += replay("lammps_local", harness::read_local);
     total += replay("analyze", |d| {
