@@ -264,14 +264,12 @@ where
         drop(done_tx);
         // The reader: this thread feeds frames and delivers results in order.
         let mut waiting: BTreeMap<usize, FrameResult> = BTreeMap::new();
-        let mut next_out = 0usize;
         let mut order: std::collections::VecDeque<usize> = Default::default();
         let mut read = 0usize;
         let mut failure: Option<Error> = None;
         let mut deliver = |r: FrameResult,
                            waiting: &mut BTreeMap<usize, FrameResult>,
-                           order: &mut std::collections::VecDeque<usize>,
-                           next_out: &mut usize|
+                           order: &mut std::collections::VecDeque<usize>|
          -> Result<()> {
             waiting.insert(r.frame, r);
             while let Some(&want) = order.front() {
@@ -279,7 +277,6 @@ where
                     break;
                 };
                 order.pop_front();
-                *next_out += 1;
                 emit(r)?;
             }
             Ok(())
@@ -307,7 +304,7 @@ where
                 match done_rx.recv() {
                     Ok(r) => {
                         in_flight -= 1;
-                        if let Err(e) = deliver(r, &mut waiting, &mut order, &mut next_out) {
+                        if let Err(e) = deliver(r, &mut waiting, &mut order) {
                             failure = Some(e);
                             break;
                         }
@@ -325,7 +322,7 @@ where
             let Ok(r) = done_rx.recv() else { break };
             in_flight -= 1;
             if failure.is_none() {
-                if let Err(e) = deliver(r, &mut waiting, &mut order, &mut next_out) {
+                if let Err(e) = deliver(r, &mut waiting, &mut order) {
                     failure = Some(e);
                 }
             }

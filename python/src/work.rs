@@ -17,18 +17,26 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-/// Whether Ctrl-C is pending (checked with the GIL taken back for a moment). The error is kept
-/// in `slot` to be raised when the call returns.
-fn interrupted(slot: &Mutex<Option<PyErr>>) -> bool {
-    Python::attach(|py| match py.check_signals() {
-        Ok(()) => false,
+/// Take the GIL back for a moment: run `f` (a progress callback), then look for Ctrl-C. An
+/// error of either is kept in `slot`, to be raised when the call returns, and stops the work.
+fn python_step(
+    slot: &Mutex<Option<PyErr>>,
+    f: impl FnOnce(Python<'_>) -> PyResult<()>,
+) -> ControlFlow<()> {
+    Python::attach(|py| match f(py).and_then(|()| py.check_signals()) {
+        Ok(()) => ControlFlow::Continue(()),
         Err(e) => {
             if let Ok(mut s) = slot.lock() {
                 s.get_or_insert(e);
             }
-            true
+            ControlFlow::Break(())
         }
     })
+}
+
+/// Whether Ctrl-C is pending (kept in `slot` as [`python_step`] does).
+fn interrupted(slot: &Mutex<Option<PyErr>>) -> bool {
+    python_step(slot, |_| Ok(())).is_break()
 }
 
 /// The keyword arguments of `analyze` (those of `hyperstat analyze`, in snake case).
@@ -436,14 +444,7 @@ pub fn settle(
         })?,
         None => {
             dem::check_grains(n).map_err(input_err)?;
-            dem::initial(
-                n,
-                0.01 * (n as f64 / 1681.0).sqrt().max(0.05),
-                1e-4,
-                1.5e-4,
-                seed,
-                p,
-            )
+            dem::seed_scene(n, seed, p)
         }
     };
     state.threads = threads;
@@ -455,50 +456,25 @@ pub fn settle(
     let start = state.step;
     let r = py.detach(|| {
         dem::settle(&mut state, limit, every, |s| {
-            let stop = Python::attach(|py| {
-                let call = || -> PyResult<()> {
-                    if let Some(cb) = &progress {
-                        cb.call1(py, (progress_dict(py, s, t0, start)?,))?;
-                    }
-                    py.check_signals()
-                };
-                match call() {
-                    Ok(()) => false,
-                    Err(e) => {
-                        if let Ok(mut g) = slot.lock() {
-                            g.get_or_insert(e);
-                        }
-                        true
-                    }
-                }
-            });
-            if stop {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
+            python_step(&slot, |py| match &progress {
+                Some(cb) => cb.call1(py, (progress_dict(py, s, t0, start)?,)).map(drop),
+                None => Ok(()),
+            })
         })
     });
     if let Some(e) = slot.into_inner().ok().flatten() {
         return Err(e);
     }
     let (z, g, ratt, k) = sweep::coordination(&state).map_err(input_err)?;
-    let meta = serde_json::json!({
-        "generator": "hyperstat settle (python)",
-        "seed": seed,
-        "steps": r.steps,
-        "step_limit": limit,
-        "sim_time_s": r.steps as f64 * state.params.dt(),
-        "settled": r.settled,
-        "e_star": r.e_star_mean,
-        "wall_time_s": r.wall_time_s,
-        "particle_steps_per_s": r.particle_steps_per_s,
-        "z_mean": z,
-        "grains": g,
-        "rattlers": ratt,
-        "contacts": k,
-        "dem": state.params,
-    });
+    let mut meta = dem::settle_meta("hyperstat settle (python)", seed, limit, &r, &state);
+    for (key, v) in [
+        ("z_mean", serde_json::json!(z)),
+        ("grains", serde_json::json!(g)),
+        ("rattlers", serde_json::json!(ratt)),
+        ("contacts", serde_json::json!(k)),
+    ] {
+        meta[key] = v;
+    }
     let mut pk = state.to_packing(meta);
     pk.source = "<settle>".into();
     Ok(PyPacking {
@@ -526,59 +502,34 @@ pub fn sweep(
     resume: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
-    use hyperstat::dem::{params::DemParams, sweep::SweepParams};
+    use hyperstat::dem::{
+        params::DemParams,
+        sweep::{self, SweepParams},
+    };
     if DemParams::preset(test, 1.0).is_none() {
         return Err(InputError::new_err(format!(
             "test: stiffness presets are 1 to 15, got {test}"
         )));
     }
-    let mut sp = SweepParams::seed_protocol(test);
-    if quick {
-        sp.n = 300;
-        sp.width = 0.0042;
-        sp.e_tol = 1e-6;
-        sp.max_steps = 600_000;
-    }
-    if let Some(n) = n {
-        sp.n = n;
-        sp.width = 0.01 * (n as f64 / 1681.0).sqrt();
-    }
-    if let Some(m) = max_steps {
-        sp.max_steps = m;
-    }
-    if let Some(t) = max_time {
-        sp.max_time = t;
-    }
-    if let Some(k) = stages {
-        sp.ladder.truncate(k.max(1));
-    }
-    sp.seed = seed;
-    sp.threads = threads;
+    let sp = SweepParams::with_options(
+        test,
+        &sweep::SweepOptions {
+            quick,
+            n,
+            max_steps,
+            max_time,
+            stages,
+            seed,
+            threads,
+        },
+    );
     let slot: Mutex<Option<PyErr>> = Mutex::new(None);
     let records = py.detach(|| {
         hyperstat::dem::sweep::sweep(&out, &sp, resume, |m| {
-            let stop = Python::attach(|py| {
-                let call = || -> PyResult<()> {
-                    if let Some(cb) = &progress {
-                        cb.call1(py, (m,))?;
-                    }
-                    py.check_signals()
-                };
-                match call() {
-                    Ok(()) => false,
-                    Err(e) => {
-                        if let Ok(mut g) = slot.lock() {
-                            g.get_or_insert(e);
-                        }
-                        true
-                    }
-                }
-            });
-            if stop {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
+            python_step(&slot, |py| match &progress {
+                Some(cb) => cb.call1(py, (m,)).map(drop),
+                None => Ok(()),
+            })
         })
     });
     if let Some(e) = slot.into_inner().ok().flatten() {
@@ -626,15 +577,10 @@ pub fn ensemble<'py>(
     let res = py.detach(|| -> hyperstat::Result<_> {
         let pr = ens::prepare(pk, &p.contacts)?;
         let mut last = None;
+        // A callback error or Ctrl-C is kept and stops the run after the batch.
         let msg = |m: &str| {
             if let Some(cb) = &progress {
-                Python::attach(|py| {
-                    if let Err(e) = cb.call1(py, (m,)) {
-                        if let Ok(mut g) = slot.lock() {
-                            g.get_or_insert(e);
-                        }
-                    }
-                });
+                let _ = python_step(&slot, |py| cb.call1(py, (m,)).map(drop));
             }
         };
         let (s, x) = ens::sample(

@@ -2,7 +2,7 @@
 
 use hyperstat::dem::params::DemParams;
 use hyperstat::dem::sweep::{self, SweepParams};
-use hyperstat::dem::{initial, settle, State};
+use hyperstat::dem::{settle, State};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -75,14 +75,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
                 )
             })?
         }
-        None => initial(
-            a.n,
-            0.01 * (a.n as f64 / 1681.0).sqrt().max(0.05),
-            1e-4,
-            1.5e-4,
-            a.seed,
-            p,
-        ),
+        None => hyperstat::dem::seed_scene(a.n, a.seed, p),
     };
     state.threads = a.threads;
     let t0 = std::time::Instant::now();
@@ -102,18 +95,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
         std::ops::ControlFlow::Continue(())
     });
     let (z, g, ratt, k) = sweep::coordination(&state)?;
-    let meta = serde_json::json!({
-        "generator": "hyperstat settle",
-        "seed": a.seed,
-        "steps": r.steps,
-        "step_limit": limit,
-        "sim_time_s": r.steps as f64 * state.params.dt(),
-        "settled": r.settled,
-        "e_star": r.e_star_mean,
-        "wall_time_s": r.wall_time_s,
-        "particle_steps_per_s": r.particle_steps_per_s,
-        "dem": state.params,
-    });
+    let meta = hyperstat::dem::settle_meta("hyperstat settle", a.seed, limit, &r, &state);
     let mut pk = state.to_packing(meta);
     pk.source = a.out.display().to_string();
     std::fs::write(&a.out, hyperstat::scene::json::to_string(&pk)).map_err(|source| {
@@ -173,28 +155,18 @@ pub struct SweepArgs {
 /// Run `sweep`.
 pub fn run_sweep(a: SweepArgs) -> anyhow::Result<ExitCode> {
     params(a.test, 1.0)?;
-    let mut sp = SweepParams::seed_protocol(a.test);
-    if a.quick {
-        sp.n = 300;
-        sp.width = 0.0042;
-        sp.e_tol = 1e-6;
-        sp.max_steps = 600_000;
-    }
-    if let Some(n) = a.n {
-        sp.n = n;
-        sp.width = 0.01 * (n as f64 / 1681.0).sqrt();
-    }
-    if let Some(m) = a.max_steps {
-        sp.max_steps = m;
-    }
-    if let Some(t) = a.max_time {
-        sp.max_time = t;
-    }
-    if let Some(k) = a.stages {
-        sp.ladder.truncate(k.max(1));
-    }
-    sp.seed = a.seed;
-    sp.threads = a.threads;
+    let sp = SweepParams::with_options(
+        a.test,
+        &sweep::SweepOptions {
+            quick: a.quick,
+            n: a.n,
+            max_steps: a.max_steps,
+            max_time: a.max_time,
+            stages: a.stages,
+            seed: a.seed,
+            threads: a.threads,
+        },
+    );
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from(format!("out/test-{:02}", a.test)));

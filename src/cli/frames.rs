@@ -33,6 +33,20 @@ fn done_frames(path: &std::path::Path) -> anyhow::Result<Option<usize>> {
     Ok(last)
 }
 
+/// An output file, appended to when resuming, else truncated.
+fn open_output(p: &std::path::Path, append: bool) -> anyhow::Result<std::fs::File> {
+    Ok(std::fs::OpenOptions::new()
+        .create(true)
+        .append(append)
+        .write(true)
+        .truncate(!append)
+        .open(p)
+        .map_err(|source| hyperstat::Error::Write {
+            file: p.display().to_string(),
+            source,
+        })?)
+}
+
 /// Run `analyze --frames`.
 pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Result<ExitCode> {
     let Some(file) = &a.file else {
@@ -65,40 +79,17 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         _ => None,
     };
     let mut series = match &a.series {
-        Some(p) => {
-            let f = std::fs::OpenOptions::new()
-                .create(true)
-                .append(resume_after.is_some())
-                .write(true)
-                .truncate(resume_after.is_none())
-                .open(p)
-                .map_err(|source| hyperstat::Error::Write {
-                    file: p.display().to_string(),
-                    source,
-                })?;
-            Some(
-                csv::WriterBuilder::new()
-                    .has_headers(resume_after.is_none())
-                    .from_writer(f),
-            )
-        }
+        Some(p) => Some(
+            csv::WriterBuilder::new()
+                .has_headers(resume_after.is_none())
+                .from_writer(open_output(p, resume_after.is_some())?),
+        ),
         None => None,
     };
     let mut jsonl: Option<Box<dyn std::io::Write>> = match &a.json {
         None => None,
         Some(p) if p.as_os_str() == "-" => Some(Box::new(std::io::stdout())),
-        Some(p) => Some(Box::new(
-            std::fs::OpenOptions::new()
-                .create(true)
-                .append(resume_after.is_some())
-                .write(true)
-                .truncate(resume_after.is_none())
-                .open(p)
-                .map_err(|source| hyperstat::Error::Write {
-                    file: p.display().to_string(),
-                    source,
-                })?,
-        )),
+        Some(p) => Some(Box::new(open_output(p, resume_after.is_some())?)),
     };
     let spec = match resume_after {
         Some(last) if spec.stop.is_some_and(|b| last + 1 >= b) => {

@@ -804,6 +804,41 @@ fn wall_forces_at(
     }
 }
 
+/// The seed's scene for `settle`: `n` disks of radius U[0.1, 0.15] mm on the lattice of
+/// [`initial`], in a box 10 mm × √(n / 1681) wide (at least 0.5 mm).
+pub fn seed_scene(n: usize, seed: u64, params: DemParams) -> State {
+    initial(
+        n,
+        0.01 * (n as f64 / 1681.0).sqrt().max(0.05),
+        1e-4,
+        1.5e-4,
+        seed,
+        params,
+    )
+}
+
+/// The metadata a settled packing carries (`hyperstat settle` and Python's `settle`).
+pub fn settle_meta(
+    generator: &str,
+    seed: u64,
+    step_limit: u64,
+    r: &StageResult,
+    state: &State,
+) -> serde_json::Value {
+    serde_json::json!({
+        "generator": generator,
+        "seed": seed,
+        "steps": r.steps,
+        "step_limit": step_limit,
+        "sim_time_s": r.steps as f64 * state.params.dt(),
+        "settled": r.settled,
+        "e_star": r.e_star_mean,
+        "wall_time_s": r.wall_time_s,
+        "particle_steps_per_s": r.particle_steps_per_s,
+        "dem": state.params,
+    })
+}
+
 /// How a stage ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageResult {

@@ -58,6 +58,18 @@ fn default_max_time() -> f64 {
 /// time at the stiffest preset and 1.6 s at the softest (where the 3·10⁶-step floor applies).
 pub const DEFAULT_MAX_TIME: f64 = 0.2;
 
+/// The overrides of [`SweepParams::with_options`].
+#[derive(Clone, Debug, Default)]
+pub struct SweepOptions {
+    pub quick: bool,
+    pub n: Option<usize>,
+    pub max_steps: Option<u64>,
+    pub max_time: Option<f64>,
+    pub stages: Option<usize>,
+    pub seed: u64,
+    pub threads: usize,
+}
+
 /// The default step floor of a stage.
 pub const DEFAULT_MAX_STEPS: u64 = 3_000_000;
 
@@ -87,6 +99,35 @@ impl SweepParams {
         })?;
         super::check_threads(self.threads)?;
         in_range_open("e-tol", self.e_tol, 0.0, 1e6)
+    }
+
+    /// The seed's protocol with the command line's overrides (`hyperstat sweep` and Python's
+    /// `sweep`): `quick` is 300 disks in a 4.2 mm box at ⟨E*⟩ < 10⁻⁶ and 600 000 steps; `n`
+    /// disks get a box 10 mm × √(n / 1681) wide; `stages` keeps the first K of the ladder.
+    pub fn with_options(test: u32, o: &SweepOptions) -> SweepParams {
+        let mut sp = SweepParams::seed_protocol(test);
+        if o.quick {
+            sp.n = 300;
+            sp.width = 0.0042;
+            sp.e_tol = 1e-6;
+            sp.max_steps = 600_000;
+        }
+        if let Some(n) = o.n {
+            sp.n = n;
+            sp.width = 0.01 * (n as f64 / 1681.0).sqrt();
+        }
+        if let Some(m) = o.max_steps {
+            sp.max_steps = m;
+        }
+        if let Some(t) = o.max_time {
+            sp.max_time = t;
+        }
+        if let Some(k) = o.stages {
+            sp.ladder.truncate(k.max(1));
+        }
+        sp.seed = o.seed;
+        sp.threads = o.threads;
+        sp
     }
 
     /// The seed's protocol for stiffness preset `test`: 1681 disks, 10 mm box, the 20-value ladder.

@@ -577,9 +577,10 @@ pub fn detect_format(path: &Path, content: &str) -> Option<Format> {
     }
 }
 
-/// Read a whole text file once (a FIFO, `/dev/stdin` or `<(...)` works: it is never reopened),
-/// at most [`MAX_INPUT_BYTES`]; binary content is rejected after the first 64 KiB.
-pub fn read_text(path: &Path) -> Result<String> {
+/// Open `path` and read its first [`SNIFF_BYTES`]: a directory, a NUL byte or invalid UTF-8
+/// there (an incomplete character at the very end is fine) is an error. Returns the open file
+/// (positioned after those bytes) and the bytes. One read: a FIFO works.
+fn open_sniffed(path: &Path) -> Result<(std::fs::File, Vec<u8>)> {
     use std::io::Read as _;
     let file = crate::error::source_of(path);
     let io = |source| Error::Io {
@@ -598,29 +599,39 @@ pub fn read_text(path: &Path) -> Result<String> {
         .take(SNIFF_BYTES as u64)
         .read_to_end(&mut buf)
         .map_err(io)?;
-    let binary = |buf: &[u8]| -> Option<String> {
-        if let Some(k) = buf.iter().position(|&b| b == 0) {
-            return Some(format!("a NUL byte at byte {k}"));
-        }
-        match std::str::from_utf8(buf) {
-            // An incomplete character at the end of the first chunk is not an error yet.
+    let binary = if let Some(k) = buf.iter().position(|&b| b == 0) {
+        Some(format!("a NUL byte at byte {k}"))
+    } else {
+        match std::str::from_utf8(&buf) {
             Err(e) if e.error_len().is_some() => {
                 Some(format!("invalid UTF-8 at byte {}", e.valid_up_to()))
             }
             _ => None,
         }
     };
-    if let Some(reason) = binary(&buf) {
+    if let Some(reason) = binary {
         return Err(Error::NotText {
             file,
             reason: format!("not a text file ({reason})"),
         });
     }
+    Ok((f, buf))
+}
+
+/// Read a whole text file once (a FIFO, `/dev/stdin` or `<(...)` works: it is never reopened),
+/// at most [`MAX_INPUT_BYTES`]; binary content is rejected after the first 64 KiB.
+pub fn read_text(path: &Path) -> Result<String> {
+    use std::io::Read as _;
+    let file = crate::error::source_of(path);
+    let (mut f, mut buf) = open_sniffed(path)?;
     if buf.len() == SNIFF_BYTES {
         (&mut f)
             .take(MAX_INPUT_BYTES + 1 - SNIFF_BYTES as u64)
             .read_to_end(&mut buf)
-            .map_err(io)?;
+            .map_err(|source| Error::Io {
+                file: file.clone(),
+                source,
+            })?;
         if buf.len() as u64 > MAX_INPUT_BYTES {
             return Err(Error::NotText {
                 file,
@@ -651,44 +662,10 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// FIFO works. Lines are limited by the reader ([`lammps::MAX_LINE_BYTES`]).
 pub fn read_text_stream(path: &Path) -> Result<Box<dyn std::io::BufRead + Send>> {
     use std::io::Read as _;
-    let file = crate::error::source_of(path);
-    let io = |source| Error::Io {
-        file: file.clone(),
-        source,
-    };
-    let mut f = std::fs::File::open(path).map_err(io)?;
-    if f.metadata().map_err(io)?.is_dir() {
-        return Err(Error::NotText {
-            file,
-            reason: "it is a directory".into(),
-        });
-    }
-    let mut buf = Vec::new();
-    (&mut f)
-        .take(SNIFF_BYTES as u64)
-        .read_to_end(&mut buf)
-        .map_err(io)?;
-    if let Some(k) = buf.iter().position(|&b| b == 0) {
-        return Err(Error::NotText {
-            file,
-            reason: format!("not a text file (a NUL byte at byte {k})"),
-        });
-    }
-    if let Err(e) = std::str::from_utf8(&buf) {
-        // A character cut by the end of the sniffed block is fine.
-        if e.error_len().is_some() {
-            return Err(Error::NotText {
-                file,
-                reason: format!(
-                    "not a text file (invalid UTF-8 at byte {})",
-                    e.valid_up_to()
-                ),
-            });
-        }
-    }
+    let (f, buf) = open_sniffed(path)?;
     if buf.is_empty() {
         return Err(Error::NotText {
-            file,
+            file: crate::error::source_of(path),
             reason: "the file is empty".into(),
         });
     }
