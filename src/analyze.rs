@@ -50,29 +50,38 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
     (v, t.elapsed().as_secs_f64() * 1e3)
 }
 
-/// The minimum cycle basis with the chosen method; with `Check`, both and whether they agree.
+/// The minimum cycle basis with the chosen method; with `Check`, all and whether they agree.
+/// `None` when the local method was asked for and a component of the network is not a cellular
+/// sphere (with `Check`, that counts as a disagreement).
 pub fn minimum_cycle_basis(
     network: &ContactNetwork,
     faces: &Faces,
     method: McbMethod,
-) -> (Mcb, Option<bool>, BTreeMap<String, f64>) {
+) -> Option<(Mcb, Option<bool>, BTreeMap<String, f64>)> {
     let mut times = BTreeMap::new();
     match method {
         McbMethod::Planar => {
             let (m, t) = timed(|| loops::planar_mcb::planar_mcb(network, faces));
             times.insert("planar".into(), t);
-            (m, None, times)
+            Some((m, None, times))
         }
         McbMethod::Horton => {
             let (m, t) = timed(|| loops::horton::horton(network));
             times.insert("horton".into(), t);
-            (m, None, times)
+            Some((m, None, times))
+        }
+        McbMethod::Local => {
+            let (m, t) = timed(|| loops::local_mcb::local_mcb(network, faces));
+            times.insert("local".into(), t);
+            m.map(|m| (m, None, times))
         }
         McbMethod::Check => {
             let (a, ta) = timed(|| loops::planar_mcb::planar_mcb(network, faces));
             let (b, tb) = timed(|| loops::horton::horton(network));
+            let (c, tc) = timed(|| loops::local_mcb::local_mcb(network, faces));
             times.insert("planar".into(), ta);
             times.insert("horton".into(), tb);
+            times.insert("local".into(), tc);
             let lens = |m: &Mcb| {
                 let mut v: Vec<usize> = m.cycles.iter().map(|c| c.len()).collect();
                 v.sort_unstable();
@@ -80,8 +89,9 @@ pub fn minimum_cycle_basis(
             };
             let agree = lens(&a) == lens(&b)
                 && a.cycles.len() == a.dimension
-                && b.cycles.len() == b.dimension;
-            (a, Some(agree), times)
+                && b.cycles.len() == b.dimension
+                && c.is_some_and(|c| lens(&c) == lens(&b) && c.cycles.len() == c.dimension);
+            Some((a, Some(agree), times))
         }
     }
 }
@@ -122,7 +132,7 @@ pub fn analyze_checked(
         return Err(Error::BadParam {
             name: "mcb-method",
             reason: format!(
-                "{}: the planar method (Gomory–Hu of the dual) needs a planar contact graph, and a torus' is not; use --mcb-method horton",
+                "{}: the planar and local methods need a planar contact graph, and a torus' is not; use --mcb-method horton",
                 packing.source
             ),
         });
@@ -210,7 +220,16 @@ pub fn analyze_checked(
         report.loops = Some(face_loops);
     } else {
         stage("the minimum cycle basis")?;
-        let (m, agree, times) = minimum_cycle_basis(&network, &faces, params.mcb_method);
+        let Some((m, agree, times)) = minimum_cycle_basis(&network, &faces, params.mcb_method)
+        else {
+            return Err(Error::BadParam {
+                name: "mcb-method",
+                reason: format!(
+                    "{}: the local method needs every component of the contact graph to be a cellular sphere (its faces tiling it), and this one's are not; use --mcb-method horton",
+                    packing.source
+                ),
+            });
+        };
         let mr = loops::mcb_report(
             &packing,
             &network,

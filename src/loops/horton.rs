@@ -47,18 +47,18 @@ pub fn cycle_space_dimension(net: &ContactNetwork) -> usize {
     net.k() + roots.len() - used.len()
 }
 
-struct Bfs {
-    dist: Vec<u32>,
-    parent: Vec<u32>, // contact id of the tree edge to the parent
-    branch: Vec<u32>, // the root's child on the path (ROOT for the root)
-    order: Vec<u32>,
+pub(super) struct Bfs {
+    pub(super) dist: Vec<u32>,
+    pub(super) parent: Vec<u32>, // contact id of the tree edge to the parent
+    pub(super) branch: Vec<u32>, // the root's child on the path (ROOT for the root)
+    pub(super) order: Vec<u32>,
 }
 
-const UNSEEN: u32 = u32::MAX;
+pub(super) const UNSEEN: u32 = u32::MAX;
 const ROOT: u32 = u32::MAX - 1;
 
 impl Bfs {
-    fn new(nv: usize) -> Self {
+    pub(super) fn new(nv: usize) -> Self {
         Bfs {
             dist: vec![UNSEEN; nv],
             parent: vec![UNSEEN; nv],
@@ -67,7 +67,18 @@ impl Bfs {
         }
     }
 
-    fn run(&mut self, net: &ContactNetwork, root: u32, depth: u32) {
+    pub(super) fn run(&mut self, net: &ContactNetwork, root: u32, depth: u32) {
+        self.run_within(net, root, depth, |_| true);
+    }
+
+    /// BFS from `root` to `depth` in the subgraph of the vertices `inside` accepts.
+    pub(super) fn run_within(
+        &mut self,
+        net: &ContactNetwork,
+        root: u32,
+        depth: u32,
+        inside: impl Fn(u32) -> bool,
+    ) {
         for &v in &self.order {
             self.dist[v as usize] = UNSEEN;
         }
@@ -85,7 +96,7 @@ impl Bfs {
                 continue;
             }
             for &(y, c) in net.around(x) {
-                if self.dist[y as usize] == UNSEEN {
+                if self.dist[y as usize] == UNSEEN && inside(y) {
                     self.dist[y as usize] = dx + 1;
                     self.parent[y as usize] = c.0;
                     self.branch[y as usize] = if x == root {
@@ -113,7 +124,7 @@ impl Bfs {
 }
 
 /// The candidate cycle of root `v` and contact `c`: v … a, c, b … v.
-fn candidate(net: &ContactNetwork, bfs: &Bfs, c: u32) -> Loop {
+pub(super) fn candidate(net: &ContactNetwork, bfs: &Bfs, c: u32) -> Loop {
     let con = &net.contacts[c as usize];
     let (mut va, mut ca) = (Vec::new(), Vec::new());
     bfs.up(net, con.a, &mut va, &mut ca); // a … v

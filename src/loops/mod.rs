@@ -34,6 +34,7 @@ pub mod faces;
 pub mod gf2;
 pub mod homology;
 pub mod horton;
+pub mod local_mcb;
 pub mod planar_mcb;
 
 use crate::contact::ContactNetwork;
@@ -451,8 +452,12 @@ pub enum McbMethod {
     /// Gomory–Hu tree of the dual (Hartvigsen–Mardon), an independent exact method using
     /// planarity (86 ms at 1681 grains, quadratic growth).
     Planar,
-    /// Both, and check that they agree (the multiset of lengths is unique).
+    /// Both, and check that they agree (the multiset of lengths is unique); with the local
+    /// method too on a sphere.
     Check,
+    /// Horton's candidates tested in face coordinates (sparse, local): the method for large
+    /// packings (box and rigid-body cells, not a torus).
+    Local,
 }
 
 impl LoopsMode {
@@ -462,7 +467,7 @@ impl LoopsMode {
 
 impl McbMethod {
     /// The names accepted in files and on the command line.
-    pub const NAMES: &'static [&'static str] = &["horton", "planar", "check"];
+    pub const NAMES: &'static [&'static str] = &["horton", "planar", "check", "local"];
 }
 
 /// A cycle of the basis that is not a face.
@@ -495,7 +500,8 @@ pub struct McbReport {
     pub not_faces_through_wall: usize,
     /// The first 50 basis cycles that are not faces.
     pub cycles_not_faces: Vec<NonFaceCycle>,
-    /// With `check`: whether Horton's and the planar basis have the same length multiset.
+    /// With `check`: whether Horton's, the planar and (on a sphere) the local basis have the same
+    /// length multiset.
     pub agree: Option<bool>,
     /// Wall time of each algorithm run (ms).
     pub time_ms: BTreeMap<String, f64>,

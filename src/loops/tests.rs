@@ -4,6 +4,7 @@
 use super::faces::faces;
 use super::gf2::{Basis, BitVec};
 use super::horton::{cycle_space_dimension, horton};
+use super::local_mcb::local_mcb;
 use super::planar_mcb::planar_mcb;
 use super::*;
 use crate::contact::{detect, ContactNetwork, ContactParams};
@@ -137,6 +138,26 @@ proptest! {
         check_simple(&net, &a.cycles);
         check_simple(&net, &b.cycles);
     }
+
+    /// The local method (Horton's candidates in face coordinates) has Horton's length multiset
+    /// and full rank, on whole packings and on random subgraphs (several components, bridges,
+    /// cut vertices, long faces).
+    #[test]
+    fn local_mcb_has_hortons_lengths(n in 2usize..600, seed in 0u64..10_000, keep in 0.4f64..1.0) {
+        let p = generate::deposition(&generate::DepositionParams::square(n, seed));
+        let net = if seed % 2 == 0 { network(&p, 2) } else { thinned(&p, keep, seed) };
+        if net.g == 0 {
+            return Ok(());
+        }
+        let f = faces(&p, &net);
+        let a = horton(&net);
+        let b = local_mcb(&net, &f).expect("a box packing's components are cellular spheres");
+        let dim = cycle_space_dimension(&net);
+        prop_assert_eq!(b.cycles.len(), dim);
+        prop_assert_eq!(lengths(&a), lengths(&b));
+        prop_assert_eq!(rank(&net, &b.cycles), dim);
+        check_simple(&net, &b.cycles);
+    }
 }
 
 /// Exhaustive reference for tiny graphs: all simple cycles, greedy by length.
@@ -223,6 +244,15 @@ fn mcb_matches_exhaustive_search_on_small_graphs() {
         let want = brute_force_mcb_total(net);
         assert_eq!(
             horton(net).cycles.iter().map(Loop::len).sum::<usize>(),
+            want
+        );
+        assert_eq!(
+            local_mcb(net, &f)
+                .unwrap()
+                .cycles
+                .iter()
+                .map(Loop::len)
+                .sum::<usize>(),
             want
         );
         assert_eq!(

@@ -1,0 +1,338 @@
+//! Minimum cycle basis from Horton's candidates, tested for independence in face coordinates.
+//!
+//! On a connected graph cellularly embedded in the sphere (every component of a box packing's
+//! contact graph, the wall vertex included), the face boundaries span the cycle space with one
+//! relation (their sum is zero), so the faces but one, `o`, are a basis, and a cycle `C` has
+//! unique coordinates in it: the set `S(C)` of faces on the side of `C` that does not hold `o`
+//! (found by a flood fill of the faces that does not cross `C`). Those vectors are sparse and
+//! local: a short cycle encloses few faces. The greedy algorithm runs over the faces (as unit
+//! vectors) and Horton's candidates (as in [`super::horton`]), both in increasing length, the
+//! faces of a length before the other candidates of that length, each kept when independent of
+//! those kept (sparse elimination over GF(2); the pivot of a row is its face latest in the
+//! processing order). Two facts make it near-linear on packings:
+//!
+//! - a candidate of length ℓ whose `S(C)` holds only faces already processed (faces of length
+//!   ≤ ℓ) is in their span, so it is rejected without elimination; only cycles that enclose a
+//!   longer face reach the elimination;
+//! - the basis is complete once every face but `o` is processed, so no candidate is longer than
+//!   the second-longest face of each component (`o` is chosen as a longest face), and the BFS
+//!   balls stay small.
+//!
+//! The candidate set holds Horton's, so the result is a minimum cycle basis (the same length
+//! multiset as [`super::horton::horton`]; ties may pick other cycles, and this method prefers
+//! faces). The flood fill is interleaved between the two sides of `C` so that it costs twice
+//! the smaller side. Not for a torus (a non-contractible cycle has no sides): [`local_mcb`]
+//! returns `None` when a component is not a cellular sphere.
+//!
+//! Time O(Σ_ℓ n · b(ℓ/2) + Σ_C |S(C)|), b(r) the size of a BFS ball of radius r and ℓ up to the
+//! second-longest face; memory O(k + λ + the kept rows). References: J. D. Horton, SIAM J.
+//! Comput. 16 (1987) 358–366 (the candidates); the face coordinates of a plane graph's cycle
+//! space, e.g. R. Diestel, *Graph Theory*, §4.5 (the faces but one are a basis).
+
+use super::faces::Faces;
+use super::horton::{candidate, cycle_space_dimension, Bfs, Mcb, UNSEEN};
+use crate::contact::ContactNetwork;
+
+const NONE: u32 = u32::MAX;
+
+/// Sparse GF(2) rows over face keys, each row sorted ascending, pivot its largest key.
+struct Rows {
+    rows: Vec<Vec<u32>>,
+    pivot: Vec<u32>,
+    scratch: Vec<u32>,
+}
+
+impl Rows {
+    /// Reduce `v` (sorted ascending, no repeats); store it and return true if independent.
+    fn insert(&mut self, mut v: Vec<u32>) -> bool {
+        while let Some(&p) = v.last() {
+            let r = self.pivot[p as usize];
+            if r == NONE {
+                self.pivot[p as usize] = self.rows.len() as u32;
+                self.rows.push(v);
+                return true;
+            }
+            symmetric_difference(&v, &self.rows[r as usize], &mut self.scratch);
+            std::mem::swap(&mut v, &mut self.scratch);
+        }
+        false
+    }
+}
+
+/// `out = a Δ b` for sorted sets.
+fn symmetric_difference(a: &[u32], b: &[u32], out: &mut Vec<u32>) {
+    out.clear();
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                out.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                out.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+}
+
+/// The side of a cycle that holds no dropped face, by an interleaved flood fill of both sides.
+struct Sides {
+    /// Per face: the last fill that reached it, `2 t` (side 0) or `2 t + 1` (side 1).
+    mark: Vec<u64>,
+    queues: [Vec<u32>; 2],
+}
+
+enum Side {
+    /// The faces of the side without the dropped face.
+    Faces(usize),
+    /// Both fills met: the cycle does not separate (not on a sphere).
+    NotSeparating,
+}
+
+impl Sides {
+    /// Fill from the two faces of contact `c` without crossing the contacts marked `t` in
+    /// `on_cycle`. Returns which queue holds the side without a dropped face.
+    fn fill(
+        &mut self,
+        faces: &Faces,
+        dropped: &[bool],
+        on_cycle: &[u64],
+        c: u32,
+        t: u64,
+    ) -> Side {
+        let start = faces.sides[c as usize];
+        if start[0] == start[1] {
+            return Side::NotSeparating;
+        }
+        let mut head = [0usize; 2];
+        let mut has_dropped = [false; 2];
+        for s in 0..2 {
+            self.queues[s].clear();
+            self.queues[s].push(start[s]);
+            self.mark[start[s] as usize] = 2 * t + s as u64;
+            has_dropped[s] = dropped[start[s] as usize];
+        }
+        // Interleave until one side is complete or holds a dropped face; then finish the other.
+        let mut active = [true, true];
+        loop {
+            for s in 0..2 {
+                if !active[s] {
+                    continue;
+                }
+                if head[s] == self.queues[s].len() {
+                    // Side s is complete.
+                    if !has_dropped[s] {
+                        return Side::Faces(s);
+                    }
+                    active[s] = false;
+                    continue;
+                }
+                let f = self.queues[s][head[s]];
+                head[s] += 1;
+                for &e in &faces.faces[f as usize].contacts {
+                    if on_cycle[e.idx()] == t {
+                        continue;
+                    }
+                    let sd = faces.sides[e.idx()];
+                    let o = if sd[0] == f { sd[1] } else { sd[0] };
+                    let m = self.mark[o as usize];
+                    if m == 2 * t + s as u64 {
+                        continue;
+                    }
+                    if m == 2 * t + 1 - s as u64 {
+                        return Side::NotSeparating;
+                    }
+                    self.mark[o as usize] = 2 * t + s as u64;
+                    has_dropped[s] |= dropped[o as usize];
+                    self.queues[s].push(o);
+                }
+                if has_dropped[s] {
+                    active[s] = false;
+                }
+            }
+            if !active[0] && !active[1] {
+                // Both sides hold a dropped face: two components' faces, impossible for a
+                // cycle of one component.
+                return Side::NotSeparating;
+            }
+        }
+    }
+}
+
+/// The minimum cycle basis, or `None` when a component of the network is not a cellular
+/// sphere (a torus, or faces that do not tile the sphere).
+pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
+    let nv = net.vertices();
+    let nf = faces.faces.len();
+    let dim = cycle_space_dimension(net);
+    // Components, and per component V − E + F = 2.
+    let mut uf = petgraph::unionfind::UnionFind::<u32>::new(nv.max(1));
+    for c in &net.contacts {
+        uf.union(c.a, c.b);
+    }
+    let mut euler = vec![0i64; nv];
+    for v in 0..nv as u32 {
+        if net.degree(v) > 0 {
+            euler[uf.find(v) as usize] += 1;
+        }
+    }
+    for c in &net.contacts {
+        euler[uf.find(c.a) as usize] -= 1;
+    }
+    // The dropped face of each component: a longest walk, the lowest index among ties.
+    let mut longest = vec![NONE; nv];
+    for (f, w) in faces.faces.iter().enumerate() {
+        let Some(e) = w.contacts.first() else {
+            continue;
+        };
+        let r = uf.find(net.contacts[e.idx()].a) as usize;
+        euler[r] += 1;
+        if longest[r] == NONE || w.len() > faces.faces[longest[r] as usize].len() {
+            longest[r] = f as u32;
+        }
+    }
+    for v in 0..nv as u32 {
+        if net.degree(v) > 0 && uf.find(v) == v && euler[v as usize] != 2 {
+            return None;
+        }
+    }
+    let mut dropped = vec![false; nf];
+    let mut n_dropped = 0;
+    for &f in longest.iter().filter(|&&f| f != NONE) {
+        dropped[f as usize] = true;
+        n_dropped += 1;
+    }
+    let coordinates = faces.faces.iter().filter(|w| !w.is_empty()).count() - n_dropped;
+    if coordinates != dim {
+        return None;
+    }
+    // Keys: the faces in processing order (walk length, then index).
+    let mut order: Vec<u32> = (0..nf as u32).collect();
+    order.sort_by_key(|&f| (faces.faces[f as usize].len(), f));
+    let mut key = vec![0u32; nf];
+    for (i, &f) in order.iter().enumerate() {
+        key[f as usize] = i as u32;
+    }
+    // A face is an item when its walk is one simple cycle (a degenerate face's pieces are
+    // Horton candidates); `processed` faces are in the span of the items tested so far.
+    let simple: Vec<bool> = (0..nf)
+        .map(|f| faces.cycles[f].len() == 1 && !faces.faces[f].is_degenerate())
+        .collect();
+    let mut processed = vec![false; nf];
+    let mut rows = Rows {
+        rows: Vec::new(),
+        pivot: vec![NONE; nf],
+        scratch: Vec::new(),
+    };
+    let mut sides = Sides {
+        mark: vec![u64::MAX; nf],
+        queues: [Vec::new(), Vec::new()],
+    };
+    let mut on_cycle = vec![u64::MAX; net.k()];
+    let mut t: u64 = 0;
+    let mut bfs = Bfs::new(nv);
+    // Roots in order, each searching the graph without the roots before it: the boundary
+    // bodies (high degree) first, then the grains.
+    let roots: Vec<u32> = (net.g as u32..nv as u32)
+        .chain(0..net.g as u32)
+        .filter(|&v| net.degree(v) > 0)
+        .collect();
+    let mut rank = vec![u32::MAX; nv];
+    for (i, &v) in roots.iter().enumerate() {
+        rank[v as usize] = i as u32;
+    }
+    let mut cycles = Vec::with_capacity(dim);
+    let mut tested = 0;
+    let mut next_face = 0;
+    let mut len = 1usize;
+    while cycles.len() < dim && len <= 2 * nv + 1 {
+        len += 1;
+        // The faces of this length.
+        while next_face < nf && faces.faces[order[next_face] as usize].len() <= len {
+            let f = order[next_face] as usize;
+            next_face += 1;
+            if dropped[f] || !simple[f] {
+                continue;
+            }
+            tested += 1;
+            processed[f] = true;
+            if rows.insert(vec![key[f]]) {
+                cycles.push(faces.cycles[f][0].clone());
+            }
+        }
+        if cycles.len() == dim {
+            break;
+        }
+        // Horton's candidates of this length: root v, tree paths to the ends of a contact.
+        let depth = (len / 2) as u32;
+        for &v in &roots {
+            let r = rank[v as usize];
+            bfs.run_within(net, v, depth, |y| rank[y as usize] >= r);
+            for i in 0..bfs.order.len() {
+                let x = bfs.order[i];
+                for &(y, c) in net.around(x) {
+                    let con = &net.contacts[c.idx()];
+                    if con.a != x || bfs.dist[y as usize] == UNSEEN {
+                        continue;
+                    }
+                    if bfs.parent[x as usize] == c.0 || bfs.parent[y as usize] == c.0 {
+                        continue;
+                    }
+                    if bfs.branch[x as usize] == bfs.branch[y as usize] {
+                        continue;
+                    }
+                    if (bfs.dist[x as usize] + bfs.dist[y as usize] + 1) as usize != len {
+                        continue;
+                    }
+                    tested += 1;
+                    t += 1;
+                    on_cycle[c.idx()] = t;
+                    for end in [x, y] {
+                        let mut z = end;
+                        while bfs.parent[z as usize] != UNSEEN {
+                            let e = bfs.parent[z as usize];
+                            on_cycle[e as usize] = t;
+                            let ce = &net.contacts[e as usize];
+                            z = if ce.a == z { ce.b } else { ce.a };
+                        }
+                    }
+                    let s = match sides.fill(faces, &dropped, &on_cycle, c.0, t) {
+                        Side::Faces(s) => s,
+                        Side::NotSeparating => return None,
+                    };
+                    let side = &sides.queues[s];
+                    if side.iter().all(|&f| processed[f as usize]) {
+                        continue;
+                    }
+                    let mut vector: Vec<u32> = side.iter().map(|&f| key[f as usize]).collect();
+                    vector.sort_unstable();
+                    if rows.insert(vector) {
+                        cycles.push(candidate(net, &bfs, c.0));
+                        if cycles.len() == dim {
+                            break;
+                        }
+                    }
+                }
+                if cycles.len() == dim {
+                    break;
+                }
+            }
+            if cycles.len() == dim {
+                break;
+            }
+        }
+    }
+    Some(Mcb {
+        cycles,
+        dimension: dim,
+        tested,
+    })
+}
