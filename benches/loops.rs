@@ -1,13 +1,16 @@
 //! Faces and minimum cycle bases at 10³ … 10⁶ grains (`cargo bench --bench loops`).
 //! Targets (one core): faces of 1681 grains under 2 ms, near-linear growth; a minimum cycle
-//! basis of 1681 grains under 50 ms. The minimum cycle bases grow faster than linearly (Horton's
-//! elimination and the dual's flows), so they are benchmarked to 10⁵ grains.
+//! basis of 1681 grains under 50 ms. Horton's and the planar basis grow faster than linearly
+//! (Horton's dense elimination, the dual's flows), so they are benchmarked to 10⁴ grains; the
+//! local method (Horton's candidates in face coordinates) to 10⁶.
 
 mod common;
 
 use divan::Bencher;
 use hyperstat::contact::{self, ContactNetwork, ContactParams};
-use hyperstat::loops::{faces::faces, horton::horton, planar_mcb::planar_mcb};
+use hyperstat::loops::{
+    faces::faces, horton::horton, local_mcb::local_mcb, planar_mcb::planar_mcb,
+};
 
 fn main() {
     divan::main();
@@ -37,4 +40,11 @@ fn mcb_planar(bencher: Bencher, n: usize) {
     let (p, network) = net(n);
     let f = faces(p, &network);
     bencher.bench(|| planar_mcb(&network, &f));
+}
+
+#[divan::bench(args = [1_000, 1_681, 10_000, 100_000, 1_000_000], sample_count = 3, sample_size = 1)]
+fn mcb_local(bencher: Bencher, n: usize) {
+    let (p, network) = net(n);
+    let f = faces(p, &network);
+    bencher.bench(|| local_mcb(&network, &f).expect("a box packing"));
 }

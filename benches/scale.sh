@@ -5,7 +5,8 @@
 #   bash benches/scale.sh [DIR] [SIZES] [LIMIT_S]      (defaults: out/scale "10000 100000 1000000" 900)
 # Stages: contacts+faces+Euler (--no-theorems); exact theorems (the default: rank of A3, the
 # augmented k x k rank mod p, the drop relation, single loops); minimum cycle basis (--loops mcb,
-# Horton); forces (--forces: the tangential and normal solves, no cone). inner_ms: the report's
+# Horton, up to MCB_MAX grains; mcb-local: --mcb-method local at every size, and where both ran,
+# whether their length histograms agree); forces (--forces: the tangential and normal solves, no cone). inner_ms: the report's
 # own time of the augmented rank (theorems) or of the basis (mcb).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -23,15 +24,17 @@ for n in $SIZES; do
   /usr/bin/time -f "%e %M" -o "$DIR/t.txt" $B generate --grains "$n" --out "$g" > /dev/null
   read -r wall rss < "$DIR/t.txt"
   echo "$n,generate,ok,$wall,$((rss / 1024))," >> "$DIR/scale.csv"
-  for stage in faces theorems mcb forces; do
+  for stage in faces theorems mcb mcb-local forces; do
     case $stage in
       faces) args=(--no-theorems) ;;
       theorems) args=() ;;
       mcb) args=(--loops mcb --no-theorems) ;;
+      mcb-local) args=(--loops mcb --mcb-method local --no-theorems) ;;
       forces) args=(--forces --no-theorems) ;;
     esac
     if [ "$stage" = mcb ] && [ "$n" -gt "$MCB_MAX" ]; then
       echo "$n,mcb,not run (above MCB_MAX=$MCB_MAX),,," >> "$DIR/scale.csv"
+      rm -f "$DIR/r-$n-mcb.json"
       continue
     fi
     r="$DIR/r-$n-$stage.json"
@@ -49,8 +52,15 @@ import json, sys
 d = json.load(open('$r'))
 s = '$stage'
 if s == 'theorems': print(round(d['theorems']['time_ms']['augmented_rank']))
-elif s == 'mcb': print(round(sum(d['mcb']['time_ms'].values())))
+elif s.startswith('mcb'): print(round(sum(d['mcb']['time_ms'].values())))
 else: print('')")
+    fi
+    if [ "$stage" = mcb-local ] && [ -s "$DIR/r-$n-mcb.json" ] && [ -s "$r" ]; then
+      status="$status; $(python3 -c "
+import json
+a = json.load(open('$DIR/r-$n-mcb.json'))['mcb']['stats']['histogram']
+b = json.load(open('$r'))['mcb']['stats']['histogram']
+print('same lengths as Horton' if a == b else 'LENGTHS DIFFER FROM HORTON')")"
     fi
     echo "$n,$stage,$status,$wall,$((rss / 1024)),$inner" >> "$DIR/scale.csv"
     echo "$n $stage: $status, $wall s, $((rss / 1024)) MB" >&2

@@ -67,6 +67,11 @@ impl IntMatrix {
     /// Row echelon form modulo `field.p`, columns eliminated in `order` (a permutation of the
     /// columns; `None`: natural order).
     pub fn echelon(&self, field: Field, order: Option<&[u32]>) -> Echelon {
+        self.echelon_with(field, order, DENSE_FROM)
+    }
+
+    /// [`IntMatrix::echelon`] with the merge/dense threshold given (tests compare the two).
+    fn echelon_with(&self, field: Field, order: Option<&[u32]>, dense_from: usize) -> Echelon {
         let n = self.ncols;
         let order: Vec<u32> = order.map_or_else(|| (0..n as u32).collect(), <[u32]>::to_vec);
         assert_eq!(order.len(), n, "column order must be a permutation");
@@ -102,7 +107,7 @@ impl IntMatrix {
             origin: Vec::new(),
             fill: 0,
         };
-        let mut scratch = Vec::new();
+        let mut scratch = Scratch::new(n, dense_from);
         for (_, i, v) in input {
             if !e.insert(v, &mut scratch) {
                 e.dependent.push(i);
@@ -136,7 +141,7 @@ impl IntMatrix {
             origin: Vec::new(),
             fill: 0,
         };
-        let mut scratch = Vec::new();
+        let mut scratch = Scratch::new(n, DENSE_FROM);
         let mut kept = Vec::with_capacity(self.rows.len());
         for (i, r) in self.rows.iter().enumerate() {
             let mut v: Vec<(u32, u64)> = r
@@ -154,6 +159,91 @@ impl IntMatrix {
             kept.push(ok);
         }
         (kept, e)
+    }
+}
+
+/// Vector length from which [`Echelon::insert`] switches from merging to a dense accumulator.
+const DENSE_FROM: usize = 32;
+
+/// Work space of the reduction: the merge buffer, and the dense accumulator (values, stamps,
+/// the set of positions touched).
+struct Scratch {
+    dense_from: usize,
+    merged: Vec<(u32, u64)>,
+    acc: Vec<u64>,
+    mark: Vec<u32>,
+    stamp: u32,
+    touched: PositionSet,
+}
+
+impl Scratch {
+    fn new(n: usize, dense_from: usize) -> Self {
+        Scratch {
+            dense_from,
+            merged: Vec::new(),
+            acc: vec![0; n],
+            mark: vec![0; n],
+            stamp: 0,
+            touched: PositionSet::new(n),
+        }
+    }
+}
+
+/// A set of positions with "take the smallest at or after": a two-level bitset (a bit per
+/// position, and a bit per nonzero word), so that finding the next position skips 4096
+/// positions per word read at the upper level.
+struct PositionSet {
+    words: Vec<u64>,
+    upper: Vec<u64>,
+}
+
+impl PositionSet {
+    fn new(n: usize) -> Self {
+        let w = n.div_ceil(64);
+        PositionSet {
+            words: vec![0; w],
+            upper: vec![0; w.div_ceil(64)],
+        }
+    }
+
+    #[inline]
+    fn insert(&mut self, q: u32) {
+        let w = (q >> 6) as usize;
+        self.words[w] |= 1 << (q & 63);
+        self.upper[w >> 6] |= 1 << (w & 63);
+    }
+
+    /// Remove and return the smallest position ≥ `from`.
+    fn take_from(&mut self, from: u32) -> Option<u32> {
+        let mut w = (from >> 6) as usize;
+        if w >= self.words.len() {
+            return None;
+        }
+        let mut word = self.words[w] & (u64::MAX << (from & 63));
+        if word == 0 {
+            // The next nonzero word after w, from the upper level.
+            let next = w + 1;
+            let mut u = next >> 6;
+            if u >= self.upper.len() {
+                return None;
+            }
+            let mut bits = self.upper[u] & (u64::MAX << (next & 63));
+            while bits == 0 {
+                u += 1;
+                if u >= self.upper.len() {
+                    return None;
+                }
+                bits = self.upper[u];
+            }
+            w = (u << 6) | bits.trailing_zeros() as usize;
+            word = self.words[w];
+        }
+        let b = word.trailing_zeros();
+        self.words[w] &= !(1 << b);
+        if self.words[w] == 0 {
+            self.upper[w >> 6] &= !(1 << (w & 63));
+        }
+        Some(((w as u32) << 6) | b)
     }
 }
 
@@ -181,43 +271,100 @@ impl Echelon {
         self.rows.len()
     }
 
-    fn insert(&mut self, mut v: Vec<(u32, u64)>, scratch: &mut Vec<(u32, u64)>) -> bool {
+    /// Reduce `v` (sorted by position) against the stored rows; store it if it is independent.
+    /// Short vectors are reduced by merging sorted lists; once one grows past [`DENSE_FROM`]
+    /// entries (a separator's rows under nested dissection), by scattering into a dense
+    /// accumulator with a heap of the positions touched, so that each step costs the stored
+    /// row's length instead of both lengths.
+    fn insert(&mut self, mut v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
         let f = self.field;
         while let Some(&(p, lead)) = v.first() {
             let r = self.pivot[p as usize];
             if r == u32::MAX {
-                let inv = f.inv(lead);
-                for e in v.iter_mut() {
-                    e.1 = f.mul(e.1, inv);
-                }
-                self.pivot[p as usize] = self.rows.len() as u32;
-                self.fill += v.len();
-                self.rows.push(v);
+                self.store(p, lead, v);
                 return true;
+            }
+            if v.len() > s.dense_from {
+                return self.insert_dense(v, s);
             }
             // v ← v − lead · row (the row's leading entry is 1).
             let row = &self.rows[r as usize];
-            scratch.clear();
+            let out = &mut s.merged;
+            out.clear();
             let (mut a, mut b) = (1usize, 1usize);
             while a < v.len() || b < row.len() {
                 let ca = v.get(a).map_or(u32::MAX, |e| e.0);
                 let cb = row.get(b).map_or(u32::MAX, |e| e.0);
                 if ca < cb {
-                    scratch.push(v[a]);
+                    out.push(v[a]);
                     a += 1;
                 } else if cb < ca {
-                    scratch.push((cb, f.neg(f.mul(lead, row[b].1))));
+                    out.push((cb, f.neg(f.mul(lead, row[b].1))));
                     b += 1;
                 } else {
                     let x = f.sub(v[a].1, f.mul(lead, row[b].1));
                     if x != 0 {
-                        scratch.push((ca, x));
+                        out.push((ca, x));
                     }
                     a += 1;
                     b += 1;
                 }
             }
-            std::mem::swap(&mut v, scratch);
+            std::mem::swap(&mut v, out);
+        }
+        false
+    }
+
+    /// Store `v` (leading entry `lead` at position `p`), scaled to a leading 1.
+    fn store(&mut self, p: u32, lead: u64, mut v: Vec<(u32, u64)>) {
+        let inv = self.field.inv(lead);
+        for e in v.iter_mut() {
+            e.1 = self.field.mul(e.1, inv);
+        }
+        self.pivot[p as usize] = self.rows.len() as u32;
+        self.fill += v.len();
+        self.rows.push(v);
+    }
+
+    /// [`Echelon::insert`] with a dense accumulator: the same arithmetic in the same order.
+    fn insert_dense(&mut self, v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
+        let f = self.field;
+        s.stamp += 1;
+        let stamp = s.stamp;
+        for &(q, x) in &v {
+            s.acc[q as usize] = x;
+            s.mark[q as usize] = stamp;
+            s.touched.insert(q);
+        }
+        let mut from = v[0].0;
+        while let Some(p) = s.touched.take_from(from) {
+            from = p;
+            let lead = s.acc[p as usize];
+            if lead == 0 {
+                continue;
+            }
+            let r = self.pivot[p as usize];
+            if r == u32::MAX {
+                let mut out = Vec::new();
+                out.push((p, lead));
+                while let Some(q) = s.touched.take_from(from) {
+                    from = q;
+                    let x = s.acc[q as usize];
+                    if x != 0 {
+                        out.push((q, x));
+                    }
+                }
+                self.store(p, lead, out);
+                return true;
+            }
+            for &(c, y) in &self.rows[r as usize][1..] {
+                if s.mark[c as usize] != stamp {
+                    s.mark[c as usize] = stamp;
+                    s.acc[c as usize] = 0;
+                    s.touched.insert(c);
+                }
+                s.acc[c as usize] = f.sub(s.acc[c as usize], f.mul(lead, y));
+            }
         }
         false
     }
@@ -364,6 +511,56 @@ mod tests {
             rank += 1;
         }
         rank
+    }
+
+    #[test]
+    fn dense_accumulator_gives_the_same_echelon_as_merging() {
+        // Long rows (up to 300 entries) so that the dense path runs; some rows are sums of
+        // others (dependent). Same arithmetic in the same order: identical stored rows.
+        let mut rng = crate::rng::Rng::new(5);
+        let f = Field::new(P61);
+        for _ in 0..6 {
+            let n = 200 + rng.below(400) as usize;
+            let mut rows: Vec<Vec<(u32, i64)>> = Vec::new();
+            for i in 0..n {
+                if i > 10 && rng.below(8) == 0 {
+                    // a dependent row: the sum of two earlier ones
+                    let (a, b) = (rng.below(i as u64) as usize, rng.below(i as u64) as usize);
+                    let mut d = std::collections::BTreeMap::new();
+                    for &(c, x) in rows[a].iter().chain(&rows[b]) {
+                        *d.entry(c).or_insert(0i64) += x;
+                    }
+                    rows.push(d.into_iter().filter(|(_, x)| *x != 0).collect());
+                    continue;
+                }
+                let len = 1 + rng.below(300) as usize;
+                let mut cols: Vec<u32> = (0..len).map(|_| rng.below(n as u64) as u32).collect();
+                cols.sort_unstable();
+                cols.dedup();
+                rows.push(
+                    cols.into_iter()
+                        .map(|c| (c, [1, -1, 2, 3][rng.below(4) as usize]))
+                        .collect(),
+                );
+            }
+            let m = IntMatrix { ncols: n, rows };
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            order.reverse();
+            let a = m.echelon_with(f, Some(&order), usize::MAX);
+            let b = m.echelon_with(f, Some(&order), 8);
+            assert_eq!(a.rows, b.rows);
+            assert_eq!(a.dependent, b.dependent);
+            assert!(!a.dependent.is_empty());
+            for free in b.free_columns() {
+                let x = b.kernel_vector(free).unwrap();
+                for r in &m.rows {
+                    let s = r.iter().fold(0u64, |s, &(c, v)| {
+                        f.add(s, f.mul(f.from_i64(v), x[c as usize]))
+                    });
+                    assert_eq!(s, 0);
+                }
+            }
+        }
     }
 
     #[test]

@@ -16,11 +16,19 @@
 //!   longer face reach the elimination;
 //! - the basis is complete once every face but `o` is processed, so no candidate is longer than
 //!   the second-longest face of each component (`o` is chosen as a longest face), and the BFS
-//!   balls stay small.
+//!   balls stay small;
+//! - the roots are taken in an order (the boundary bodies first, then the grains) and each root's
+//!   BFS tree spans only the vertices not before it. Every cycle `C` is a sum of candidates of
+//!   length ≤ |C| and cycles shorter than `C` for any root `x` on `C` whose search graph holds
+//!   `C` (telescope `C` over its edges with the tree paths from `x`: each term is a closed walk
+//!   of length d(x, a) + d(x, b) + 1 ≤ |C|), and `C` lies in the search graph of its first vertex
+//!   in the order; by induction on length the candidates span every cycle with no longer ones,
+//!   so the greedy over them is a minimum basis. Without this the wall vertex (degree ~ the
+//!   perimeter) would put a ball of the whole boundary layer into the search of every grain near
+//!   a wall (6.1 s instead of 22 s at 10⁶ grains).
 //!
-//! The candidate set holds Horton's, so the result is a minimum cycle basis (the same length
-//! multiset as [`super::horton::horton`]; ties may pick other cycles, and this method prefers
-//! faces). The flood fill is interleaved between the two sides of `C` so that it costs twice
+//! The result is a minimum cycle basis (the same length multiset as [`super::horton::horton`];
+//! ties may pick other cycles, and this method prefers faces). The flood fill is interleaved between the two sides of `C` so that it costs twice
 //! the smaller side. Not for a torus (a non-contractible cycle has no sides): [`local_mcb`]
 //! returns `None` when a component is not a cellular sphere.
 //!
@@ -100,14 +108,7 @@ enum Side {
 impl Sides {
     /// Fill from the two faces of contact `c` without crossing the contacts marked `t` in
     /// `on_cycle`. Returns which queue holds the side without a dropped face.
-    fn fill(
-        &mut self,
-        faces: &Faces,
-        dropped: &[bool],
-        on_cycle: &[u64],
-        c: u32,
-        t: u64,
-    ) -> Side {
+    fn fill(&mut self, faces: &Faces, dropped: &[bool], on_cycle: &[u64], c: u32, t: u64) -> Side {
         let start = faces.sides[c as usize];
         if start[0] == start[1] {
             return Side::NotSeparating;
