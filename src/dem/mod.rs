@@ -94,6 +94,10 @@ struct Scratch {
     /// Pairs with p.j == g are `j_pairs[j_start[g]..j_start[g + 1]]`, increasing.
     j_start: Vec<u32>,
     j_pairs: Vec<u32>,
+    /// Per grain: whether any of its wall slots holds a contact (the serial path's shortcut;
+    /// valid while `wall_any_valid`, which the parallel path clears).
+    wall_any: Vec<bool>,
+    wall_any_valid: bool,
     /// Bit k set when team member k computed pair forces since the last [`State::take_workers`].
     workers: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
@@ -358,7 +362,17 @@ impl State {
             f[i] = [m * g * gs, -m * g * gc];
             tq[i] = 0.0;
         }
-        for p in self.pairs.iter_mut() {
+        let np = self.pairs.len();
+        for k in 0..np {
+            // The grains j of the pairs ahead are anywhere in memory: ask for them early (no
+            // effect on the arithmetic).
+            if let Some(q) = self.pairs.get(k + PREFETCH_AHEAD) {
+                let j = q.j as usize;
+                prefetch(&x[j]);
+                prefetch(&v[j]);
+                prefetch(&f[j]);
+            }
+            let p = &mut self.pairs[k];
             let o = pair_force(law, p, x, v, w, r);
             if o.touching {
                 let (i, j) = (p.i as usize, p.j as usize);
@@ -370,8 +384,23 @@ impl State {
                 tq[j] += o.t[1];
             }
         }
-        for (i, slots) in self.walls.iter_mut().enumerate() {
-            wall_forces(law, i, slots, x, v, w, r, self.width, &mut f[i], &mut tq[i]);
+        // Walls: a grain clear of all three walls with no wall history does nothing, and is
+        // known so from `wall_any` without reading its wall slots (less memory traffic).
+        let sc = &mut self.scratch;
+        if !sc.wall_any_valid || sc.wall_any.len() != n {
+            sc.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
+            sc.wall_any_valid = true;
+        }
+        let width = self.width;
+        for i in 0..n {
+            let (xi, ri) = (x[i], r[i]);
+            let clear = xi[0] - ri >= 0.0 && width - xi[0] - ri >= 0.0 && xi[1] - ri >= 0.0;
+            if clear && !sc.wall_any[i] {
+                continue;
+            }
+            let slots = &mut self.walls[i];
+            wall_forces(law, i, slots, x, v, w, r, width, &mut f[i], &mut tq[i]);
+            sc.wall_any[i] = slots.iter().any(|w| w.2);
         }
     }
 
@@ -386,6 +415,7 @@ impl State {
         if !self.scratch.valid {
             self.refresh_scratch();
         }
+        self.scratch.wall_any_valid = false;
         let t = self.threads;
         let team = team::team(t);
         let g = self.params.gravity;
@@ -726,6 +756,24 @@ pub(crate) fn touch(
     p.last = [pf.f_n, pf.f_t, pf.m];
     p.touching = true;
     Some((pf, d))
+}
+
+/// How many pairs ahead the serial force loop prefetches the second grain's data.
+const PREFETCH_AHEAD: usize = 16;
+
+/// A hint to bring `t`'s cache line in (x86-64; nothing elsewhere).
+#[inline(always)]
+fn prefetch<T>(t: &T) {
+    // SAFETY: a prefetch reads nothing architecturally (it cannot fault) and SSE is part of
+    // the x86-64 baseline.
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(
+            (t as *const T).cast::<i8>(),
+        )
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = t;
 }
 
 /// The force of one pair on its grain i, updating the pair's history (see [`force`]).
