@@ -28,7 +28,8 @@ fn setup(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);
     let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
     bencher.bench_local(|| {
-        let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap()
+        let polytope::Built::Ready(p) =
+            polytope::build(&pr.network, &sys, case.1, None, None).unwrap()
         else {
             panic!("not sampleable")
         };
@@ -41,7 +42,7 @@ fn setup(bencher: Bencher, case: (&str, f64)) {
 fn sweeps(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);
     let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
-    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None).unwrap()
+    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None, None).unwrap()
     else {
         panic!("not sampleable")
     };

@@ -187,11 +187,13 @@ def ensemble(
     total_fn: Optional[float] = None,
     out: Optional[Union[str, "_os.PathLike[str]"]] = None,
     progress: Any = None,
+    mu_roll: Optional[float] = None,
 ) -> dict:
     """``hyperstat ensemble``: uniform samples of every force network the contact network admits.
 
     Returns ``summary`` (the dict of summary.json), ``contacts`` (the ``A-B`` column names),
-    and, when sampled, ``forces`` (chains × samples × 2k: f_n then f_t), ``observables`` (with
+    and, when sampled, ``forces`` (chains × samples × 2k: f_n then f_t; 3k with ``mu_roll``:
+    then the rolling moments M, |M| ≤ μ_r R_eff f_n), ``observables`` (with
     ``observable_names``) and ``loop_sums`` (α of every loop, then β of every even loop).
     ``out`` also writes the command line's files there.
     """
@@ -210,6 +212,7 @@ def ensemble(
         total_fn=total_fn,
         out=out,
         progress=_progress(progress),
+        mu_roll=mu_roll,
     )
     d["summary"] = _json.loads(d.pop("summary_json"))
     return d

@@ -88,6 +88,7 @@ class Packing:
         pressure: Optional[float] = None,
         allow_disconnected: bool = False,
         method: str = "sparse-lu",
+        cone_time_limit: float = 20.0,
     ) -> Report:
         """``hyperstat analyze`` with the same options (snake case); the GIL is released."""
 
@@ -202,4 +203,5 @@ def ensemble(
     total_fn: Optional[float] = None,
     out: Optional[_Path] = None,
     progress: Optional[Callable[[str], Any]] = None,
+    mu_roll: Optional[float] = None,
 ) -> dict[str, Any]: ...

@@ -55,6 +55,7 @@ pub const ANALYZE_KEYS: &[&str] = &[
     "pressure",
     "allow_disconnected",
     "method",
+    "cone_time_limit",
 ];
 
 fn named<T: serde::de::DeserializeOwned>(
@@ -107,6 +108,7 @@ pub fn analyze_params(kw: Option<&Bound<'_, PyDict>>) -> PyResult<AnalyzeParams>
                 "method" => {
                     p.solve.method = named(&key, &v, hyperstat::solve::Method::NAMES)?;
                 }
+                "cone_time_limit" => p.cone.time_limit = v.extract().map_err(bad)?,
                 _ => {
                     return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                         "analyze() got an unexpected keyword argument '{key}' (known: {})",
@@ -543,7 +545,7 @@ pub fn sweep(
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
 #[pyfunction]
-#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None))]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble<'py>(
     py: Python<'py>,
@@ -559,10 +561,12 @@ pub fn ensemble<'py>(
     total_fn: Option<f64>,
     out: Option<PathBuf>,
     progress: Option<Py<PyAny>>,
+    mu_roll: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hyperstat::ensemble::{self as ens, EnsembleParams};
     let mut p = EnsembleParams::new(mu);
     p.total_fn = total_fn;
+    p.mu_roll = mu_roll;
     p.samples = samples;
     p.chains = chains;
     p.thin = thin;

@@ -97,3 +97,17 @@ def test_progress_true_prints_lines_without_tqdm(capsys):
     else:
         hyperstat.settle(60, max_steps=10000, max_time=0.0, every=5000, progress=True)
         assert "it" in capsys.readouterr().err
+
+
+def test_ensemble_with_moments_has_a_moment_per_contact(root):
+    f = root / "fixtures/periodic/torus-500.json"
+    got = hyperstat.ensemble(f, 0.1, mu_roll=0.05, samples=5, chains=2, burn=2, seed=3)
+    s = got["summary"]
+    k, g = s["contacts"], s["grains"]
+    assert s["params"]["mu_roll"] == 0.05
+    assert s["dimension"] == 3 * k - 3 * g + 1
+    assert got["forces"].shape == (2, 5, 3 * k)
+    m = got["forces"][..., 2 * k:]
+    assert np.abs(m).max() > 0.0
+    with pytest.raises(hyperstat.InputError, match="mu-roll"):
+        hyperstat.ensemble(f, 0.1, mu_roll=-1.0, samples=5, chains=2)

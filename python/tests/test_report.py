@@ -154,3 +154,18 @@ def test_loop_sums_of_file_forces_match_the_report(root):
     if (~odd).any():
         assert np.isclose(s["beta"][~odd].mean(), d["loop_sums"]["from_ft"]["beta_even"])
     assert hyperstat.read(root / "fixtures/triangle.json").analyze().loop_sums is None
+
+
+def test_local_mcb_has_hortons_lengths(root):
+    p = hyperstat.read(root / "fixtures/dense-1681.json")
+    a = p.analyze(loops="mcb", mcb_method="local", theorems=False).to_dict()["mcb"]
+    b = p.analyze(loops="mcb", mcb_method="horton", theorems=False).to_dict()["mcb"]
+    assert a["complete"] and a["method"] == "local"
+    assert a["stats"]["histogram"] == b["stats"]["histogram"]
+    assert "local" in a["time_ms"]
+
+
+def test_cone_time_limit_reaches_clarabel(root):
+    p = hyperstat.read(root / "fixtures/dense-200.json")
+    c = p.analyze(mu=1.0, theorems=False, cone_time_limit=1e-6).to_dict()["forces"]["cone"]
+    assert c["status"] == "MaxTime"

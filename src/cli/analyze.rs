@@ -33,6 +33,10 @@ pub struct Args {
     /// Also bisect for the smallest μ_r at --mu.
     #[arg(long)]
     pub mu_roll_min: bool,
+    /// Time limit of each Clarabel solve of the cone check, in seconds (past it the verdict is
+    /// `NumericalTrouble (Clarabel MaxTime)`; Clarabel checks it between iterations).
+    #[arg(long, value_name = "S", default_value_t = 20.0)]
+    pub cone_time_limit: f64,
     /// Pressure of a torus in N/m (2D: force per length), which sets the scale of its forces (default: the file's forces', else 1 N/m).
     #[arg(long, value_name = "P")]
     pub pressure: Option<f64>,
@@ -48,7 +52,7 @@ pub struct Args {
     /// Loops to report: faces, the minimum cycle basis (mcb), or both.
     #[arg(long, value_parser = super::named::<LoopsMode>(LoopsMode::NAMES), default_value = "faces")]
     pub loops: LoopsMode,
-    /// Minimum-cycle-basis algorithm: horton, planar (Gomory–Hu of the dual), or check (both, compared).
+    /// Minimum-cycle-basis algorithm: horton, planar (Gomory–Hu of the dual), local (Horton's candidates in face coordinates: the fast one for large boxes), or check (all, compared).
     #[arg(long, value_parser = super::named::<McbMethod>(McbMethod::NAMES), default_value = "horton")]
     pub mcb_method: McbMethod,
     /// Skip the exact theorem checks (rank of A₃, augmented system, single-loop determinants).
@@ -192,7 +196,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             method: a.method,
             ..Default::default()
         },
-        cone: Default::default(),
+        cone: hyperstat::solve::cone::ConeParams {
+            time_limit: a.cone_time_limit,
+            ..Default::default()
+        },
     };
     params.validate()?;
     if a.frames.is_some() || a.series.is_some() || a.resume || a.jobs != 1 {

@@ -16,7 +16,8 @@ pub struct Args {
     /// Friction coefficient of the cone (> 0).
     #[arg(long)]
     pub mu: f64,
-    /// Rolling friction: not modelled by the ensemble yet (refused).
+    /// Rolling friction μ_r: model the contact moments, |M| ≤ μ_r R_eff f_n (3k unknowns; the
+    /// moments are written to forces.csv as `m:A-B`).
     #[arg(long)]
     pub mu_roll: Option<f64>,
     /// Fix the total normal force Σ f_n (N): the bound a box's unbounded set needs.
@@ -55,14 +56,10 @@ pub struct Args {
 
 /// Run `ensemble`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    if a.mu_roll.is_some() {
-        anyhow::bail!(
-            "--mu-roll: the ensemble does not model rolling moments yet (the rigid model only)"
-        );
-    }
     let (packing, _) = load(a.file.as_ref(), None, &read_options(&a.input))?;
     let mut p = EnsembleParams::new(a.mu);
     p.total_fn = a.total_fn;
+    p.mu_roll = a.mu_roll;
     p.samples = a.samples;
     p.chains = a.chains;
     p.thin = a.thin;
@@ -95,9 +92,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     match s.status.as_str() {
         "sampled" => {
             outln!(
-                "{}: dimension {} (2k − 3g = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3}, checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
+                "{}: dimension {} ({} = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3}, checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
                 pr.packing.source,
                 s.dimension,
+                if s.params.mu_roll.is_some() { "with moments 3k − 3g" } else { "2k − 3g" },
                 s.dimension_expected,
                 s.chains,
                 s.samples,

@@ -42,11 +42,9 @@ pub struct Rounded {
 
 /// S N: the slack directions of the orthonormal null basis.
 fn slack_dirs(p: &Polytope, n: &Mat<f64>) -> Mat<f64> {
-    let (k, d) = (p.k, n.ncols());
-    Mat::from_fn(2 * k, d, |i, j| {
-        let c = i / 2;
-        let sgn = if i % 2 == 0 { -1.0 } else { 1.0 };
-        p.mu * n[(c, j)] + sgn * n[(k + c, j)]
+    Mat::from_fn(p.ineq.len(), n.ncols(), |i, j| {
+        let [(a, u), (b, v)] = p.ineq[i];
+        u * n[(a, j)] + v * n[(b, j)]
     })
 }
 
@@ -280,7 +278,7 @@ impl Chain {
 
 #[cfg(test)]
 mod tests {
-    use super::super::polytope::{from_parts, Built};
+    use super::super::polytope::{from_parts, from_parts_with, Built};
     use super::*;
 
     fn draws(b: Built, chains: u64, n: usize, thin: usize, seed: u64) -> Vec<Vec<f64>> {
@@ -335,6 +333,42 @@ mod tests {
         let e = n / 10.0;
         let chi2: f64 = h.iter().map(|&o| (o as f64 - e).powi(2) / e).sum();
         assert!(chi2 < 27.88, "χ² = {chi2}, {h:?}");
+    }
+
+    /// One contact with f_n = 1, μ = 0.5 and rolling friction μ_r = 0.2: the set is the
+    /// rectangle f_t ∈ [−0.5, 0.5] × m ∈ [−0.2, 0.2] (two dimensions). Uniform on it, f_t and m
+    /// are independent: P(f_t > 0.25) = P(m > 0.1) = 1/4, so the 2 × 2 cells hold 9/16, 3/16,
+    /// 3/16, 1/16 (χ², 3 degrees of freedom, critical value 16.27 at 10⁻³; fixed seed); the
+    /// variance of m is μ_r²/3; every draw is in both cones.
+    #[test]
+    fn a_rolling_rectangle_is_sampled_uniformly() {
+        let x = draws(
+            from_parts_with(1, 0.5, Some(0.2), vec![(0, 0, 1.0)], vec![1.0], 1.0),
+            4,
+            2000,
+            3,
+            17,
+        );
+        let n = x.len() as f64;
+        let mut h = [0usize; 4];
+        for v in &x {
+            assert_eq!(v.len(), 3);
+            assert!(v[1].abs() <= 0.5 * v[0] + 1e-12 && v[2].abs() <= 0.2 * v[0] + 1e-12);
+            h[usize::from(v[1] > 0.25) * 2 + usize::from(v[2] > 0.1)] += 1;
+        }
+        let p = [9.0 / 16.0, 3.0 / 16.0, 3.0 / 16.0, 1.0 / 16.0];
+        let chi2: f64 = h
+            .iter()
+            .zip(p)
+            .map(|(&o, p)| (o as f64 - n * p).powi(2) / (n * p))
+            .sum();
+        assert!(chi2 < 16.27, "χ² = {chi2}, {h:?}");
+        let m: Vec<f64> = x.iter().map(|v| v[2]).collect();
+        let mean = m.iter().sum::<f64>() / n;
+        let var = m.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let want = 0.04 / 3.0;
+        // The draws are 3 sweeps apart, not independent: a loose 10 % on the variance.
+        assert!((var - want).abs() < 0.1 * want, "{var}");
     }
 
     /// Two contacts, f_n1 + f_n2 = 2 and f_t2 = 0, μ = 0.3: the set is the triangle with vertices

@@ -13,7 +13,8 @@
 //! Deterministic: chain c uses its own random stream (from the seed and c), so the samples do
 //! not depend on the number of threads that run the chains.
 //!
-//! Not modelled yet: rolling moments (`--mu-roll`) and the log-volume of the set.
+//! Rolling moments (`mu_roll`): 3k unknowns and the rolling cone (see [`polytope`]). Not done:
+//! the log-volume of the set.
 
 pub mod chrr;
 pub mod diagnostics;
@@ -47,6 +48,8 @@ pub const OBSERVABLES: [&str; 5] = [
 pub struct EnsembleParams {
     /// Friction coefficient (> 0).
     pub mu: f64,
+    /// Rolling friction μ_r (> 0): model the contact moments, |M| ≤ μ_r R_eff f_n (3k unknowns).
+    pub mu_roll: Option<f64>,
     /// Fix the total normal force Σ f_n (N): bounds a set that is unbounded (a box).
     pub total_fn: Option<f64>,
     pub chains: usize,
@@ -71,6 +74,7 @@ impl EnsembleParams {
     pub fn new(mu: f64) -> EnsembleParams {
         EnsembleParams {
             mu,
+            mu_roll: None,
             total_fn: None,
             chains: 4,
             samples: 1000,
@@ -88,6 +92,9 @@ impl EnsembleParams {
     /// Check the ranges.
     pub fn validate(&self) -> Result<()> {
         crate::error::in_range_open("mu", self.mu, 0.0, 1e12)?;
+        if let Some(mr) = self.mu_roll {
+            crate::error::in_range_open("mu-roll", mr, 0.0, 1e12)?;
+        }
         require((2..=64).contains(&self.chains), "chains", || {
             format!("2 to 64 chains (R̂ needs two), got {}", self.chains)
         })?;
@@ -160,7 +167,7 @@ pub struct Summary {
     /// batches.
     pub status: String,
     pub dimension: usize,
-    /// 2k − 3g (the box's count, for comparison with `dimension`).
+    /// 2k − 3g, with moments 3k − 3g (the box's count, for comparison with `dimension`).
     pub dimension_expected: i64,
     pub bounded: bool,
     pub grains: usize,
@@ -209,6 +216,9 @@ pub struct Checkpoint {
     pub contacts: usize,
     pub dimension: usize,
     pub mu: f64,
+    /// μ_r of a run with moments (absent in checkpoints of runs without).
+    #[serde(default)]
+    pub mu_roll: Option<f64>,
     pub total_fn: Option<f64>,
     pub seed: u64,
     pub chains: usize,
@@ -233,11 +243,12 @@ impl Checkpoint {
         k: usize,
         d: usize,
     ) -> Option<String> {
-        let checks: [(&str, bool); 9] = [
+        let checks: [(&str, bool); 10] = [
             ("grains", self.grains == g),
             ("contacts", self.contacts == k),
             ("dimension", self.dimension == d),
             ("mu", self.mu == params.mu),
+            ("mu_roll", self.mu_roll == params.mu_roll),
             ("total_fn", self.total_fn == params.total_fn),
             ("seed", self.seed == params.seed),
             (
@@ -303,7 +314,7 @@ fn observe(
     loops: &[&crate::loops::Loop],
 ) -> (Vec<f64>, Vec<f64>) {
     let k = pr.network.k();
-    let (f_n, f_t) = (&f[..k], &f[k..]);
+    let (f_n, f_t) = (&f[..k], &f[k..2 * k]);
     let (mut odd, mut ea, mut eb) = (Vec::new(), Vec::new(), Vec::new());
     // α of every loop, then β of every even loop.
     let mut per = Vec::with_capacity(2 * loops.len());
@@ -403,11 +414,12 @@ pub fn sample(
     let net = &pr.network;
     let (g, k) = (net.g, net.k());
     let sys = crate::stability::assemble_at(&pr.packing, net, None);
-    let built = polytope::build(net, &sys, params.mu, params.total_fn)?;
+    let built = polytope::build(net, &sys, params.mu, params.mu_roll, params.total_fn)?;
+    let unknowns = if params.mu_roll.is_some() { 3 } else { 2 };
     let mut summary = Summary {
         status: String::new(),
         dimension: 0,
-        dimension_expected: 2 * k as i64 - 3 * g as i64,
+        dimension_expected: unknowns * k as i64 - 3 * g as i64,
         bounded: false,
         grains: g,
         contacts: k,
@@ -474,8 +486,13 @@ pub fn sample(
     summary.ellipsoid_axes = (r.axes.0 * poly.scale, r.axes.1 * poly.scale);
     summary.time_setup_s = t0.elapsed().as_secs_f64();
     progress(&format!(
-        "admissible set: dimension {} (2k − 3g = {}), rank gap {:.1e}/{:.1e}, {} Newton steps, {:.1} s",
+        "admissible set: dimension {} ({} = {}), rank gap {:.1e}/{:.1e}, {} Newton steps, {:.1} s",
         poly.dim(),
+        if params.mu_roll.is_some() {
+            "with moments 3k − 3g"
+        } else {
+            "2k − 3g"
+        },
         summary.dimension_expected,
         poly.rank_gap.0,
         poly.rank_gap.1,
@@ -563,7 +580,19 @@ pub fn sample(
                     .fold(0.0f64, |m, s| m.max(-s))
                     .max(0.0);
                 max_cone = max_cone.max(viol / fmax.max(f64::MIN_POSITIVE));
-                let f: Vec<f64> = x.iter().map(|v| v * poly.scale).collect();
+                // Physical units: N for f_n and f_t, N m for M = m F₀ R_eff.
+                let f: Vec<f64> = x
+                    .iter()
+                    .enumerate()
+                    .map(|(j, v)| {
+                        let lever = if j >= 2 * k {
+                            sys.r_eff[j - 2 * k]
+                        } else {
+                            1.0
+                        };
+                        v * poly.scale * lever
+                    })
+                    .collect();
                 let (obs, per) = observe(pr, params.mu, &f, &loops);
                 samples.forces[c].push(f);
                 samples.observables[c].push(obs);
@@ -597,6 +626,7 @@ pub fn sample(
             contacts: k,
             dimension: poly.dim(),
             mu: params.mu,
+            mu_roll: params.mu_roll,
             total_fn: params.total_fn,
             seed: params.seed,
             chains: params.chains,
@@ -630,11 +660,14 @@ pub fn sample(
     summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
     // The packing's own forces, when the file has them.
     if net.contacts.iter().all(|c| c.force.is_some()) {
-        let mut own = vec![0.0; 2 * k];
+        let mut own = vec![0.0; unknowns as usize * k];
         for (c, con) in net.contacts.iter().enumerate() {
             let f = con.force.expect("checked");
             own[c] = f.f_n;
             own[k + c] = f.f_t;
+            if params.mu_roll.is_some() {
+                own[2 * k + c] = f.moment;
+            }
         }
         let (obs, per) = observe(pr, params.mu, &own, &loops);
         let all: Vec<&Vec<f64>> = samples.loop_alpha.iter().flatten().collect();
@@ -718,4 +751,57 @@ fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With moments, every sample balances the torques with its moments, checked with the
+    /// stability layer's own matrices (independent of the ensemble's equalities): A₃ f_t + C M = 0
+    /// per grain (A₃ = r × the unsigned incidence, C the signed moment incidence), to 1e-10 of
+    /// the largest torque term. The moments are not all zero.
+    #[test]
+    fn samples_with_moments_balance_the_torques() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/periodic/torus-500.json");
+        let (packing, _) =
+            crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+        let pr = prepare(packing, &ContactParams::default()).unwrap();
+        let mut params = EnsembleParams::new(0.1);
+        params.mu_roll = Some(0.05);
+        params.samples = 5;
+        params.chains = 2;
+        params.burn = 2;
+        let (s, samples) = sample(&pr, &params, &|_| {}, &mut |_, _, _| Ok(()), None).unwrap();
+        assert_eq!(s.status, "sampled");
+        let samples = samples.unwrap();
+        let net = &pr.network;
+        let (g, k) = (net.g, net.k());
+        let sys = crate::stability::assemble_at(&pr.packing, net, None);
+        let c = crate::stability::moment_incidence(net);
+        let mut any = 0.0f64;
+        for f in samples.forces.iter().flatten() {
+            assert_eq!(f.len(), 3 * k);
+            let mut torque = vec![0.0; g];
+            let mut size = 0.0f64;
+            for &(i, j, v) in &sys.a3.entries {
+                let t = v * f[k + j as usize];
+                torque[i as usize] += t;
+                size = size.max(t.abs());
+            }
+            for (i, row) in c.rows.iter().enumerate() {
+                for &(j, v) in row {
+                    let t = v as f64 * f[2 * k + j as usize];
+                    torque[i] += t;
+                    size = size.max(t.abs());
+                    any = any.max(f[2 * k + j as usize].abs());
+                }
+            }
+            for (i, t) in torque.iter().enumerate() {
+                assert!(t.abs() <= 1e-10 * size, "grain {i}: {t} of {size}");
+            }
+        }
+        assert!(any > 0.0);
+    }
 }

@@ -130,7 +130,12 @@ pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samp
     let width_l = loops.len() + loops.iter().filter(|l| l.len() % 2 == 0).count();
     let chains = cp.chains.min(64);
     let samples = Samples {
-        forces: read_numeric(&dir.join("forces.csv"), chains, cp.kept, 2 * k)?,
+        forces: read_numeric(
+            &dir.join("forces.csv"),
+            chains,
+            cp.kept,
+            if cp.mu_roll.is_some() { 3 * k } else { 2 * k },
+        )?,
         observables: read_numeric(
             &dir.join("observables.csv"),
             chains,
@@ -167,6 +172,10 @@ pub fn write(
     let mut head = vec!["chain".to_string(), "sample".to_string()];
     head.extend(names.iter().map(|n| format!("fn:{n}")));
     head.extend(names.iter().map(|n| format!("ft:{n}")));
+    if summary.params.mu_roll.is_some() {
+        // The rolling moment on the lower body (N m, counter-clockwise positive).
+        head.extend(names.iter().map(|n| format!("m:{n}")));
+    }
     write_numeric(&dir.join("forces.csv"), &head, &s.forces)?;
     // observables.csv
     let mut head = vec!["chain".to_string(), "sample".to_string()];

@@ -7,6 +7,12 @@
 //! torque balance (A₃/r) f_t = 0, and optionally the total normal force Σ f_n = F. Inequalities
 //! (the friction cone, μ > 0): f_t − μ f_n ≤ 0 and −f_t − μ f_n ≤ 0 (they imply f_n ≥ 0).
 //!
+//! **Rolling moments** (`mu_roll` = μ_r): k more unknowns m = M / (F₀ R_eff), the moment in units
+//! of the force scale times the contact's lever R_eff = r_a r_b / (r_a + r_b); the torque rows
+//! become (A₃/r) f_t + C (R_eff / r) m = 0 (C the signed incidence: M acts on grain a, −M on b;
+//! [`crate::stability::moments`]), and the rolling cone adds |m| ≤ μ_r f_n, two rows per contact.
+//! Every inequality is a row of two terms (`ineq`), so the walk needs no other change.
+//!
 //! **Null space.** A column-pivoted Householder QR of Eᵀ (2k × m): Eᵀ P = Q R. Its numerical
 //! rank r counts |R_ii| > [`RANK_TOL`] |R_00|; the last 2k − r columns of Q are an orthonormal
 //! basis N of the null space (the self-stresses and tangential freedoms: the dimension is
@@ -38,8 +44,14 @@ pub const RANK_TOL: f64 = 1e-10;
 /// The admissible set in null-space coordinates.
 #[derive(Clone, Debug)]
 pub struct Polytope {
-    /// Number of contacts k (x has 2k entries: f_n then f_t).
+    /// Number of contacts k (x has 2k entries: f_n then f_t; 3k with moments: then m).
     pub k: usize,
+    /// Unknowns: 2k, or 3k with moments.
+    pub n: usize,
+    /// μ_r when the moments are modelled.
+    pub mu_roll: Option<f64>,
+    /// The inequalities, each slack = Σ v x_j ≥ 0 over its two terms (j, v).
+    pub ineq: Vec<[(usize, f64); 2]>,
     /// The force scale F₀ (N): x = force / F₀.
     pub scale: f64,
     pub mu: f64,
@@ -67,15 +79,13 @@ impl Polytope {
         self.basis.ncols()
     }
 
-    /// The cone slacks of x (2k): μ f_n − f_t and μ f_n + f_t per contact.
+    /// The cone slacks of x: μ f_n − f_t and μ f_n + f_t per contact (then μ_r f_n − m and
+    /// μ_r f_n + m with moments).
     pub fn slacks(&self, x: &[f64]) -> Vec<f64> {
-        let k = self.k;
-        let mut s = Vec::with_capacity(2 * k);
-        for c in 0..k {
-            s.push(self.mu * x[c] - x[k + c]);
-            s.push(self.mu * x[c] + x[k + c]);
-        }
-        s
+        self.ineq
+            .iter()
+            .map(|r| r[0].1 * x[r[0].0] + r[1].1 * x[r[1].0])
+            .collect()
     }
 
     /// Relative equality residual ‖E x − e‖∞ / (‖E‖∞ ‖x‖∞ + ‖e‖∞).
@@ -107,12 +117,30 @@ fn csc(m: usize, n: usize, e: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new_from_triplets(m, n, i, j, v)
 }
 
-/// The equalities of the admissible set (module docs), scaled by F₀.
+/// The cone's rows (module docs): friction for every contact, then rolling when `mu_roll`.
+pub fn cone_rows(k: usize, mu: f64, mu_roll: Option<f64>) -> Vec<[(usize, f64); 2]> {
+    let mut rows = Vec::with_capacity(4 * k);
+    for c in 0..k {
+        rows.push([(c, mu), (k + c, -1.0)]);
+        rows.push([(c, mu), (k + c, 1.0)]);
+    }
+    if let Some(mr) = mu_roll {
+        for c in 0..k {
+            rows.push([(c, mr), (2 * k + c, -1.0)]);
+            rows.push([(c, mr), (2 * k + c, 1.0)]);
+        }
+    }
+    rows
+}
+
+/// The equalities of the admissible set (module docs), scaled by F₀; with `moments`, the
+/// moment terms of the torque rows.
 fn equalities(
     net: &ContactNetwork,
     sys: &StabilitySystem,
     total_fn: Option<f64>,
     scale: f64,
+    moments: bool,
 ) -> (Vec<(usize, usize, f64)>, Vec<f64>) {
     let k = net.k();
     let mut eq: Vec<(usize, usize, f64)> = Vec::with_capacity(8 * k);
@@ -125,9 +153,13 @@ fn equalities(
     }
     let row = sys.a1.nrows;
     for (c, con) in net.contacts.iter().enumerate() {
-        for v in [con.a, con.b] {
+        for (v, sign) in [(con.a, 1.0), (con.b, -1.0)] {
             if !net.is_body(v) {
                 eq.push((row + v as usize, k + c, 1.0));
+                if moments {
+                    let lever = sys.r_eff[c] / sys.radius[v as usize];
+                    eq.push((row + v as usize, 2 * k + c, sign * lever));
+                }
             }
         }
     }
@@ -203,9 +235,13 @@ pub fn build(
     net: &ContactNetwork,
     sys: &StabilitySystem,
     mu: f64,
+    mu_roll: Option<f64>,
     total_fn: Option<f64>,
 ) -> Result<Built> {
     crate::error::in_range_open("mu", mu, 0.0, 1e12)?;
+    if let Some(mr) = mu_roll {
+        crate::error::in_range_open("mu-roll", mr, 0.0, 1e12)?;
+    }
     if let Some(f) = total_fn {
         crate::error::require(f.is_finite() && f > 0.0, "total-fn", || {
             format!("the total normal force must be finite and > 0 (N), got {f}")
@@ -222,8 +258,8 @@ pub fn build(
         Some(f) if scale <= f64::MIN_POSITIVE => f / k as f64,
         _ => scale,
     };
-    let (eq, rhs) = equalities(net, sys, total_fn, scale);
-    Ok(from_parts(k, mu, eq, rhs, scale))
+    let (eq, rhs) = equalities(net, sys, total_fn, scale, mu_roll.is_some());
+    Ok(from_parts_with(k, mu, mu_roll, eq, rhs, scale))
 }
 
 /// The admissible set of given equalities E x = e (triplets over the 2k unknowns f_n, f_t, in
@@ -235,8 +271,21 @@ pub fn from_parts(
     rhs: Vec<f64>,
     scale: f64,
 ) -> Built {
+    from_parts_with(k, mu, None, eq, rhs, scale)
+}
+
+/// [`from_parts`] over 3k unknowns (f_n, f_t, m) with the rolling cone at μ_r when `mu_roll`.
+pub fn from_parts_with(
+    k: usize,
+    mu: f64,
+    mu_roll: Option<f64>,
+    eq: Vec<(usize, usize, f64)>,
+    rhs: Vec<f64>,
+    scale: f64,
+) -> Built {
     let m = rhs.len();
-    let n = 2 * k;
+    let n = if mu_roll.is_some() { 3 * k } else { 2 * k };
+    let ineq = cone_rows(k, mu, mu_roll);
     // Null space: QR of Eᵀ (n × m) with column pivoting.
     let mut et = Mat::<f64>::zeros(n, m);
     for &(i, j, v) in &eq {
@@ -269,15 +318,14 @@ pub fn from_parts(
     let mut a: Vec<(usize, usize, f64)> = eq.clone();
     let mut b = rhs.clone();
     let mut row = m;
-    for c in 0..k {
-        // f_t − μ f_n + t ≤ 0 and −f_t − μ f_n + t ≤ 0.
-        for sgn in [1.0, -1.0] {
-            a.push((row, c, -mu));
-            a.push((row, k + c, sgn));
-            a.push((row, n, 1.0));
-            b.push(0.0);
-            row += 1;
+    for r in &ineq {
+        // t − slack ≤ 0.
+        for &(j, v) in r {
+            a.push((row, j, -v));
         }
+        a.push((row, n, 1.0));
+        b.push(0.0);
+        row += 1;
     }
     a.push((row, n, 1.0));
     b.push(1.0);
@@ -318,6 +366,9 @@ pub fn from_parts(
     x0 = proj;
     let mut poly = Polytope {
         k,
+        n,
+        mu_roll,
+        ineq,
         scale,
         mu,
         eq,
@@ -341,14 +392,11 @@ pub fn from_parts(
     // Boundedness: max Σ f_n.
     let mut a2: Vec<(usize, usize, f64)> = poly.eq.clone();
     let mut b2 = poly.rhs.clone();
-    let mut row = m;
-    for c in 0..k {
-        for sgn in [1.0, -1.0] {
-            a2.push((row, c, -mu));
-            a2.push((row, k + c, sgn));
-            b2.push(0.0);
-            row += 1;
+    for (row, r) in (m..).zip(&poly.ineq) {
+        for &(j, v) in r {
+            a2.push((row, j, -v));
         }
+        b2.push(0.0);
     }
     let mut q2 = vec![0.0; n];
     q2[..k].fill(-1.0);

@@ -144,14 +144,101 @@ fn box_ensemble_reports_unbounded_and_infeasible_sets() {
         &f,
         "--mu",
         "1",
-        "--mu-roll",
-        "1",
+        "--mu-roll=-1",
         "--samples",
         "10",
         "--out",
         &o,
     ]);
     assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("mu-roll"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// With rolling moments (`--mu-roll`) on the torus: 3k unknowns, so the dimension is the rigid
+/// one plus k (3k − 3g + 1); forces.csv gains the `m:` columns; every kept sample is in both
+/// cones, |f_t| ≤ μ f_n and |M| ≤ μ_r R_eff f_n with R_eff = r_a r_b / (r_a + r_b) from the
+/// file's radii.
+#[test]
+fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
+    let f = root().join("fixtures/periodic/torus-500.json");
+    let d = tmp("roll");
+    let o = d.display().to_string();
+    let fs = f.display().to_string();
+    let out = run(&[
+        &fs,
+        "--mu",
+        "0.1",
+        "--mu-roll",
+        "0.05",
+        "--samples",
+        "10",
+        "--chains",
+        "2",
+        "--burn",
+        "3",
+        "--seed",
+        "3",
+        "--out",
+        &o,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let (g, k) = (
+        s["grains"].as_i64().unwrap(),
+        s["contacts"].as_i64().unwrap(),
+    );
+    assert_eq!(s["dimension"].as_i64().unwrap(), 3 * k - 3 * g + 1);
+    assert_eq!(s["dimension_expected"].as_i64().unwrap(), 3 * k - 3 * g);
+    assert_eq!(s["samples_checked"], true);
+    assert_eq!(s["params"]["mu_roll"], 0.05);
+    // Radii by id, from the file.
+    let p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let radius: std::collections::HashMap<String, f64> = p["grains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| (g["id"].to_string(), g["r"].as_f64().unwrap()))
+        .collect();
+    let forces = std::fs::read_to_string(d.join("forces.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(forces.as_bytes());
+    let h = r.headers().unwrap().clone();
+    let k = k as usize;
+    assert_eq!(h.len(), 2 + 3 * k);
+    assert!(h[2 + 2 * k].starts_with("m:"));
+    let r_eff: Vec<f64> = (0..k)
+        .map(|c| {
+            let name = &h[2 + 2 * k + c][2..];
+            let (a, b) = name.split_once('-').unwrap();
+            let (ra, rb) = (radius[a], radius[b]);
+            ra * rb / (ra + rb)
+        })
+        .collect();
+    let mut moments = 0.0f64;
+    for row in r.records() {
+        let row = row.unwrap();
+        let v: Vec<f64> = row.iter().skip(2).map(|x| x.parse().unwrap()).collect();
+        let fmax = v[..k].iter().fold(0.0f64, |m, x| m.max(*x));
+        for c in 0..k {
+            assert!(
+                v[k + c].abs() <= 0.1 * v[c] + 1e-9 * fmax,
+                "f_t, contact {c}"
+            );
+            let m = v[2 * k + c].abs();
+            assert!(
+                m <= 0.05 * r_eff[c] * v[c] * (1.0 + 1e-9) + 1e-9 * fmax * r_eff[c],
+                "M, contact {c}"
+            );
+            moments = moments.max(m / (0.05 * r_eff[c] * v[c]));
+        }
+    }
+    // The moments use their cone (not all zero).
+    assert!(moments > 0.3, "{moments}");
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -14,3 +14,22 @@ fn forces_flag_solves_the_forces_without_a_cone() {
     let plain = report(&["fixtures/dense-200.json", "--no-theorems"]);
     assert!(plain.get("forces").is_none());
 }
+
+/// `--cone-time-limit` reaches Clarabel: a limit far below one iteration ends the check with
+/// the `MaxTime` verdict (a value, not an error); the default solves the same packing.
+#[test]
+fn cone_time_limit_stops_clarabel_with_a_verdict() {
+    let short = report(&[
+        "fixtures/dense-200.json",
+        "--mu",
+        "1",
+        "--no-theorems",
+        "--cone-time-limit",
+        "0.000001",
+    ]);
+    let c = &short["forces"]["cone"];
+    assert_eq!(c["feasible"], "numerical-trouble", "{c}");
+    assert_eq!(c["status"], "MaxTime");
+    let plain = report(&["fixtures/dense-200.json", "--mu", "1", "--no-theorems"]);
+    assert_ne!(plain["forces"]["cone"]["status"], "MaxTime");
+}
