@@ -126,13 +126,13 @@ pub fn analyze_checked(
     };
     params.validate()?;
     if params.loops != LoopsMode::Faces
-        && params.mcb_method != McbMethod::Horton
+        && matches!(params.mcb_method, McbMethod::Planar | McbMethod::Check)
         && packing.boundary.topology().1 == 0
     {
         return Err(Error::BadParam {
             name: "mcb-method",
             reason: format!(
-                "{}: the planar and local methods need a planar contact graph, and a torus' is not; use --mcb-method horton",
+                "{}: the planar method (and so check) needs a planar contact graph, and a torus' is not; use --mcb-method horton or local",
                 packing.source
             ),
         });
@@ -225,7 +225,7 @@ pub fn analyze_checked(
             return Err(Error::BadParam {
                 name: "mcb-method",
                 reason: format!(
-                    "{}: the local method needs every component of the contact graph to be a cellular sphere (its faces tiling it), and this one's are not; use --mcb-method horton",
+                    "{}: the local method needs every component of the contact graph to be a cellular sphere or torus (its faces tiling it) and, on a torus, no cycle around it shorter than the longest face it needs; this one is not; use --mcb-method horton",
                     packing.source
                 ),
             });

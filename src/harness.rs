@@ -71,8 +71,15 @@ pub fn read_and_analyze(data: &[u8]) {
 /// of side 4, radius 0.25–1), analysed with every section on: contacts, loops, the minimum
 /// cycle basis (both methods), theorems, forces, the cone and μ_min.
 pub fn generated(data: &[u8]) {
+    if let Some(p) = generated_packing(data) {
+        analyze_small(p);
+    }
+}
+
+/// The packing [`generated`] analyses (`None` when the bytes make no valid one).
+pub fn generated_packing(data: &[u8]) -> Option<scene::Packing> {
     if data.len() < 4 {
-        return;
+        return None;
     }
     let n = (data[0] as usize % 12) + 1;
     let mut disks = Vec::with_capacity(n);
@@ -88,7 +95,7 @@ pub fn generated(data: &[u8]) {
         });
     }
     if disks.is_empty() {
-        return;
+        return None;
     }
     let lid = (data[1] & 1 == 1).then_some(6.0);
     let width = 4.0 + f64::from(data[2] % 4);
@@ -188,9 +195,7 @@ pub fn generated(data: &[u8]) {
         contacts_file: None,
         meta: serde_json::Value::Null,
     };
-    if scene::validate(&p).is_ok() {
-        analyze_small(p);
-    }
+    scene::validate(&p).is_ok().then_some(p)
 }
 
 fn analyze_small(p: scene::Packing) {
@@ -210,8 +215,24 @@ fn analyze_small(p: scene::Packing) {
         },
         ..AnalyzeParams::default()
     };
+    let sphere = p.boundary.topology().1 != 0;
     if let Ok(a) = crate::analyze::analyze(p, None, &params) {
         let _ = a.report.to_json();
         let _ = a.report.to_string();
+        // Horton, the planar and the local basis have one length multiset where the faces
+        // tile the sphere (else the planar basis is incomplete and the local method declines,
+        // both reported: `complete`, `agree`).
+        let cellular = a
+            .report
+            .euler
+            .as_ref()
+            .is_some_and(|e| e.cellular && e.holds);
+        if let Some(m) = &a.report.mcb {
+            assert!(
+                m.agree != Some(false) || !sphere || !cellular,
+                "minimum cycle bases disagree: {:?}",
+                m.time_ms
+            );
+        }
     }
 }

@@ -28,9 +28,19 @@
 //!   a wall (6.1 s instead of 22 s at 10⁶ grains).
 //!
 //! The result is a minimum cycle basis (the same length multiset as [`super::horton::horton`];
-//! ties may pick other cycles, and this method prefers faces). The flood fill is interleaved between the two sides of `C` so that it costs twice
-//! the smaller side. Not for a torus (a non-contractible cycle has no sides): [`local_mcb`]
-//! returns `None` when a component is not a cellular sphere.
+//! ties may pick other cycles, and this method prefers faces). The flood fill is interleaved
+//! between the two sides of `C` so that it costs twice the smaller side.
+//!
+//! **A torus** (a periodic cell's wrapping component, V − E + F = 0): the faces but one span
+//! only the null-homologous cycles (dimension F − 1 of F + 1); a cycle around the torus has no
+//! sides (the two fills meet) and is skipped by the greedy above. The two missing dimensions are
+//! the GF(2) homology classes (the parities of the cycle's total image shift): the greedy,
+//! having filled the null-homologous part at length ℓ, takes the shortest cycle of a nonzero
+//! class h₁ and then the shortest of a class outside {0, h₁} (`shortest_wrapping`: BFS in the
+//! four-sheeted parity cover from the contacts that cross the cell), provided the first is no
+//! shorter than ℓ — else a cycle around the cell competes with the faces (a tiny cell, e.g. the
+//! 3 × 3 square lattice) and [`local_mcb`] returns `None`, as it does for a component that is
+//! neither a cellular sphere nor a torus.
 //!
 //! Time O(Σ_ℓ n · b(ℓ/2) + Σ_C |S(C)|), b(r) the size of a BFS ball of radius r and ℓ up to the
 //! second-longest face; memory O(k + λ + the kept rows). References: J. D. Horton, SIAM J.
@@ -168,8 +178,163 @@ impl Sides {
     }
 }
 
-/// The minimum cycle basis, or `None` when a component of the network is not a cellular
-/// sphere (a torus, or faces that do not tile the sphere).
+/// The GF(2) homology class of each contact's image shift: bit 0 the parity of the x shift,
+/// bit 1 that of the y shift. A closed walk's class is the sum of its contacts'.
+fn parity(net: &ContactNetwork, c: usize) -> u8 {
+    let s = net.contacts[c].shift;
+    (s[0].rem_euclid(2) as u8) | ((s[1].rem_euclid(2) as u8) << 1)
+}
+
+/// The two cycles that complete a basis of the torus component of `root`: the shortest cycle
+/// with a nonzero class h₁ in H₁(torus; GF(2)) = GF(2)², and the shortest with a class outside
+/// {0, h₁}. A shortest closed walk of class h through v is a shortest path from (v, 0) to (v, h)
+/// in the four-sheeted cover (vertex, class so far); a shortest walk with a class in a set
+/// contains a simple cycle with a class in it no longer than itself (its pieces' classes add
+/// up to the walk's), so the minima over walks are the minima over cycles. Every walk of class
+/// h crosses a contact whose parity shares a bit with h, so the roots are those contacts' first
+/// ends. Time O(b · (V + E)) for b such contacts (about √g in a cell), memory O(V). `None` when
+/// some class has no cycle (not a torus).
+fn shortest_wrapping(
+    net: &ContactNetwork,
+    uf: &mut petgraph::unionfind::UnionFind<u32>,
+    root: u32,
+) -> Option<[super::Loop; 2]> {
+    let nv = net.vertices();
+    let mut roots: Vec<u32> = (0..net.k())
+        .filter(|&c| parity(net, c) != 0 && uf.find(net.contacts[c].a) == root)
+        .map(|c| net.contacts[c].a)
+        .collect();
+    roots.sort_unstable();
+    roots.dedup();
+    // best[h]: (length, root) of the shortest closed walk of class h found.
+    let mut best = [(usize::MAX, NONE); 4];
+    let mut dist = vec![u32::MAX; 4 * nv];
+    let mut seen: Vec<usize> = Vec::new();
+    let mut queue: Vec<usize> = Vec::new();
+    let bfs =
+        |r: u32, dist: &mut Vec<u32>, seen: &mut Vec<usize>, queue: &mut Vec<usize>, cap: usize| {
+            for &i in seen.iter() {
+                dist[i] = u32::MAX;
+            }
+            seen.clear();
+            queue.clear();
+            let s = 4 * r as usize;
+            dist[s] = 0;
+            seen.push(s);
+            queue.push(s);
+            let mut head = 0;
+            while head < queue.len() {
+                let u = queue[head];
+                head += 1;
+                let du = dist[u];
+                if du as usize >= cap {
+                    continue;
+                }
+                let (v, h) = (u / 4, u % 4);
+                for &(w, c) in net.around(v as u32) {
+                    let x = 4 * w as usize + (h ^ parity(net, c.idx()) as usize);
+                    if dist[x] == u32::MAX {
+                        dist[x] = du + 1;
+                        seen.push(x);
+                        queue.push(x);
+                    }
+                }
+            }
+        };
+    for &r in &roots {
+        let cap = best[1..].iter().map(|b| b.0).max().unwrap_or(usize::MAX);
+        bfs(r, &mut dist, &mut seen, &mut queue, cap);
+        for (h, b) in best.iter_mut().enumerate().skip(1) {
+            let d = dist[4 * r as usize + h];
+            if d != u32::MAX && (d as usize) < b.0 {
+                *b = (d as usize, r);
+            }
+        }
+    }
+    // The walk of class h from its root, as contacts, by walking the BFS back.
+    let walk = |h: usize, dist: &mut Vec<u32>, seen: &mut Vec<usize>, queue: &mut Vec<usize>| {
+        let r = best[h].1;
+        bfs(r, dist, seen, queue, usize::MAX);
+        // Walked back from (r, h) to (r, 0): a closed walk from r in reverse order.
+        let mut out = Vec::new();
+        let mut u = 4 * r as usize + h;
+        while dist[u] > 0 {
+            let (v, hv) = (u / 4, u % 4);
+            let (w, c) = net
+                .around(v as u32)
+                .iter()
+                .map(|&(w, c)| (4 * w as usize + (hv ^ parity(net, c.idx()) as usize), c))
+                .find(|&(x, _)| dist[x] != u32::MAX && dist[x] + 1 == dist[u])
+                .expect("a BFS predecessor");
+            out.push(c);
+            u = w;
+        }
+        (r, out)
+    };
+    // A simple cycle of the walk with a class in `ok` (the walk's pieces at repeated vertices).
+    let simple = |(start, edges): (u32, Vec<crate::ids::ContactId>), ok: &dyn Fn(u8) -> bool| {
+        let mut pieces: Vec<Vec<crate::ids::ContactId>> = Vec::new();
+        split(net, start, edges, &mut pieces);
+        pieces
+            .into_iter()
+            .filter(|p| ok(p.iter().fold(0u8, |a, c| a ^ parity(net, c.idx()))))
+            .min_by_key(Vec::len)
+            .and_then(|p| super::Loop::from_edge_set(net, &p))
+    };
+    let h1 = (1..4).min_by_key(|&h| (best[h].0, h))?;
+    if best[h1].0 == usize::MAX {
+        return None;
+    }
+    let first = simple(walk(h1, &mut dist, &mut seen, &mut queue), &|c| c != 0)?;
+    let c1 = first
+        .contacts
+        .iter()
+        .fold(0u8, |a, c| a ^ parity(net, c.idx())) as usize;
+    let h2 = (1..4)
+        .filter(|&h| h != c1)
+        .min_by_key(|&h| (best[h].0, h))?;
+    if best[h2].0 == usize::MAX {
+        return None;
+    }
+    let second = simple(walk(h2, &mut dist, &mut seen, &mut queue), &|c| {
+        c != 0 && c as usize != c1
+    })?;
+    Some([first, second])
+}
+
+/// Split a closed walk from `start` (its contacts in order) at repeated vertices into closed
+/// walks without repeats.
+fn split(
+    net: &ContactNetwork,
+    start: u32,
+    edges: Vec<crate::ids::ContactId>,
+    out: &mut Vec<Vec<crate::ids::ContactId>>,
+) {
+    let n = edges.len();
+    let mut v = start;
+    let mut stack: Vec<(u32, crate::ids::ContactId)> = Vec::with_capacity(n);
+    let mut at: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    at.insert(v, 0);
+    for c in edges {
+        let con = &net.contacts[c.idx()];
+        let w = if con.a == v { con.b } else { con.a };
+        stack.push((w, c));
+        if let Some(&i) = at.get(&w) {
+            // A closed piece from position i: pop it.
+            let piece: Vec<(u32, crate::ids::ContactId)> = stack.drain(i..).collect();
+            for (x, _) in &piece[..piece.len() - 1] {
+                at.remove(x);
+            }
+            out.push(piece.into_iter().map(|(_, c)| c).collect());
+        } else {
+            at.insert(w, stack.len());
+        }
+        v = w;
+    }
+}
+
+/// The minimum cycle basis, or `None` when a component of the network is neither a cellular
+/// sphere nor a torus, or a torus' cycles around the cell are shorter than its faces need.
 pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
     let nv = net.vertices();
     let nf = faces.faces.len();
@@ -200,11 +365,28 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
             longest[r] = f as u32;
         }
     }
+    // Spheres (V − E + F = 2), and at most one torus (0: a periodic cell's wrapping component,
+    // its faces disks); anything else is not cellular.
+    let mut torus = None;
     for v in 0..nv as u32 {
-        if net.degree(v) > 0 && uf.find(v) == v && euler[v as usize] != 2 {
-            return None;
+        if net.degree(v) > 0 && uf.find(v) == v {
+            match euler[v as usize] {
+                2 => {}
+                0 if torus.is_none() && !faces.winding.iter().any(|&w| w) => torus = Some(v),
+                _ => return None,
+            }
         }
     }
+    // On the torus the faces but one span the null-homologous cycles only; the two classes of
+    // H₁(torus; GF(2)) are added after (see `shortest_wrapping`).
+    let wrapping = match torus {
+        Some(root) => {
+            let w = shortest_wrapping(net, &mut uf, root)?;
+            Some(w)
+        }
+        None => None,
+    };
+    let homology = if wrapping.is_some() { 2 } else { 0 };
     let mut dropped = vec![false; nf];
     let mut n_dropped = 0;
     for &f in longest.iter().filter(|&&f| f != NONE) {
@@ -212,9 +394,10 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
         n_dropped += 1;
     }
     let coordinates = faces.faces.iter().filter(|w| !w.is_empty()).count() - n_dropped;
-    if coordinates != dim {
+    if coordinates + homology != dim {
         return None;
     }
+    let contractible = dim - homology;
     // Keys: the faces in processing order (walk length, then index).
     let mut order: Vec<u32> = (0..nf as u32).collect();
     order.sort_by_key(|&f| (faces.faces[f as usize].len(), f));
@@ -254,7 +437,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
     let mut tested = 0;
     let mut next_face = 0;
     let mut len = 1usize;
-    while cycles.len() < dim && len <= 2 * nv + 1 {
+    while cycles.len() < contractible && len <= 2 * nv + 1 {
         len += 1;
         // The faces of this length.
         while next_face < nf && faces.faces[order[next_face] as usize].len() <= len {
@@ -269,7 +452,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
                 cycles.push(faces.cycles[f][0].clone());
             }
         }
-        if cycles.len() == dim {
+        if cycles.len() == contractible {
             break;
         }
         // Horton's candidates of this length: root v, tree paths to the ends of a contact.
@@ -307,6 +490,9 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
                     }
                     let s = match sides.fill(faces, &dropped, &on_cycle, c.0, t) {
                         Side::Faces(s) => s,
+                        // A cycle around the torus: not in the faces' span; its class is
+                        // covered by the wrapping cycles (checked below).
+                        Side::NotSeparating if wrapping.is_some() => continue,
                         Side::NotSeparating => return None,
                     };
                     let side = &sides.queues[s];
@@ -317,19 +503,29 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
                     vector.sort_unstable();
                     if rows.insert(vector) {
                         cycles.push(candidate(net, &bfs, c.0));
-                        if cycles.len() == dim {
+                        if cycles.len() == contractible {
                             break;
                         }
                     }
                 }
-                if cycles.len() == dim {
+                if cycles.len() == contractible {
                     break;
                 }
             }
-            if cycles.len() == dim {
+            if cycles.len() == contractible {
                 break;
             }
         }
+    }
+    if let Some([a, b]) = wrapping {
+        // The greedy takes the null-homologous cycles up to `len` and then the two shortest
+        // cycles of independent classes, provided none of those is shorter than `len` (a tiny
+        // cell, where a cycle around the torus competes with the faces: not handled here).
+        if cycles.len() != contractible || a.len() < len {
+            return None;
+        }
+        cycles.push(a);
+        cycles.push(b);
     }
     Some(Mcb {
         cycles,

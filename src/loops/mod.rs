@@ -456,7 +456,7 @@ pub enum McbMethod {
     /// method too on a sphere.
     Check,
     /// Horton's candidates tested in face coordinates (sparse, local): the method for large
-    /// packings (box and rigid-body cells, not a torus).
+    /// packings (boxes, rigid-body cells and tori whose cells are not tiny).
     Local,
 }
 

@@ -380,3 +380,59 @@ fn a_touched_lid_leaves_no_outer_face() {
     let net = network(&p, 2);
     assert!(faces(&p, &net).outer.is_some());
 }
+
+fn fixture(name: &str) -> Packing {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+    crate::scene::load(&path, None, &crate::scene::ReadOptions::default())
+        .unwrap()
+        .0
+}
+
+/// On tori the local method adds the two shortest cycles of independent GF(2) homology classes
+/// to the faces' part and has Horton's lengths (the LAMMPS torus, whose basis has two cycles of
+/// 23 and 24 contacts around the cell, and two lattices); on the 3 × 3 square lattice, whose
+/// cycles around the cell (3) are shorter than its faces (4), it declines (`None`).
+#[test]
+fn local_mcb_on_tori_has_hortons_lengths_or_declines() {
+    for (name, declines) in [
+        ("fixtures/periodic/torus-500.json", false),
+        ("fixtures/periodic/square-4x4.json", false),
+        ("fixtures/periodic/triangular-4x4.json", false),
+        ("fixtures/periodic/square-3x3.json", true),
+    ] {
+        let p = fixture(name);
+        let net = network(&p, 2);
+        let f = faces(&p, &net);
+        let got = local_mcb(&net, &f);
+        assert_eq!(got.is_none(), declines, "{name}");
+        if let Some(b) = got {
+            let a = horton(&net);
+            let dim = cycle_space_dimension(&net);
+            assert_eq!(b.cycles.len(), dim, "{name}");
+            assert_eq!(lengths(&a), lengths(&b), "{name}");
+            assert_eq!(rank(&net, &b.cycles), dim, "{name}");
+            check_simple(&net, &b.cycles);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Random subgraphs of the LAMMPS torus (bridges, long faces, cycles around the cell of
+    /// other lengths): whenever the local method answers, it has Horton's lengths and full rank.
+    #[test]
+    fn local_mcb_on_torus_subgraphs_has_hortons_lengths(seed in 0u64..10_000, keep in 0.8f64..1.0) {
+        let p = fixture("fixtures/periodic/torus-500.json");
+        let net = thinned(&p, keep, seed);
+        let f = faces(&p, &net);
+        if let Some(b) = local_mcb(&net, &f) {
+            let a = horton(&net);
+            let dim = cycle_space_dimension(&net);
+            prop_assert_eq!(b.cycles.len(), dim);
+            prop_assert_eq!(lengths(&a), lengths(&b));
+            prop_assert_eq!(rank(&net, &b.cycles), dim);
+            check_simple(&net, &b.cycles);
+        }
+    }
+}
