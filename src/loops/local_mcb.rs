@@ -9,7 +9,7 @@
 //! vectors) and Horton's candidates (as in [`super::horton`]), both in increasing length, the
 //! faces of a length before the other candidates of that length, each kept when independent of
 //! those kept (sparse elimination over GF(2); the pivot of a row is its face latest in the
-//! processing order). Two facts make it near-linear on packings:
+//! processing order). Three facts make it near-linear on packings:
 //!
 //! - a candidate of length ℓ whose `S(C)` holds only faces already processed (faces of length
 //!   ≤ ℓ) is in their span, so it is rejected without elimination; only cycles that enclose a
