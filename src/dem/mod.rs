@@ -435,8 +435,14 @@ impl State {
                 }
                 let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
                 let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
-                for (p, o) in ps.iter_mut().zip(os.iter_mut()) {
-                    *o = pair_force(law, p, x, v, w, r);
+                for idx in 0..ps.len() {
+                    // As in the serial loop: the second grain of a pair ahead, asked for early.
+                    if let Some(q) = ps.get(idx + PREFETCH_AHEAD) {
+                        let j = q.j as usize;
+                        prefetch(&x[j]);
+                        prefetch(&v[j]);
+                    }
+                    os[idx] = pair_force(law, &mut ps[idx], x, v, w, r);
                 }
             });
         }
