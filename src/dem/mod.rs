@@ -94,8 +94,8 @@ struct Scratch {
     /// Pairs with p.j == g are `j_pairs[j_start[g]..j_start[g + 1]]`, increasing.
     j_start: Vec<u32>,
     j_pairs: Vec<u32>,
-    /// Per grain: whether any of its wall slots holds a contact (the serial path's shortcut;
-    /// valid while `wall_any_valid`, which the parallel path clears).
+    /// Per grain: whether any of its wall slots holds a contact (both paths' shortcut; rebuilt
+    /// from the slots when not `wall_any_valid`, e.g. after a checkpoint is read).
     wall_any: Vec<bool>,
     wall_any_valid: bool,
     /// Bit k set when team member k computed pair forces since the last [`State::take_workers`].
@@ -415,7 +415,10 @@ impl State {
         if !self.scratch.valid {
             self.refresh_scratch();
         }
-        self.scratch.wall_any_valid = false;
+        if !self.scratch.wall_any_valid || self.scratch.wall_any.len() != self.walls.len() {
+            self.scratch.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
+            self.scratch.wall_any_valid = true;
+        }
         let t = self.threads;
         let team = team::team(t);
         let g = self.params.gravity;
@@ -449,6 +452,7 @@ impl State {
         debug_assert_eq!(npairs, sc.pair_out.len());
         let (pair_out, i_start, j_start, j_pairs) =
             (&sc.pair_out, &sc.i_start, &sc.j_start, &sc.j_pairs);
+        let anys = team::parts(&mut sc.wall_any, t);
         let (x, r) = (&self.x, &self.r);
         let fs = team::parts(&mut self.f, t);
         let tqs = team::parts(&mut self.tq, t);
@@ -462,6 +466,7 @@ impl State {
             let mut wall = walls[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut v = vs[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut w = ws[k].lock().unwrap_or_else(|e| e.into_inner());
+            let mut any = anys[k].lock().unwrap_or_else(|e| e.into_inner());
             for q in 0..f.len() {
                 let i = first + q;
                 let m = density * std::f64::consts::PI * r[i] * r[i];
@@ -482,17 +487,24 @@ impl State {
                         t += o.t[0];
                     }
                 }
-                wall_forces_at(
-                    law,
-                    x[i],
-                    r[i],
-                    v[q],
-                    w[q],
-                    &mut wall[q],
-                    width,
-                    &mut acc,
-                    &mut t,
-                );
+                // As in the serial path: a grain clear of the walls with no wall history skips
+                // its wall slots.
+                let (xi, ri) = (x[i], r[i]);
+                let clear = xi[0] - ri >= 0.0 && width - xi[0] - ri >= 0.0 && xi[1] - ri >= 0.0;
+                if !clear || any[q] {
+                    wall_forces_at(
+                        law,
+                        xi,
+                        ri,
+                        v[q],
+                        w[q],
+                        &mut wall[q],
+                        width,
+                        &mut acc,
+                        &mut t,
+                    );
+                    any[q] = wall[q].iter().any(|s| s.2);
+                }
                 f[q] = acc;
                 tq[q] = t;
                 if kick {
