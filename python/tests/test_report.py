@@ -169,3 +169,13 @@ def test_cone_time_limit_reaches_clarabel(root):
     p = hyperstat.read(root / "fixtures/dense-200.json")
     c = p.analyze(mu=1.0, theorems=False, cone_time_limit=1e-6).to_dict()["forces"]["cone"]
     assert c["status"] == "MaxTime"
+
+
+def test_local_mcb_on_the_torus_has_hortons_lengths(root):
+    p = hyperstat.read(root / "fixtures/periodic/torus-500.json")
+    a = p.analyze(loops="mcb", mcb_method="local", theorems=False).to_dict()["mcb"]
+    b = p.analyze(loops="mcb", mcb_method="horton", theorems=False).to_dict()["mcb"]
+    assert a["complete"] and a["stats"]["histogram"] == b["stats"]["histogram"]
+    tiny = hyperstat.read(root / "fixtures/periodic/square-3x3.json")
+    with pytest.raises(hyperstat.InputError, match="local method"):
+        tiny.analyze(loops="mcb", mcb_method="local", theorems=False)
