@@ -239,6 +239,33 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
     }
     // The moments use their cone (not all zero).
     assert!(moments > 0.3, "{moments}");
+    // A resume with another μ_r is a one-line error naming the field.
+    let out = run(&[
+        &fs,
+        "--mu",
+        "0.1",
+        "--mu-roll",
+        "0.06",
+        "--samples",
+        "12",
+        "--chains",
+        "2",
+        "--burn",
+        "3",
+        "--seed",
+        "3",
+        "--out",
+        &o,
+        "--resume",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`mu_roll`"), "{err}");
+    assert_eq!(
+        err.lines().filter(|l| l.contains("error")).count(),
+        1,
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
