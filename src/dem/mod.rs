@@ -337,6 +337,15 @@ impl State {
             .swap(0, std::sync::atomic::Ordering::Relaxed)
     }
 
+    /// Make `scratch.wall_any` match the wall slots (after a checkpoint is read, or at first).
+    fn refresh_wall_any(&mut self) {
+        let sc = &mut self.scratch;
+        if !sc.wall_any_valid || sc.wall_any.len() != self.walls.len() {
+            sc.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
+            sc.wall_any_valid = true;
+        }
+    }
+
     /// Compute forces and torques for the current positions and velocities, updating histories:
     /// serially, or in parallel when `threads > 1` (the same bits either way).
     pub fn compute_forces(&mut self, law: &Law) {
@@ -351,6 +360,7 @@ impl State {
     /// The serial scatter: gravity, then every pair in canonical order adds to both its grains,
     /// then every grain's walls.
     fn compute_forces_serial(&mut self, law: &Law) {
+        self.refresh_wall_any();
         let n = self.len();
         let g = self.params.gravity;
         let (gs, gc) = self.params.tilt.sin_cos();
@@ -387,15 +397,10 @@ impl State {
         // Walls: a grain clear of all three walls with no wall history does nothing, and is
         // known so from `wall_any` without reading its wall slots (less memory traffic).
         let sc = &mut self.scratch;
-        if !sc.wall_any_valid || sc.wall_any.len() != n {
-            sc.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
-            sc.wall_any_valid = true;
-        }
         let width = self.width;
         for i in 0..n {
             let (xi, ri) = (x[i], r[i]);
-            let clear = xi[0] - ri >= 0.0 && width - xi[0] - ri >= 0.0 && xi[1] - ri >= 0.0;
-            if clear && !sc.wall_any[i] {
+            if clear_of_walls(xi, ri, width) && !sc.wall_any[i] {
                 continue;
             }
             let slots = &mut self.walls[i];
@@ -415,10 +420,7 @@ impl State {
         if !self.scratch.valid {
             self.refresh_scratch();
         }
-        if !self.scratch.wall_any_valid || self.scratch.wall_any.len() != self.walls.len() {
-            self.scratch.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
-            self.scratch.wall_any_valid = true;
-        }
+        self.refresh_wall_any();
         let t = self.threads;
         let team = team::team(t);
         let g = self.params.gravity;
@@ -490,8 +492,7 @@ impl State {
                 // As in the serial path: a grain clear of the walls with no wall history skips
                 // its wall slots.
                 let (xi, ri) = (x[i], r[i]);
-                let clear = xi[0] - ri >= 0.0 && width - xi[0] - ri >= 0.0 && xi[1] - ri >= 0.0;
-                if !clear || any[q] {
+                if !clear_of_walls(xi, ri, width) || any[q] {
                     wall_forces_at(
                         law,
                         xi,
@@ -774,6 +775,13 @@ pub(crate) fn touch(
     p.last = [pf.f_n, pf.f_t, pf.m];
     p.touching = true;
     Some((pf, d))
+}
+
+/// Whether a grain at `x` with radius `r` has a nonnegative gap to the left wall, the right
+/// wall (at `width`) and the floor: the gaps of [`wall_forces_at`], none of which it touches.
+#[inline(always)]
+fn clear_of_walls(x: [f64; 2], r: f64, width: f64) -> bool {
+    x[0] - r >= 0.0 && width - x[0] - r >= 0.0 && x[1] - r >= 0.0
 }
 
 /// How many pairs ahead the serial force loop prefetches the second grain's data.

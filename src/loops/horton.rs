@@ -110,6 +110,25 @@ impl Bfs {
         }
     }
 
+    /// The length of the candidate cycle that contact `c` from `x` to `y` closes with the tree
+    /// paths (each contact once, from its `a` end; both ends in the ball; not a tree edge; the
+    /// ends on different branches of the root, so the paths are disjoint), or `None`.
+    pub(super) fn closes(
+        &self,
+        net: &ContactNetwork,
+        x: u32,
+        y: u32,
+        c: ContactId,
+    ) -> Option<usize> {
+        let (xi, yi) = (x as usize, y as usize);
+        let closes = net.contacts[c.idx()].a == x
+            && self.dist[yi] != UNSEEN
+            && self.parent[xi] != c.0
+            && self.parent[yi] != c.0
+            && self.branch[xi] != self.branch[yi];
+        closes.then(|| (self.dist[xi] + self.dist[yi] + 1) as usize)
+    }
+
     /// The path from `x` up to the root: (vertices from x, contacts from x).
     fn up(&self, net: &ContactNetwork, mut x: u32, vs: &mut Vec<u32>, cs: &mut Vec<ContactId>) {
         while self.parent[x as usize] != UNSEEN {
@@ -157,18 +176,9 @@ pub fn horton(net: &ContactNetwork) -> Mcb {
             bfs.run(net, v, depth);
             for &x in &bfs.order {
                 for &(y, c) in net.around(x) {
-                    let con = &net.contacts[c.idx()];
-                    // Each contact once (from its `a` end), both ends in the ball, not a tree edge.
-                    if con.a != x || bfs.dist[y as usize] == UNSEEN {
+                    let Some(len) = bfs.closes(net, x, y, c) else {
                         continue;
-                    }
-                    if bfs.parent[x as usize] == c.0 || bfs.parent[y as usize] == c.0 {
-                        continue;
-                    }
-                    if bfs.branch[x as usize] == bfs.branch[y as usize] {
-                        continue;
-                    }
-                    let len = (bfs.dist[x as usize] + bfs.dist[y as usize] + 1) as usize;
+                    };
                     if len <= lo || len > hi {
                         continue;
                     }

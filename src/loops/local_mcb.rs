@@ -463,17 +463,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
             for i in 0..bfs.order.len() {
                 let x = bfs.order[i];
                 for &(y, c) in net.around(x) {
-                    let con = &net.contacts[c.idx()];
-                    if con.a != x || bfs.dist[y as usize] == UNSEEN {
-                        continue;
-                    }
-                    if bfs.parent[x as usize] == c.0 || bfs.parent[y as usize] == c.0 {
-                        continue;
-                    }
-                    if bfs.branch[x as usize] == bfs.branch[y as usize] {
-                        continue;
-                    }
-                    if (bfs.dist[x as usize] + bfs.dist[y as usize] + 1) as usize != len {
+                    if bfs.closes(net, x, y, c) != Some(len) {
                         continue;
                     }
                     tested += 1;
