@@ -1,4 +1,5 @@
-//! Arithmetic modulo a prime below 2⁶⁴ (u128 products).
+//! Arithmetic modulo a prime below 2⁶⁴ (u128 products; the two fixed primes, 2⁶¹ − 1 and
+//! 2⁶⁴ − 59, reduced by folding the high bits, any other by a u128 remainder).
 
 /// The Mersenne prime 2⁶¹ − 1 (fast reduction).
 pub const P61: u64 = (1 << 61) - 1;
@@ -21,7 +22,9 @@ impl Field {
     #[inline]
     pub fn mul(self, a: u64, b: u64) -> u64 {
         let x = a as u128 * b as u128;
-        if self.p == P61 {
+        if self.p == P64 {
+            reduce_p64(x)
+        } else if self.p == P61 {
             let lo = (x as u64) & P61;
             let hi = (x >> 61) as u64;
             let s = lo + hi;
@@ -80,10 +83,19 @@ impl Field {
         r
     }
 
-    /// a⁻¹ mod p (a ≠ 0), by Fermat.
+    /// a⁻¹ mod p (a ≠ 0), by the extended Euclidean algorithm (O(log p) divisions, against
+    /// Fermat's 2 log p multiplications).
     pub fn inv(self, a: u64) -> u64 {
-        debug_assert!(a != 0);
-        self.pow(a, self.p - 2)
+        debug_assert!(a % self.p != 0);
+        // Invariants: r0 ≡ s0·a and r1 ≡ s1·a (mod p), the s kept in [0, p).
+        let (mut r0, mut r1) = (self.p, a % self.p);
+        let (mut s0, mut s1) = (0u64, 1u64);
+        while r1 != 0 {
+            let q = r0 / r1;
+            (r0, r1) = (r1, r0 - q * r1);
+            (s0, s1) = (s1, self.sub(s0, self.mul(q % self.p, s1)));
+        }
+        s0
     }
 
     /// An integer as a residue.
@@ -96,6 +108,19 @@ impl Field {
     }
 }
 
+/// x mod (2⁶⁴ − 59) for any x < 2¹²⁸: 2⁶⁴ ≡ 59, so the high word is folded twice.
+#[inline]
+fn reduce_p64(x: u128) -> u64 {
+    let t = (x >> 64) * 59 + (x as u64 as u128); // < 60 · 2⁶⁴
+    let (s, c) = (t as u64).overflowing_add(((t >> 64) as u64) * 59);
+    let s = if c { s + 59 } else { s }; // after a wrap s < 60 · 59
+    if s >= P64 {
+        s - P64
+    } else {
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,8 +129,14 @@ mod tests {
     fn inverse_times_value_is_one_for_both_primes() {
         for p in [P61, P64] {
             let f = Field::new(p);
-            for a in [1u64, 2, 3, 12345, p - 1, p / 2, 1 << 40] {
+            let mut r = crate::rng::Rng::new(4);
+            let random = (0..2000).map(|_| 1 + r.next_u64() % (p - 1));
+            for a in [1u64, 2, 3, 12345, p - 1, p / 2, 1 << 40]
+                .into_iter()
+                .chain(random)
+            {
                 assert_eq!(f.mul(a, f.inv(a)), 1, "p={p} a={a}");
+                assert_eq!(f.inv(a), f.pow(a, p - 2), "p={p} a={a}");
             }
             assert_eq!(f.add(p - 1, 1), 0);
             assert_eq!(f.sub(0, 1), p - 1);
@@ -114,12 +145,64 @@ mod tests {
     }
 
     #[test]
+    fn pseudo_mersenne_reduction_matches_u128_remainder_where_the_fold_wraps() {
+        // x = hi·2⁶⁴ + lo with hi·59 + lo = th·2⁶⁴ + (2⁶⁴ − 1 − d): the second fold wraps.
+        let mut n = 0;
+        for th in 1u128..60 {
+            for d in [0u128, 1, 58, 59, 60, 3000] {
+                let t = (th << 64) + (u64::MAX as u128 - d);
+                for m in 0..3 {
+                    let hi = t / 59 - m;
+                    let lo = t - 59 * hi;
+                    let x = (hi << 64) | lo;
+                    let (s, c) = ((t as u64), ((t >> 64) as u64) * 59);
+                    n += usize::from(s.overflowing_add(c).1);
+                    assert_eq!(reduce_p64(x), (x % P64 as u128) as u64, "x={x}");
+                }
+            }
+        }
+        assert!(n > 300, "{n} wrapping cases");
+        for x in [
+            0,
+            1,
+            P64 as u128,
+            u64::MAX as u128,
+            u128::MAX,
+            (P64 as u128).pow(2) - 1,
+        ] {
+            assert_eq!(reduce_p64(x), (x % P64 as u128) as u64, "x={x}");
+        }
+    }
+
+    #[test]
     fn mersenne_reduction_matches_u128_remainder() {
-        let f = Field::new(P61);
-        let mut r = crate::rng::Rng::new(9);
-        for _ in 0..10_000 {
-            let (a, b) = (r.next_u64() % P61, r.next_u64() % P61);
-            assert_eq!(f.mul(a, b), ((a as u128 * b as u128) % P61 as u128) as u64);
+        for p in [P61, P64] {
+            let f = Field::new(p);
+            let mut r = crate::rng::Rng::new(9);
+            let edge = [
+                0,
+                1,
+                2,
+                58,
+                59,
+                60,
+                p / 2,
+                p - 2,
+                p - 1,
+                (1 << 63) % p,
+                u64::MAX % p,
+            ];
+            let pairs = edge
+                .iter()
+                .flat_map(|&a| edge.iter().map(move |&b| (a, b)))
+                .chain((0..20_000).map(|_| (r.next_u64() % p, r.next_u64() % p)));
+            for (a, b) in pairs.collect::<Vec<_>>() {
+                assert_eq!(
+                    f.mul(a, b),
+                    ((a as u128 * b as u128) % p as u128) as u64,
+                    "p={p}"
+                );
+            }
         }
     }
 }

@@ -101,7 +101,9 @@ impl IntMatrix {
         let mut e = Echelon {
             field,
             order,
-            rows: Vec::new(),
+            start: vec![0],
+            cols: Vec::new(),
+            vals: Vec::new(),
             pivot: vec![u32::MAX; n],
             dependent: Vec::new(),
             origin: Vec::new(),
@@ -135,7 +137,9 @@ impl IntMatrix {
         let mut e = Echelon {
             field,
             order,
-            rows: Vec::new(),
+            start: vec![0],
+            cols: Vec::new(),
+            vals: Vec::new(),
             pivot: vec![u32::MAX; n],
             dependent: Vec::new(),
             origin: Vec::new(),
@@ -165,14 +169,12 @@ impl IntMatrix {
 /// Vector length from which [`Echelon::insert`] switches from merging to a dense accumulator.
 const DENSE_FROM: usize = 32;
 
-/// Work space of the reduction: the merge buffer, and the dense accumulator (values, stamps,
-/// the set of positions touched).
+/// Work space of the reduction: the merge buffer, and the dense accumulator (values, zero
+/// outside the set of positions touched).
 struct Scratch {
     dense_from: usize,
     merged: Vec<(u32, u64)>,
     acc: Vec<u64>,
-    mark: Vec<u32>,
-    stamp: u32,
     touched: PositionSet,
 }
 
@@ -182,8 +184,6 @@ impl Scratch {
             dense_from,
             merged: Vec::new(),
             acc: vec![0; n],
-            mark: vec![0; n],
-            stamp: 0,
             touched: PositionSet::new(n),
         }
     }
@@ -253,8 +253,12 @@ pub struct Echelon {
     pub field: Field,
     /// Position → column.
     pub order: Vec<u32>,
-    /// Stored rows in positions, each with leading entry 1 at its pivot position.
-    rows: Vec<Vec<(u32, u64)>>,
+    /// Stored rows in positions, each with leading entry 1 at its pivot position: row r is
+    /// `cols[start[r]..start[r + 1]]` with values `vals[..]` (one arena: no per-row allocation,
+    /// 12 bytes an entry).
+    start: Vec<usize>,
+    cols: Vec<u32>,
+    vals: Vec<u64>,
     /// Position → stored row.
     pivot: Vec<u32>,
     /// Input rows that reduced to zero.
@@ -268,41 +272,48 @@ pub struct Echelon {
 impl Echelon {
     /// Rank modulo p.
     pub fn rank(&self) -> usize {
-        self.rows.len()
+        self.start.len() - 1
+    }
+
+    /// Stored row r: its positions and values.
+    #[inline]
+    fn row(&self, r: u32) -> (&[u32], &[u64]) {
+        let (a, b) = (self.start[r as usize], self.start[r as usize + 1]);
+        (&self.cols[a..b], &self.vals[a..b])
     }
 
     /// Reduce `v` (sorted by position) against the stored rows; store it if it is independent.
     /// Short vectors are reduced by merging sorted lists; once one grows past [`DENSE_FROM`]
     /// entries (a separator's rows under nested dissection), by scattering into a dense
-    /// accumulator with a heap of the positions touched, so that each step costs the stored
+    /// accumulator with a two-level bitset of the positions touched, so that each step costs the stored
     /// row's length instead of both lengths.
     fn insert(&mut self, mut v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
         let f = self.field;
         while let Some(&(p, lead)) = v.first() {
             let r = self.pivot[p as usize];
             if r == u32::MAX {
-                self.store(p, lead, v);
+                self.store(p, lead, &v);
                 return true;
             }
             if v.len() > s.dense_from {
                 return self.insert_dense(v, s);
             }
             // v ← v − lead · row (the row's leading entry is 1).
-            let row = &self.rows[r as usize];
+            let (rc, rv) = self.row(r);
             let out = &mut s.merged;
             out.clear();
             let (mut a, mut b) = (1usize, 1usize);
-            while a < v.len() || b < row.len() {
+            while a < v.len() || b < rc.len() {
                 let ca = v.get(a).map_or(u32::MAX, |e| e.0);
-                let cb = row.get(b).map_or(u32::MAX, |e| e.0);
+                let cb = rc.get(b).copied().unwrap_or(u32::MAX);
                 if ca < cb {
                     out.push(v[a]);
                     a += 1;
                 } else if cb < ca {
-                    out.push((cb, f.neg(f.mul(lead, row[b].1))));
+                    out.push((cb, f.neg(f.mul(lead, rv[b]))));
                     b += 1;
                 } else {
-                    let x = f.sub(v[a].1, f.mul(lead, row[b].1));
+                    let x = f.sub(v[a].1, f.mul(lead, rv[b]));
                     if x != 0 {
                         out.push((ca, x));
                     }
@@ -316,54 +327,57 @@ impl Echelon {
     }
 
     /// Store `v` (leading entry `lead` at position `p`), scaled to a leading 1.
-    fn store(&mut self, p: u32, lead: u64, mut v: Vec<(u32, u64)>) {
+    fn store(&mut self, p: u32, lead: u64, v: &[(u32, u64)]) {
         let inv = self.field.inv(lead);
-        for e in v.iter_mut() {
-            e.1 = self.field.mul(e.1, inv);
-        }
-        self.pivot[p as usize] = self.rows.len() as u32;
+        self.pivot[p as usize] = self.rank() as u32;
         self.fill += v.len();
-        self.rows.push(v);
+        self.cols.extend(v.iter().map(|e| e.0));
+        self.vals.extend(v.iter().map(|e| self.field.mul(e.1, inv)));
+        self.start.push(self.cols.len());
     }
 
     /// [`Echelon::insert`] with a dense accumulator: the same arithmetic in the same order.
+    /// The accumulator is zero outside the positions in `s.touched` between calls (a position
+    /// is zeroed when it is taken), so a zero value marks a position that may be new to the set
+    /// (inserting one already there is harmless).
     fn insert_dense(&mut self, v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
         let f = self.field;
-        s.stamp += 1;
-        let stamp = s.stamp;
         for &(q, x) in &v {
             s.acc[q as usize] = x;
-            s.mark[q as usize] = stamp;
             s.touched.insert(q);
         }
         let mut from = v[0].0;
         while let Some(p) = s.touched.take_from(from) {
             from = p;
-            let lead = s.acc[p as usize];
+            let lead = std::mem::take(&mut s.acc[p as usize]);
             if lead == 0 {
                 continue;
             }
             let r = self.pivot[p as usize];
             if r == u32::MAX {
-                let mut out = Vec::new();
+                let out = &mut s.merged;
+                out.clear();
                 out.push((p, lead));
                 while let Some(q) = s.touched.take_from(from) {
                     from = q;
-                    let x = s.acc[q as usize];
+                    let x = std::mem::take(&mut s.acc[q as usize]);
                     if x != 0 {
                         out.push((q, x));
                     }
                 }
-                self.store(p, lead, out);
+                let out = std::mem::take(&mut s.merged);
+                self.store(p, lead, &out);
+                s.merged = out;
                 return true;
             }
-            for &(c, y) in &self.rows[r as usize][1..] {
-                if s.mark[c as usize] != stamp {
-                    s.mark[c as usize] = stamp;
-                    s.acc[c as usize] = 0;
+            let (rc, rv) = self.row(r);
+            let acc = &mut s.acc[..];
+            for (&c, &y) in rc[1..].iter().zip(&rv[1..]) {
+                let a = acc[c as usize];
+                if a == 0 {
                     s.touched.insert(c);
                 }
-                s.acc[c as usize] = f.sub(s.acc[c as usize], f.mul(lead, y));
+                acc[c as usize] = f.sub(a, f.mul(lead, y));
             }
         }
         false
@@ -397,9 +411,9 @@ impl Echelon {
             if r == u32::MAX {
                 continue;
             }
-            let row = &self.rows[r as usize];
+            let (rc, rv) = self.row(r);
             let mut s = 0u64;
-            for &(c, v) in &row[1..] {
+            for (&c, &v) in rc[1..].iter().zip(&rv[1..]) {
                 s = f.add(s, f.mul(v, x[c as usize]));
             }
             x[p] = f.neg(s);
@@ -548,7 +562,7 @@ mod tests {
             order.reverse();
             let a = m.echelon_with(f, Some(&order), usize::MAX);
             let b = m.echelon_with(f, Some(&order), 8);
-            assert_eq!(a.rows, b.rows);
+            assert_eq!((&a.start, &a.cols, &a.vals), (&b.start, &b.cols, &b.vals));
             assert_eq!(a.dependent, b.dependent);
             assert!(!a.dependent.is_empty());
             for free in b.free_columns() {
