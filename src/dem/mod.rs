@@ -352,14 +352,16 @@ impl State {
         if self.threads > 1 {
             self.compute_forces_parallel(law, false);
         } else {
-            self.compute_forces_serial(law);
+            self.compute_forces_serial(law, None);
         }
         self.forces_ready = true;
     }
 
     /// The serial scatter: gravity, then every pair in canonical order adds to both its grains,
-    /// then every grain's walls.
-    fn compute_forces_serial(&mut self, law: &Law) {
+    /// then every grain's walls and, with `kick` (the time step), the second half-kick of
+    /// velocity Verlet in the same pass (a grain's walls and kick touch only that grain, so the
+    /// bits are those of two passes).
+    fn compute_forces_serial(&mut self, law: &Law, kick: Option<f64>) {
         self.refresh_wall_any();
         let n = self.len();
         let g = self.params.gravity;
@@ -381,6 +383,8 @@ impl State {
                 prefetch(&x[j]);
                 prefetch(&v[j]);
                 prefetch(&f[j]);
+                prefetch(&w[j]);
+                prefetch(&r[j]);
             }
             let p = &mut self.pairs[k];
             let o = pair_force(law, p, x, v, w, r);
@@ -398,14 +402,21 @@ impl State {
         // known so from `wall_any` without reading its wall slots (less memory traffic).
         let sc = &mut self.scratch;
         let width = self.width;
+        let (v, w) = (&mut self.v, &mut self.w);
         for i in 0..n {
             let (xi, ri) = (x[i], r[i]);
-            if clear_of_walls(xi, ri, width) && !sc.wall_any[i] {
-                continue;
+            if !clear_of_walls(xi, ri, width) || sc.wall_any[i] {
+                let slots = &mut self.walls[i];
+                wall_forces(law, i, slots, x, v, w, r, width, &mut f[i], &mut tq[i]);
+                sc.wall_any[i] = slots.iter().any(|w| w.2);
             }
-            let slots = &mut self.walls[i];
-            wall_forces(law, i, slots, x, v, w, r, width, &mut f[i], &mut tq[i]);
-            sc.wall_any[i] = slots.iter().any(|w| w.2);
+            if let Some(dt) = kick {
+                let m = density * std::f64::consts::PI * ri * ri;
+                let inv_i = 2.0 / (m * ri * ri);
+                v[i][0] += 0.5 * dt * f[i][0] / m;
+                v[i][1] += 0.5 * dt * f[i][1] / m;
+                w[i] += 0.5 * dt * tq[i] * inv_i;
+            }
         }
     }
 
@@ -611,15 +622,9 @@ impl State {
             self.compute_forces_parallel(law, true);
             self.forces_ready = true;
         } else {
-            self.compute_forces(law);
-            let (v, w, f, tq, r) = (&mut self.v, &mut self.w, &self.f, &self.tq, &self.r);
-            for (i, (vi, wi)) in v.iter_mut().zip(w.iter_mut()).enumerate() {
-                let m = density * std::f64::consts::PI * r[i] * r[i];
-                let inv_i = 2.0 / (m * r[i] * r[i]);
-                vi[0] += 0.5 * dt * f[i][0] / m;
-                vi[1] += 0.5 * dt * f[i][1] / m;
-                *wi += 0.5 * dt * tq[i] * inv_i;
-            }
+            // Forces and the second half-kick in one pass.
+            self.compute_forces_serial(law, Some(dt));
+            self.forces_ready = true;
         }
         self.step += 1;
         self.total_steps += 1;
