@@ -352,7 +352,7 @@ impl State {
         if self.threads > 1 {
             self.compute_forces_parallel(law, false);
         } else {
-            self.compute_forces_serial(law, None);
+            self.compute_forces_serial(law, None, false);
         }
         self.forces_ready = true;
     }
@@ -361,7 +361,8 @@ impl State {
     /// then every grain's walls and, with `kick` (the time step), the second half-kick of
     /// velocity Verlet in the same pass (a grain's walls and kick touch only that grain, so the
     /// bits are those of two passes).
-    fn compute_forces_serial(&mut self, law: &Law, kick: Option<f64>) {
+    /// With `seeded`, f and tq already hold gravity and zero (the serial drift wrote them).
+    fn compute_forces_serial(&mut self, law: &Law, kick: Option<f64>, seeded: bool) {
         self.refresh_wall_any();
         let n = self.len();
         let g = self.params.gravity;
@@ -369,10 +370,12 @@ impl State {
         let density = self.params.density;
         let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
         let (f, tq) = (&mut self.f, &mut self.tq);
-        for i in 0..n {
-            let m = density * std::f64::consts::PI * r[i] * r[i];
-            f[i] = [m * g * gs, -m * g * gc];
-            tq[i] = 0.0;
+        if !seeded {
+            for i in 0..n {
+                let m = density * std::f64::consts::PI * r[i] * r[i];
+                f[i] = [m * g * gs, -m * g * gc];
+                tq[i] = 0.0;
+            }
         }
         let np = self.pairs.len();
         for k in 0..np {
@@ -558,7 +561,26 @@ impl State {
         let threads = self.threads.max(1);
         let density = self.params.density;
         let n = self.r.len();
-        // First half kick and drift; the largest displacement since the last rebuild.
+        // First half kick and drift of one grain; its squared displacement since the last
+        // rebuild.
+        let kick_drift = |ri: f64,
+                          fi: [f64; 2],
+                          ti: f64,
+                          xi: &mut [f64; 2],
+                          vi: &mut [f64; 2],
+                          wi: &mut f64,
+                          b: [f64; 2]| {
+            let m = density * std::f64::consts::PI * ri * ri;
+            let inv_i = 2.0 / (m * ri * ri);
+            vi[0] += 0.5 * dt * fi[0] / m;
+            vi[1] += 0.5 * dt * fi[1] / m;
+            *wi += 0.5 * dt * ti * inv_i;
+            xi[0] += dt * vi[0];
+            xi[1] += dt * vi[1];
+            let (dx, dy) = (xi[0] - b[0], xi[1] - b[1]);
+            dx * dx + dy * dy
+        };
+        // A thread's part (grains from `first`): its largest displacement.
         let drift = |first: usize,
                      x: &mut [[f64; 2]],
                      v: &mut [[f64; 2]],
@@ -571,16 +593,7 @@ impl State {
             for (k, ((xi, vi), wi)) in x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).enumerate()
             {
                 let i = first + k;
-                let m = density * std::f64::consts::PI * r[i] * r[i];
-                let inv_i = 2.0 / (m * r[i] * r[i]);
-                let b = xb[i];
-                vi[0] += 0.5 * dt * f[i][0] / m;
-                vi[1] += 0.5 * dt * f[i][1] / m;
-                *wi += 0.5 * dt * tq[i] * inv_i;
-                xi[0] += dt * vi[0];
-                xi[1] += dt * vi[1];
-                let (dx, dy) = (xi[0] - b[0], xi[1] - b[1]);
-                max_d2 = max_d2.max(dx * dx + dy * dy);
+                max_d2 = max_d2.max(kick_drift(r[i], f[i], tq[i], xi, vi, wi, xb[i]));
             }
             max_d2
         };
@@ -602,16 +615,28 @@ impl State {
             });
             f64::from_bits(most.into_inner())
         } else {
-            drift(
-                0,
+            // Serial: the same per grain, then f and tq seeded with gravity for the force pass
+            // (the expressions of `compute_forces_serial`; one pass fewer over f, tq and r).
+            let g = self.params.gravity;
+            let (gs, gc) = self.params.tilt.sin_cos();
+            let (x, v, w, f, tq, r, xb) = (
                 &mut self.x,
                 &mut self.v,
                 &mut self.w,
-                &self.f,
-                &self.tq,
+                &mut self.f,
+                &mut self.tq,
                 &self.r,
                 &self.x_build,
-            )
+            );
+            let mut max_d2 = 0.0f64;
+            for i in 0..n {
+                let d2 = kick_drift(r[i], f[i], tq[i], &mut x[i], &mut v[i], &mut w[i], xb[i]);
+                max_d2 = max_d2.max(d2);
+                let m = density * std::f64::consts::PI * r[i] * r[i];
+                f[i] = [m * g * gs, -m * g * gc];
+                tq[i] = 0.0;
+            }
+            max_d2
         };
         let half = 0.5 * self.params.skin;
         if max_d2 > half * half {
@@ -623,7 +648,7 @@ impl State {
             self.forces_ready = true;
         } else {
             // Forces and the second half-kick in one pass.
-            self.compute_forces_serial(law, Some(dt));
+            self.compute_forces_serial(law, Some(dt), true);
             self.forces_ready = true;
         }
         self.step += 1;
