@@ -84,11 +84,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         &|m| note!("{m}"),
         &mut |s, x, cp| {
             last = Some(cp.clone());
-            ensemble::output::write(&a.out, &pr, s, Some(x), Some(cp))
+            ensemble::output::write(&a.out, &pr, s, Some(x), Some(cp), false)
         },
         resume,
     )?;
-    ensemble::output::write(&a.out, &pr, &s, samples.as_ref(), last.as_ref())?;
+    // The last batch wrote the samples' CSVs and the checkpoint: the end rewrites the summary
+    // and the figures (they carry the final Gibbs fit), not the CSVs again.
+    ensemble::output::write(&a.out, &pr, &s, samples.as_ref(), None, last.is_some())?;
     match s.status.as_str() {
         "sampled" => {
             outln!(

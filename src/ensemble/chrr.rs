@@ -241,13 +241,16 @@ impl Chain {
         for idx in 0..d {
             let j = self.order[idx];
             let col = r.dz.col(j);
+            // The chord: lo = max over a > 0 of −s/a, hi = min over a < 0 of s/(−a) (= −s/a
+            // exactly). Written with selects instead of branches (the signs of a are
+            // unpredictable), so that the loop runs without mispredictions and vectorizes.
             let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            for (i, &a) in col.iter().enumerate() {
-                if a > 0.0 {
-                    lo = lo.max(-self.s[i] / a);
-                } else if a < 0.0 {
-                    hi = hi.min(self.s[i] / -a);
-                }
+            for (&a, &si) in col.iter().zip(&self.s) {
+                let q = -si / a;
+                let up = if a > 0.0 { q } else { f64::NEG_INFINITY };
+                let down = if a < 0.0 { q } else { f64::INFINITY };
+                lo = if up > lo { up } else { lo };
+                hi = if down < hi { down } else { hi };
             }
             if !(lo.is_finite() && hi.is_finite()) || hi < lo {
                 bad += 1;

@@ -147,13 +147,16 @@ pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samp
     Ok((cp, samples))
 }
 
-/// Write every file of a run into `dir` (created if needed).
+/// Write every file of a run into `dir` (created if needed). With `csv_current` the three
+/// CSVs already hold `samples` (the last batch wrote them: the end of a run rewrites only the
+/// summary and the figures, which carry the final fits).
 pub fn write(
     dir: &Path,
     pr: &Prepared,
     summary: &Summary,
     samples: Option<&Samples>,
     checkpoint: Option<&super::Checkpoint>,
+    csv_current: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         file: dir.display().to_string(),
@@ -176,11 +179,15 @@ pub fn write(
         // The rolling moment on the lower body (N m, counter-clockwise positive).
         head.extend(names.iter().map(|n| format!("m:{n}")));
     }
-    write_numeric(&dir.join("forces.csv"), &head, &s.forces)?;
+    if !csv_current {
+        write_numeric(&dir.join("forces.csv"), &head, &s.forces)?;
+    }
     // observables.csv
     let mut head = vec!["chain".to_string(), "sample".to_string()];
     head.extend(OBSERVABLES.iter().map(|s| s.to_string()));
-    write_numeric(&dir.join("observables.csv"), &head, &s.observables)?;
+    if !csv_current {
+        write_numeric(&dir.join("observables.csv"), &head, &s.observables)?;
+    }
     // loop_sums.csv: α of every loop (G its length), then β of every even loop.
     let loops = observed_loops(pr);
     let mut head = vec!["chain".to_string(), "sample".to_string()];
@@ -197,7 +204,9 @@ pub fn write(
             .filter(|(_, l)| l.len() % 2 == 0)
             .map(|(i, l)| format!("beta:{i}:G{}", l.len())),
     );
-    write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
+    if !csv_current {
+        write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
+    }
     // The checkpoint last: it never claims rows the files do not hold.
     if let Some(cp) = checkpoint {
         let js = serde_json::to_string(cp).map_err(|e| Error::Write {

@@ -380,12 +380,13 @@ pub fn relation(
     let mut pts = grain_points(p, net);
     pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
     let order = nested_dissection(&pts, 2.0 * r_max);
+    // One echelon form held at a time (each is most of the peak memory at 10⁶ grains).
     let e1 = t.echelon(Field::new(P61), Some(&order));
     let free = e1.free_columns();
     if e1.rank() < k || free.len() != 1 {
-        let rank = e1
-            .rank()
-            .max(t.echelon(Field::new(P64), Some(&order)).rank());
+        let r1 = e1.rank();
+        drop(e1);
+        let rank = r1.max(t.echelon(Field::new(P64), Some(&order)).rank());
         return (
             Some(SafeDrops {
                 count: 0,
@@ -399,6 +400,8 @@ pub fn relation(
         );
     }
     let z1 = e1.kernel_vector(free[0]).expect("free column");
+    let f1 = e1.field;
+    drop(e1);
     let mut nonzero: Vec<bool> = (0..loops.len()).map(|i| z1[g + i] != 0).collect();
     let mut zeros_exact = true;
     if nonzero.iter().any(|b| !b) {
@@ -409,8 +412,9 @@ pub fn relation(
             }
         }
         // Exact confirmation: a rational relation checked with big integers, zero there.
-        zeros_exact = match exact_null_vector(&t, &z1, e1.field)
-            .or_else(|| exact_null_vector_crt(&t, free[0], &e1.order, 40))
+        drop(e2);
+        zeros_exact = match exact_null_vector(&t, &z1, f1)
+            .or_else(|| exact_null_vector_crt(&t, free[0], &order, 40))
         {
             Some(z) => (0..loops.len()).all(|i| nonzero[i] || z[g + i].is_zero()),
             None => false,

@@ -140,9 +140,16 @@ fn prime_name(p: u64) -> &'static str {
 }
 
 /// The rank of `m`, certified: modulo 2⁶¹ − 1, and when that falls short of `expected`, modulo
-/// 2⁶⁴ − 59 too (a deficiency modulo one prime can be an accident of that prime). Returns the
-/// echelon form of the prime that gave the larger rank.
-fn rank_check(m: &IntMatrix, order: &[u32], expected: usize) -> (RankCheck, crate::exact::Echelon) {
+/// 2⁶⁴ − 59 too (a deficiency modulo one prime can be an accident of that prime). When the rank
+/// falls short, `short` is applied to the echelon form of the prime that gave the larger rank
+/// (a null vector, say); it is applied to the first prime's form before the second elimination,
+/// so that only one echelon form is held at a time (half the peak memory).
+fn rank_check<T>(
+    m: &IntMatrix,
+    order: &[u32],
+    expected: usize,
+    short: impl Fn(&crate::exact::Echelon) -> Option<T>,
+) -> (RankCheck, Option<T>) {
     let e1 = m.echelon(Field::new(P61), Some(order));
     let r1 = e1.rank();
     let check = |rank: usize, certificate: String, primes: Vec<&str>| RankCheck {
@@ -159,8 +166,10 @@ fn rank_check(m: &IntMatrix, order: &[u32], expected: usize) -> (RankCheck, crat
             "full rank modulo {}: a nonzero minor modulo a prime is nonzero over Q",
             prime_name(P61)
         );
-        return (check(r1, c, vec![prime_name(P61)]), e1);
+        return (check(r1, c, vec![prime_name(P61)]), None);
     }
+    let t1 = short(&e1);
+    drop(e1);
     let e2 = m.echelon(Field::new(P64), Some(order));
     let r2 = e2.rank();
     if r2 >= expected {
@@ -169,7 +178,7 @@ fn rank_check(m: &IntMatrix, order: &[u32], expected: usize) -> (RankCheck, crat
             prime_name(P64),
             prime_name(P61)
         );
-        return (check(r2, c, vec![prime_name(P64)]), e2);
+        return (check(r2, c, vec![prime_name(P64)]), None);
     }
     let c = format!(
         "rank {r1} modulo {} and {r2} modulo {}: a lower bound over Q; the deficiency is proved by an exact null vector when one is reported",
@@ -178,9 +187,10 @@ fn rank_check(m: &IntMatrix, order: &[u32], expected: usize) -> (RankCheck, crat
     );
     let primes = vec![prime_name(P61), prime_name(P64)];
     if r2 > r1 {
-        (check(r2, c, primes), e2)
+        let t2 = short(&e2);
+        (check(r2, c, primes), t2)
     } else {
-        (check(r1, c, primes), e1)
+        (check(r1, c, primes), t1)
     }
 }
 
@@ -304,7 +314,7 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     let t = Instant::now();
     // A bipartite component with no boundary body (a torus only) loses one rank.
     let free_bipartite = net.free_bipartite_components().len();
-    let (a3_rank, _) = rank_check(&incidence(net), &order, g - free_bipartite);
+    let (a3_rank, _) = rank_check(&incidence(net), &order, g - free_bipartite, |_| None::<()>);
     time.insert("a3_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     if rows.set == "faces" {
         time.insert("relation".into(), rows.time_ms);
@@ -312,13 +322,10 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     let row_loops = rows.row_loops();
     let t = Instant::now();
     let m = rows.matrix(net);
-    let (aug, e) = rank_check(&m, &order, k);
+    let (aug, null) = rank_check(&m, &order, k, |e| {
+        null_vector(p, net, &m, e, &row_loops)
+    });
     let nonsingular = aug.holds && m.nrows() == k;
-    let null = if aug.rank < k {
-        null_vector(p, net, &m, &e, &row_loops)
-    } else {
-        None
-    };
     time.insert("augmented_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     Theorems {
         a3_rank,
@@ -455,7 +462,7 @@ mod certificate_tests {
             ncols: 2,
             rows: vec![vec![(0, P61 as i64)], vec![(1, 1)]],
         };
-        let (c, _) = rank_check(&m, &[0, 1], 2);
+        let (c, _) = rank_check(&m, &[0, 1], 2, |_| None::<()>);
         assert!(c.holds, "{c:?}");
         assert_eq!(c.primes, vec!["2^64-59".to_string()]);
         assert!(
@@ -467,6 +474,7 @@ mod certificate_tests {
             &IntMatrix::from_dense(&[vec![1, 1], vec![1, 1]]),
             &[0, 1],
             2,
+            |_| None::<()>,
         );
         assert!(!c.holds);
         assert_eq!(c.rank, 1);
