@@ -43,7 +43,7 @@
 use super::augmented;
 use crate::contact::ContactNetwork;
 use crate::exact::modp::{Field, P61, P64};
-use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt};
+use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt, kernel_is_exact};
 use crate::exact::sparse::nested_dissection;
 use crate::loops::faces::Faces;
 use crate::loops::Loop;
@@ -68,6 +68,10 @@ pub struct SafeDrops {
     pub rank_with_all_loops: usize,
     /// Number of independent relations, g + L − rank M (1 in the generic case).
     pub relations: usize,
+    /// Whether `rank_with_all_loops` (so `relations`) is exact over ℚ: k, or a rank below k
+    /// whose every relation modulo 2⁶¹ − 1 was reconstructed over ℚ and checked with big
+    /// integers (else it is a lower bound from two primes).
+    pub rank_exact: bool,
 }
 
 /// The loop left out of the augmented system.
@@ -385,8 +389,16 @@ pub fn relation(
     let free = e1.free_columns();
     if e1.rank() < k || free.len() != 1 {
         let r1 = e1.rank();
+        // Every relation exact over ℚ proves the rank; else a second prime may raise it.
+        let full = r1 == k.min(g + loops.len());
+        let rank_exact =
+            full || kernel_is_exact(&t, &e1, super::theorems::EXACT_KERNEL_MAX) == Some(true);
         drop(e1);
-        let rank = r1.max(t.echelon(Field::new(P64), Some(&order)).rank());
+        let rank = if rank_exact {
+            r1
+        } else {
+            r1.max(t.echelon(Field::new(P64), Some(&order)).rank())
+        };
         return (
             Some(SafeDrops {
                 count: 0,
@@ -395,6 +407,7 @@ pub fn relation(
                 zeros_exact: false,
                 rank_with_all_loops: rank,
                 relations: g + loops.len() - rank,
+                rank_exact,
             }),
             None,
         );
@@ -429,6 +442,7 @@ pub fn relation(
             zeros_exact,
             rank_with_all_loops: k,
             relations: 1,
+            rank_exact: true,
         }),
         Some(nonzero),
     )

@@ -10,7 +10,7 @@ use super::incidence;
 use super::rows::{DropSafety, Dropped, LoopRows, SafeDrops};
 use crate::contact::ContactNetwork;
 use crate::exact::modp::{Field, P61, P64};
-use crate::exact::reconstruct::exact_null_vector;
+use crate::exact::reconstruct::{exact_null_vector, kernel_is_exact};
 use crate::exact::sparse::nested_dissection;
 use crate::exact::{bareiss, IntMatrix};
 use crate::loops::faces::Faces;
@@ -31,9 +31,18 @@ pub struct RankCheck {
     pub holds: bool,
     /// How the rank is certified, naming the primes.
     pub certificate: String,
-    /// The primes whose elimination gave the rank (the second only when the first fell short).
+    /// The primes whose elimination gave the rank (the second only when the first fell short
+    /// and the first's kernel was not proved exact).
     pub primes: Vec<String>,
+    /// Whether `rank` is the rank over ℚ, not only a lower bound: full rank, or a deficiency
+    /// whose every kernel vector modulo 2⁶¹ − 1 is an exact null vector over ℚ (then
+    /// cols − rank independent exact null vectors bound the rank from above).
+    pub exact: bool,
 }
+
+/// The largest kernel (free columns modulo the first prime) whose vectors are reconstructed to
+/// prove a rank deficiency exact before a second prime is tried.
+pub const EXACT_KERNEL_MAX: usize = 16;
 
 /// Single-loop determinants of every loop of the packing not through the wall.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -152,7 +161,7 @@ fn rank_check<T>(
 ) -> (RankCheck, Option<T>) {
     let e1 = m.echelon(Field::new(P61), Some(order));
     let r1 = e1.rank();
-    let check = |rank: usize, certificate: String, primes: Vec<&str>| RankCheck {
+    let check = |rank: usize, certificate: String, primes: Vec<&str>, exact: bool| RankCheck {
         rows: m.nrows(),
         cols: m.ncols,
         rank,
@@ -160,15 +169,25 @@ fn rank_check<T>(
         holds: rank == expected,
         certificate,
         primes: primes.into_iter().map(String::from).collect(),
+        exact,
     };
     if r1 >= expected {
         let c = format!(
             "full rank modulo {}: a nonzero minor modulo a prime is nonzero over Q",
             prime_name(P61)
         );
-        return (check(r1, c, vec![prime_name(P61)]), None);
+        return (check(r1, c, vec![prime_name(P61)], true), None);
     }
     let t1 = short(&e1);
+    if kernel_is_exact(m, &e1, EXACT_KERNEL_MAX) == Some(true) {
+        let c = format!(
+            "rank {r1} over Q: modulo {} (a lower bound) and {} independent null vector{} reconstructed over Q and checked with big integers (an upper bound)",
+            prime_name(P61),
+            m.ncols - r1,
+            if m.ncols - r1 == 1 { "" } else { "s" }
+        );
+        return (check(r1, c, vec![prime_name(P61)], true), t1);
+    }
     drop(e1);
     let e2 = m.echelon(Field::new(P64), Some(order));
     let r2 = e2.rank();
@@ -178,7 +197,7 @@ fn rank_check<T>(
             prime_name(P64),
             prime_name(P61)
         );
-        return (check(r2, c, vec![prime_name(P64)]), None);
+        return (check(r2, c, vec![prime_name(P64)], true), None);
     }
     let c = format!(
         "rank {r1} modulo {} and {r2} modulo {}: a lower bound over Q; the deficiency is proved by an exact null vector when one is reported",
@@ -188,9 +207,9 @@ fn rank_check<T>(
     let primes = vec![prime_name(P61), prime_name(P64)];
     if r2 > r1 {
         let t2 = short(&e2);
-        (check(r2, c, primes), t2)
+        (check(r2, c, primes, false), t2)
     } else {
-        (check(r1, c, primes), t1)
+        (check(r1, c, primes, false), t1)
     }
 }
 
@@ -322,9 +341,7 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     let row_loops = rows.row_loops();
     let t = Instant::now();
     let m = rows.matrix(net);
-    let (aug, null) = rank_check(&m, &order, k, |e| {
-        null_vector(p, net, &m, e, &row_loops)
-    });
+    let (aug, null) = rank_check(&m, &order, k, |e| null_vector(p, net, &m, e, &row_loops));
     let nonsingular = aug.holds && m.nrows() == k;
     time.insert("augmented_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     Theorems {
@@ -478,6 +495,39 @@ mod certificate_tests {
         );
         assert!(!c.holds);
         assert_eq!(c.rank, 1);
+        // Its kernel (1, −1) is exact over Q: the rank is proved with one prime.
+        assert!(c.exact, "{c:?}");
+        assert_eq!(c.primes, vec!["2^61-1".to_string()]);
+        assert!(
+            c.certificate.contains("1 independent null vectors"),
+            "{}",
+            c.certificate
+        );
+    }
+
+    /// A deficiency whose null vector (b, −a) has entries past one prime's reconstruction
+    /// bound √(p/2): not proved exact, so the second prime is tried and the rank is a lower
+    /// bound (`exact: false`).
+    #[test]
+    fn a_kernel_past_the_reconstruction_bound_needs_the_second_prime() {
+        let (a, b) = ((1i64 << 40) + 1, (1i64 << 40) + 3);
+        let m = IntMatrix::from_dense(&[vec![a, b], vec![a, b]]);
+        let (c, _) = rank_check(&m, &[0, 1], 2, |_| None::<()>);
+        assert_eq!(c.rank, 1);
+        assert!(!c.exact, "{c:?}");
         assert_eq!(c.primes.len(), 2);
+        // Two free columns, the first one's null vector small, the second's past the bound:
+        // every one must be exact.
+        let m = IntMatrix::from_dense(&[vec![1, 1, a], vec![1, 1, a], vec![2, 2, 2 * a]]);
+        let (c, _) = rank_check(&m, &[0, 1, 2], 3, |_| None::<()>);
+        assert_eq!((c.rank, c.exact, c.primes.len()), (1, false, 2), "{c:?}");
+        // A square matrix of full rank is exact.
+        let (c, _) = rank_check(
+            &IntMatrix::from_dense(&[vec![a, 0], vec![0, b]]),
+            &[0, 1],
+            2,
+            |_| None::<()>,
+        );
+        assert!(c.exact && c.holds);
     }
 }

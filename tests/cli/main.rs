@@ -787,6 +787,36 @@ fn reproduce_quick_writes_figures_and_claims() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The hexagonal patch is singular for every drop: its rank (27 of 28) and its two relations
+/// are proved exact with one prime, by exact null vectors over Q, so the second prime is not run.
+#[test]
+fn a_singular_hex_patch_has_its_rank_proved_exact_with_one_prime() {
+    let r = report(&["fixtures/hex.json"]);
+    let t = &r["theorems"];
+    let a = &t["augmented_rank"];
+    assert_eq!(
+        (a["rank"].as_u64(), a["cols"].as_u64()),
+        (Some(27), Some(28))
+    );
+    assert_eq!(a["exact"], true);
+    assert_eq!(a["primes"], serde_json::json!(["2^61-1"]));
+    assert!(
+        a["certificate"]
+            .as_str()
+            .unwrap()
+            .starts_with("rank 27 over Q"),
+        "{a}"
+    );
+    let s = &t["safe_drops"];
+    assert_eq!(
+        (s["rank_with_all_loops"].as_u64(), s["relations"].as_u64()),
+        (Some(27), Some(2))
+    );
+    assert_eq!(s["rank_exact"], true);
+    assert_eq!(t["null_vector"]["exact"], true);
+    assert_eq!(t["a3_rank"]["exact"], true);
+}
+
 /// Without the theorem checks the drop is still proven safe (or the report says why not), so
 /// skipping checks never makes the force solve singular.
 #[test]
