@@ -83,17 +83,31 @@ pub fn exact_null_vector(m: &IntMatrix, x_mod: &[u64], field: Field) -> Option<V
 /// to an exact null vector of `m` over ℚ. They are then `ncols − rank_p` independent vectors
 /// over ℚ (their entries at the free columns form a scaled identity), so rank_ℚ ≤ rank_p; with
 /// rank_ℚ ≥ rank_p (a nonzero minor modulo p is nonzero over ℚ) the rank modulo p is the rank
-/// over ℚ. `None` when there are more than `max` free columns (not tried). Cost: per free column
-/// a back substitution (O(fill)) and a check of `M x = 0` with big integers (O(nnz)).
-pub fn kernel_is_exact(m: &IntMatrix, e: &super::Echelon, max: usize) -> Option<bool> {
+/// over ℚ. `None` when there are more than `max` free columns (not tried). `visit` sees each
+/// exact vector as it is checked (a basis of the kernel over ℚ when the answer is true). Cost:
+/// per free column a back substitution (O(fill)) and a check of `M x = 0` with big integers
+/// (O(nnz)).
+pub fn kernel_is_exact(
+    m: &IntMatrix,
+    e: &super::Echelon,
+    max: usize,
+    mut visit: impl FnMut(&[BigInt]),
+) -> Option<bool> {
     let free = e.free_columns();
     if free.len() > max {
         return None;
     }
     Some(free.iter().all(|&f| {
-        e.kernel_vector(f)
+        match e
+            .kernel_vector(f)
             .and_then(|x| exact_null_vector(m, &x, e.field))
-            .is_some()
+        {
+            Some(v) => {
+                visit(&v);
+                true
+            }
+            None => false,
+        }
     }))
 }
 

@@ -133,6 +133,12 @@ pub struct LoopRows<'a> {
     pub torque_rows_dropped: Vec<usize>,
     /// The relation between the face rows (faces).
     pub safe_drops: Option<SafeDrops>,
+    /// The rank over ℚ of the augmented matrix, known from the drop relation without its own
+    /// elimination: faces in a box whose relations (the left null space of
+    /// M = [A₃; all faces]) were all reconstructed over ℚ. Dropping face f leaves rank M when
+    /// some relation involves f (its row is in the span of the others), else rank M − 1.
+    /// `None` otherwise.
+    pub augmented_rank_exact: Option<usize>,
     pub safety: DropSafety,
     /// Wall time of the relation (ms).
     pub time_ms: f64,
@@ -163,6 +169,7 @@ impl<'a> LoopRows<'a> {
                 rows: (0..ls.len()).collect(),
                 dropped: None,
                 safe_drops: None,
+                augmented_rank_exact: None,
                 safety: DropSafety::NoDrop,
                 time_ms: 0.0,
             },
@@ -173,7 +180,7 @@ impl<'a> LoopRows<'a> {
                 let indexed = faces.loops();
                 let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
                 let outer = faces.outer_loops();
-                let (safe, nonzero) = relation(p, net, &loops);
+                let (safe, nonzero, involved) = relation(p, net, &loops);
                 let is_safe = |i: usize| nonzero.as_ref().is_some_and(|nz| nz[i]);
                 let n_outer = outer.iter().filter(|o| **o).count();
                 let pick = force.filter(|&i| i < loops.len()).or_else(|| {
@@ -207,6 +214,12 @@ impl<'a> LoopRows<'a> {
                         through_wall: loops[i].wall_visits(net.g as u32) > 0,
                         outer: outer[i],
                     }),
+                    augmented_rank_exact: match (&safe, &involved, pick) {
+                        (Some(sd), Some(inv), Some(f)) if sd.rank_exact => {
+                            Some(sd.rank_with_all_loops - usize::from(!inv[f]))
+                        }
+                        _ => None,
+                    },
                     loops,
                     safe_drops: safe,
                     safety,
@@ -251,6 +264,7 @@ impl<'a> LoopRows<'a> {
             torque_rows_dropped: (0..g).filter(|&i| !kept[i]).collect(),
             dropped: None,
             safe_drops: None,
+            augmented_rank_exact: None,
             safety: if full {
                 DropSafety::Proven
             } else {
@@ -314,6 +328,7 @@ impl<'a> LoopRows<'a> {
                 outer: outer[i],
             }),
             safe_drops: None,
+            augmented_rank_exact: None,
             safety: if full {
                 DropSafety::Proven
             } else {
@@ -372,12 +387,14 @@ fn loop_centre(p: &Packing, net: &ContactNetwork, l: &Loop) -> [f64; 2] {
 
 /// The relation between the face rows modulo A₃: which loops are safe to drop.
 /// Returns the summary and, per loop, whether its coefficient is certified nonzero (`None` when
-/// M = [A₃; loops] has rank below k, or several relations: then no single drop helps).
+/// M = [A₃; loops] has rank below k, or several relations: then no single drop helps), and in
+/// that case, when every relation was reconstructed over ℚ, per loop whether some relation
+/// involves it (exactly).
 pub fn relation(
     p: &Packing,
     net: &ContactNetwork,
     loops: &[&Loop],
-) -> (Option<SafeDrops>, Option<Vec<bool>>) {
+) -> (Option<SafeDrops>, Option<Vec<bool>>, Option<Vec<bool>>) {
     let (g, k) = (net.g, net.k());
     let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
     let t = augmented(net, loops).transpose(); // k × (g + L): its null space is the left null space of M
@@ -391,8 +408,14 @@ pub fn relation(
         let r1 = e1.rank();
         // Every relation exact over ℚ proves the rank; else a second prime may raise it.
         let full = r1 == k.min(g + loops.len());
-        let rank_exact =
-            full || kernel_is_exact(&t, &e1, super::theorems::EXACT_KERNEL_MAX) == Some(true);
+        let mut involved = vec![false; loops.len()];
+        let kernel_exact = !full
+            && kernel_is_exact(&t, &e1, super::theorems::EXACT_KERNEL_MAX, |z| {
+                for (i, inv) in involved.iter_mut().enumerate() {
+                    *inv |= !z[g + i].is_zero();
+                }
+            }) == Some(true);
+        let rank_exact = full || kernel_exact;
         drop(e1);
         let rank = if rank_exact {
             r1
@@ -410,6 +433,7 @@ pub fn relation(
                 rank_exact,
             }),
             None,
+            kernel_exact.then_some(involved),
         );
     }
     let z1 = e1.kernel_vector(free[0]).expect("free column");
@@ -445,6 +469,7 @@ pub fn relation(
             rank_exact: true,
         }),
         Some(nonzero),
+        None,
     )
 }
 
@@ -465,6 +490,28 @@ mod tests {
         (p, net, f)
     }
 
+    /// The hexagonal patch (`fixtures/hex.json`): singular for every drop, with two exact
+    /// relations; the augmented rank inferred from them (27 of 28) is its elimination's.
+    #[test]
+    fn the_hex_patch_rank_is_inferred_from_its_exact_relations() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hex.json");
+        let p = crate::scene::load(&path, None, &Default::default())
+            .unwrap()
+            .0;
+        let params = ContactParams::default();
+        let net = ContactNetwork::build(&p, &detect(&p, &params).unwrap(), &params);
+        let f = faces(&p, &net);
+        let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+        let sd = rows.safe_drops.as_ref().unwrap();
+        assert_eq!(
+            (sd.rank_with_all_loops, sd.relations, sd.rank_exact),
+            (27, 2, true)
+        );
+        assert_eq!(rows.augmented_rank_exact, Some(27));
+        let direct = rows.matrix(&net).echelon(Field::new(P61), None).rank();
+        assert_eq!(direct, 27);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
         /// Dropping a face keeps the augmented matrix nonsingular exactly when its coefficient
@@ -474,7 +521,7 @@ mod tests {
             let (p, net, f) = setup(n, seed);
             prop_assume!(net.g > 0 && net.components.count == 1);
             let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
-            let (safe, nonzero) = relation(&p, &net, &loops);
+            let (safe, nonzero, _) = relation(&p, &net, &loops);
             let safe = safe.unwrap();
             for drop in 0..loops.len() {
                 let rows: Vec<&Loop> = loops.iter().enumerate().filter(|(i, _)| *i != drop).map(|(_, l)| *l).collect();
@@ -483,6 +530,31 @@ mod tests {
                 prop_assert_eq!(rank == net.k(), expect, "drop {} of {}", drop, loops.len());
             }
             prop_assert_eq!(safe.count, nonzero.map_or(0, |nz| nz.iter().filter(|b| **b).count()));
+        }
+
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The augmented matrix's rank inferred from the drop relation (exact relations over ℚ)
+        /// is the rank of its own elimination.
+        #[test]
+        fn the_rank_inferred_from_exact_relations_is_the_augmented_rank(n in 20usize..120, keep in 0.75f64..1.0, seed in 0u64..5000) {
+            // Random subnetworks of deposition packings (contacts kept with probability
+            // `keep`, rattlers removed): singular systems are common among them.
+            let p = generate::deposition(&generate::DepositionParams::square(n, seed));
+            let params = ContactParams::default();
+            let mut rng = crate::rng::Rng::new(seed);
+            let c: Vec<_> = detect(&p, &params).unwrap().into_iter().filter(|_| rng.uniform() < keep).collect();
+            let net = ContactNetwork::build(&p, &c, &params);
+            prop_assume!(net.g > 0 && net.components.count == 1);
+            let f = faces(&p, &net);
+            let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+            if let Some(r) = rows.augmented_rank_exact {
+                let direct = rows.matrix(&net).echelon(Field::new(P61), None).rank();
+                prop_assert_eq!(direct, r);
+                prop_assert!(r < net.k());
+            }
         }
 
         /// The chosen drop is proven safe whenever a safe drop exists, and the rows are then
@@ -498,7 +570,7 @@ mod tests {
                 let rank = augmented(&net, &rows.row_loops()).echelon(Field::new(P61), None).rank();
                 prop_assert_eq!(rank, net.k());
                 let outer: Vec<usize> = f.outer_loops().iter().enumerate().filter(|(_, o)| **o).map(|(i, _)| i).collect();
-                let (_, nz) = relation(&p, &net, &rows.loops);
+                let (_, nz, _) = relation(&p, &net, &rows.loops);
                 if outer.len() == 1 && nz.is_some_and(|nz| nz[outer[0]]) {
                     prop_assert_eq!(rows.dropped.as_ref().map(|d| d.index), Some(outer[0]));
                 }

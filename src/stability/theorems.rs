@@ -153,10 +153,15 @@ fn prime_name(p: u64) -> &'static str {
 /// falls short, `short` is applied to the echelon form of the prime that gave the larger rank
 /// (a null vector, say); it is applied to the first prime's form before the second elimination,
 /// so that only one echelon form is held at a time (half the peak memory).
+///
+/// `known`: the rank over ℚ when another exact argument gave it (the augmented matrix's, from
+/// the drop relation: [`super::rows::LoopRows::augmented_rank_exact`]); a first prime that
+/// reaches it needs no second.
 fn rank_check<T>(
     m: &IntMatrix,
     order: &[u32],
     expected: usize,
+    known: Option<usize>,
     short: impl Fn(&crate::exact::Echelon) -> Option<T>,
 ) -> (RankCheck, Option<T>) {
     let e1 = m.echelon(Field::new(P61), Some(order));
@@ -179,7 +184,14 @@ fn rank_check<T>(
         return (check(r1, c, vec![prime_name(P61)], true), None);
     }
     let t1 = short(&e1);
-    if kernel_is_exact(m, &e1, EXACT_KERNEL_MAX) == Some(true) {
+    if known == Some(r1) {
+        let c = format!(
+            "rank {r1} over Q: modulo {} (a lower bound) and the drop relation (every relation between the rows of [A3; all faces] reconstructed over Q: an upper bound)",
+            prime_name(P61)
+        );
+        return (check(r1, c, vec![prime_name(P61)], true), t1);
+    }
+    if kernel_is_exact(m, &e1, EXACT_KERNEL_MAX, |_| {}) == Some(true) {
         let c = format!(
             "rank {r1} over Q: modulo {} (a lower bound) and {} independent null vector{} reconstructed over Q and checked with big integers (an upper bound)",
             prime_name(P61),
@@ -333,7 +345,9 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     let t = Instant::now();
     // A bipartite component with no boundary body (a torus only) loses one rank.
     let free_bipartite = net.free_bipartite_components().len();
-    let (a3_rank, _) = rank_check(&incidence(net), &order, g - free_bipartite, |_| None::<()>);
+    let (a3_rank, _) = rank_check(&incidence(net), &order, g - free_bipartite, None, |_| {
+        None::<()>
+    });
     time.insert("a3_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     if rows.set == "faces" {
         time.insert("relation".into(), rows.time_ms);
@@ -341,7 +355,9 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     let row_loops = rows.row_loops();
     let t = Instant::now();
     let m = rows.matrix(net);
-    let (aug, null) = rank_check(&m, &order, k, |e| null_vector(p, net, &m, e, &row_loops));
+    let (aug, null) = rank_check(&m, &order, k, rows.augmented_rank_exact, |e| {
+        null_vector(p, net, &m, e, &row_loops)
+    });
     let nonsingular = aug.holds && m.nrows() == k;
     time.insert("augmented_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     Theorems {
@@ -479,7 +495,7 @@ mod certificate_tests {
             ncols: 2,
             rows: vec![vec![(0, P61 as i64)], vec![(1, 1)]],
         };
-        let (c, _) = rank_check(&m, &[0, 1], 2, |_| None::<()>);
+        let (c, _) = rank_check(&m, &[0, 1], 2, None, |_| None::<()>);
         assert!(c.holds, "{c:?}");
         assert_eq!(c.primes, vec!["2^64-59".to_string()]);
         assert!(
@@ -491,6 +507,7 @@ mod certificate_tests {
             &IntMatrix::from_dense(&[vec![1, 1], vec![1, 1]]),
             &[0, 1],
             2,
+            None,
             |_| None::<()>,
         );
         assert!(!c.holds);
@@ -499,7 +516,7 @@ mod certificate_tests {
         assert!(c.exact, "{c:?}");
         assert_eq!(c.primes, vec!["2^61-1".to_string()]);
         assert!(
-            c.certificate.contains("1 independent null vectors"),
+            c.certificate.contains("1 independent null vector reconstructed"),
             "{}",
             c.certificate
         );
@@ -512,20 +529,21 @@ mod certificate_tests {
     fn a_kernel_past_the_reconstruction_bound_needs_the_second_prime() {
         let (a, b) = ((1i64 << 40) + 1, (1i64 << 40) + 3);
         let m = IntMatrix::from_dense(&[vec![a, b], vec![a, b]]);
-        let (c, _) = rank_check(&m, &[0, 1], 2, |_| None::<()>);
+        let (c, _) = rank_check(&m, &[0, 1], 2, None, |_| None::<()>);
         assert_eq!(c.rank, 1);
         assert!(!c.exact, "{c:?}");
         assert_eq!(c.primes.len(), 2);
         // Two free columns, the first one's null vector small, the second's past the bound:
         // every one must be exact.
         let m = IntMatrix::from_dense(&[vec![1, 1, a], vec![1, 1, a], vec![2, 2, 2 * a]]);
-        let (c, _) = rank_check(&m, &[0, 1, 2], 3, |_| None::<()>);
+        let (c, _) = rank_check(&m, &[0, 1, 2], 3, None, |_| None::<()>);
         assert_eq!((c.rank, c.exact, c.primes.len()), (1, false, 2), "{c:?}");
         // A square matrix of full rank is exact.
         let (c, _) = rank_check(
             &IntMatrix::from_dense(&[vec![a, 0], vec![0, b]]),
             &[0, 1],
             2,
+            None,
             |_| None::<()>,
         );
         assert!(c.exact && c.holds);
