@@ -15,7 +15,7 @@
 //! The outer face along the free surface ([`crate::loops::faces::Faces::outer`], named from
 //! the topology) when it is one loop and a safe drop; else the longest safe loop (the lowest
 //! index among equals); a forced drop is used as given and its safety reported. The relation
-//! is one sparse elimination mod p (milliseconds on small packings, 75 s at 10⁶ grains), and it
+//! is one sparse elimination mod p (milliseconds on small packings, 43 s at 10⁶ grains), and it
 //! is always computed: a drop is never unchecked, whether or not the theorem checks run.
 //!
 //! # Periodic cells: a greedy choice, certified
