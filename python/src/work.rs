@@ -594,7 +594,7 @@ pub fn ensemble<'py>(
             &mut |s, x, cp| {
                 last = Some(cp.clone());
                 if let Some(dir) = &out {
-                    ens::output::write(dir, &pr, s, Some(x), Some(cp))?;
+                    ens::output::write(dir, &pr, s, Some(x), Some(cp), false)?;
                 }
                 let stop = slot.lock().map(|g| g.is_some()).unwrap_or(false) || interrupted(&slot);
                 if stop {
@@ -607,7 +607,8 @@ pub fn ensemble<'py>(
             None,
         )?;
         if let Some(dir) = &out {
-            ens::output::write(dir, &pr, &s, x.as_ref(), last.as_ref())?;
+            // The last batch wrote the CSVs and the checkpoint: the summary and the figures.
+            ens::output::write(dir, &pr, &s, x.as_ref(), None, last.is_some())?;
         }
         let names = ens::output::contact_names(&pr);
         Ok((s, x, names))

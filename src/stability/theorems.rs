@@ -516,7 +516,8 @@ mod certificate_tests {
         assert!(c.exact, "{c:?}");
         assert_eq!(c.primes, vec!["2^61-1".to_string()]);
         assert!(
-            c.certificate.contains("1 independent null vector reconstructed"),
+            c.certificate
+                .contains("1 independent null vector reconstructed"),
             "{}",
             c.certificate
         );
