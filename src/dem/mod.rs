@@ -288,7 +288,7 @@ impl State {
     }
 
     fn mass(&self, i: usize) -> f64 {
-        self.params.density * std::f64::consts::PI * self.r[i] * self.r[i]
+        disk_mass(self.params.density, self.r[i])
     }
 
     /// Rebuild the neighbour list (the cell lists of [`crate::contact::cells`]: pairs closer than
@@ -372,8 +372,7 @@ impl State {
         let (f, tq) = (&mut self.f, &mut self.tq);
         if !seeded {
             for i in 0..n {
-                let m = density * std::f64::consts::PI * r[i] * r[i];
-                f[i] = [m * g * gs, -m * g * gc];
+                f[i] = weight(disk_mass(density, r[i]), g, gs, gc);
                 tq[i] = 0.0;
             }
         }
@@ -414,11 +413,15 @@ impl State {
                 sc.wall_any[i] = slots.iter().any(|w| w.2);
             }
             if let Some(dt) = kick {
-                let m = density * std::f64::consts::PI * ri * ri;
-                let inv_i = 2.0 / (m * ri * ri);
-                v[i][0] += 0.5 * dt * f[i][0] / m;
-                v[i][1] += 0.5 * dt * f[i][1] / m;
-                w[i] += 0.5 * dt * tq[i] * inv_i;
+                half_kick(
+                    dt,
+                    disk_mass(density, ri),
+                    ri,
+                    f[i],
+                    tq[i],
+                    &mut v[i],
+                    &mut w[i],
+                );
             }
         }
     }
@@ -485,8 +488,8 @@ impl State {
             let mut any = anys[k].lock().unwrap_or_else(|e| e.into_inner());
             for q in 0..f.len() {
                 let i = first + q;
-                let m = density * std::f64::consts::PI * r[i] * r[i];
-                let mut acc = [m * g * gs, -m * g * gc];
+                let m = disk_mass(density, r[i]);
+                let mut acc = weight(m, g, gs, gc);
                 let mut t = 0.0;
                 for &pk in &j_pairs[j_start[i] as usize..j_start[i + 1] as usize] {
                     let o = &pair_out[pk as usize];
@@ -523,10 +526,7 @@ impl State {
                 f[q] = acc;
                 tq[q] = t;
                 if kick {
-                    let inv_i = 2.0 / (m * r[i] * r[i]);
-                    v[q][0] += 0.5 * dt * acc[0] / m;
-                    v[q][1] += 0.5 * dt * acc[1] / m;
-                    w[q] += 0.5 * dt * t * inv_i;
+                    half_kick(dt, m, r[i], acc, t, &mut v[q], &mut w[q]);
                 }
             }
         });
@@ -570,11 +570,7 @@ impl State {
                           vi: &mut [f64; 2],
                           wi: &mut f64,
                           b: [f64; 2]| {
-            let m = density * std::f64::consts::PI * ri * ri;
-            let inv_i = 2.0 / (m * ri * ri);
-            vi[0] += 0.5 * dt * fi[0] / m;
-            vi[1] += 0.5 * dt * fi[1] / m;
-            *wi += 0.5 * dt * ti * inv_i;
+            half_kick(dt, disk_mass(density, ri), ri, fi, ti, vi, wi);
             xi[0] += dt * vi[0];
             xi[1] += dt * vi[1];
             let (dx, dy) = (xi[0] - b[0], xi[1] - b[1]);
@@ -632,8 +628,7 @@ impl State {
             for i in 0..n {
                 let d2 = kick_drift(r[i], f[i], tq[i], &mut x[i], &mut v[i], &mut w[i], xb[i]);
                 max_d2 = max_d2.max(d2);
-                let m = density * std::f64::consts::PI * r[i] * r[i];
-                f[i] = [m * g * gs, -m * g * gc];
+                f[i] = weight(disk_mass(density, r[i]), g, gs, gc);
                 tq[i] = 0.0;
             }
             max_d2
@@ -812,6 +807,28 @@ pub(crate) fn touch(
 #[inline(always)]
 fn clear_of_walls(x: [f64; 2], r: f64, width: f64) -> bool {
     x[0] - r >= 0.0 && width - x[0] - r >= 0.0 && x[1] - r >= 0.0
+}
+
+/// The mass of a disk of radius r and unit thickness, ρπr².
+#[inline(always)]
+fn disk_mass(density: f64, r: f64) -> f64 {
+    density * std::f64::consts::PI * r * r
+}
+
+/// The weight of a mass m under gravity g tilted by the angle of (sin, cos) = (gs, gc).
+#[inline(always)]
+fn weight(m: f64, g: f64, gs: f64, gc: f64) -> [f64; 2] {
+    [m * g * gs, -m * g * gc]
+}
+
+/// Half a kick of velocity Verlet for one disk of mass m and radius r (I = m r²/2): every
+/// force pass and both half-kicks use this one expression, so the paths agree to the bit.
+#[inline(always)]
+fn half_kick(dt: f64, m: f64, r: f64, f: [f64; 2], t: f64, v: &mut [f64; 2], w: &mut f64) {
+    let inv_i = 2.0 / (m * r * r);
+    v[0] += 0.5 * dt * f[0] / m;
+    v[1] += 0.5 * dt * f[1] / m;
+    *w += 0.5 * dt * t * inv_i;
 }
 
 /// How many pairs ahead the serial force loop prefetches the second grain's data.

@@ -165,23 +165,27 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
     let d = tmp("roll");
     let o = d.display().to_string();
     let fs = f.display().to_string();
-    let out = run(&[
-        &fs,
-        "--mu",
-        "0.1",
-        "--mu-roll",
-        "0.05",
-        "--samples",
-        "10",
-        "--chains",
-        "2",
-        "--burn",
-        "3",
-        "--seed",
-        "3",
-        "--out",
-        &o,
-    ]);
+    // The run, and its resume below with another μ_r: the same arguments but those.
+    let args = |mu_roll: &'static str, samples: &'static str| {
+        [
+            &fs[..],
+            "--mu",
+            "0.1",
+            "--mu-roll",
+            mu_roll,
+            "--samples",
+            samples,
+            "--chains",
+            "2",
+            "--burn",
+            "3",
+            "--seed",
+            "3",
+            "--out",
+            &o,
+        ]
+    };
+    let out = run(&args("0.05", "10"));
     assert!(
         out.status.success(),
         "{}",
@@ -240,24 +244,7 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
     // The moments use their cone (not all zero).
     assert!(moments > 0.3, "{moments}");
     // A resume with another μ_r is a one-line error naming the field.
-    let out = run(&[
-        &fs,
-        "--mu",
-        "0.1",
-        "--mu-roll",
-        "0.06",
-        "--samples",
-        "12",
-        "--chains",
-        "2",
-        "--burn",
-        "3",
-        "--seed",
-        "3",
-        "--out",
-        &o,
-        "--resume",
-    ]);
+    let out = run(&[&args("0.06", "12")[..], &["--resume"]].concat());
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`mu_roll`"), "{err}");
