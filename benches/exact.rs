@@ -32,7 +32,7 @@ fn case(n: usize) -> Case {
         let rows = LoopRows::build(p, &net, &f, LoopChoice::Faces(None));
         rows.matrix(&net)
     };
-    let order = theorems::column_order(p, &net);
+    let order = theorems::column_order(p, &net, &m);
     Case {
         m,
         order,

@@ -34,6 +34,7 @@ fn tangential_sparse_lu_1681(bencher: Bencher) {
             &[],
             None,
             &SolveParams::default(),
+            None,
         )
     });
 }

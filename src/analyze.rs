@@ -279,8 +279,15 @@ pub fn analyze_checked(
                 solve: params.solve,
                 cone: params.cone,
             };
+            // A rank the theorems proved over ℚ spares the factorisation of a singular matrix.
+            let exact_rank = report
+                .theorems
+                .as_ref()
+                .map(|t| &t.augmented_rank)
+                .filter(|r| r.exact && r.rows == r.cols)
+                .map(|r| r.rank);
             report.forces = Some(crate::solve::report::forces_report(
-                &packing, &network, &rows, None, &fp,
+                &packing, &network, &rows, None, &fp, exact_rank,
             ));
         }
     }

@@ -11,6 +11,7 @@
 //! checking `M v = 0` in exact integer arithmetic.
 
 pub mod bareiss;
+pub mod dissection;
 pub mod lesson;
 pub mod modp;
 pub mod rational;

@@ -9,7 +9,7 @@
 //! element mesh", SIAM J. Numer. Anal. 10 (1973) 345–363).
 //! Time: O(Σ fill) per row reduction; memory O(fill).
 
-use super::modp::Field;
+use super::modp::{Field, P61};
 
 /// A sparse matrix with small integer entries, stored by rows.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -247,6 +247,53 @@ impl PositionSet {
     }
 }
 
+/// The accumulator's arithmetic in [`Echelon::insert_dense`]: a − l·y for a stored residue
+/// `a` and reduced `l`, `y`, and the reduction of a stored residue.
+trait Accumulate: Copy {
+    fn sub_mul(self, a: u64, l: u64, y: u64) -> u64;
+    fn reduce(self, a: u64) -> u64;
+}
+
+/// Any prime: residues kept reduced.
+#[derive(Clone, Copy)]
+struct Reduced(Field);
+
+impl Accumulate for Reduced {
+    #[inline]
+    fn sub_mul(self, a: u64, l: u64, y: u64) -> u64 {
+        self.0.sub(a, self.0.mul(l, y))
+    }
+    #[inline]
+    fn reduce(self, a: u64) -> u64 {
+        a
+    }
+}
+
+/// 2⁶¹ − 1 with lazy reduction: stored residues in [0, 2⁶²) (congruent, not reduced). With
+/// l, y < p: l·y folded once is t = lo + hi ≤ 2p; a + 2p − t < 2⁶³ needs no branch, and folding
+/// it once more gives a value below 2⁶¹ + 4 — one multiplication and two folds, no compare.
+#[derive(Clone, Copy)]
+struct LazyP61;
+
+impl Accumulate for LazyP61 {
+    #[inline]
+    fn sub_mul(self, a: u64, l: u64, y: u64) -> u64 {
+        let x = l as u128 * y as u128;
+        let t = ((x as u64) & P61) + ((x >> 61) as u64);
+        let s = a + 2 * P61 - t;
+        (s & P61) + (s >> 61)
+    }
+    #[inline]
+    fn reduce(self, a: u64) -> u64 {
+        let s = (a & P61) + (a >> 61);
+        if s >= P61 {
+            s - P61
+        } else {
+            s
+        }
+    }
+}
+
 /// A row echelon form modulo a prime.
 #[derive(Clone, Debug)]
 pub struct Echelon {
@@ -296,7 +343,11 @@ impl Echelon {
                 return true;
             }
             if v.len() > s.dense_from {
-                return self.insert_dense(v, s);
+                return if f.p == P61 {
+                    self.insert_dense(v, s, LazyP61)
+                } else {
+                    self.insert_dense(v, s, Reduced(f))
+                };
             }
             // v ← v − lead · row (the row's leading entry is 1).
             let (rc, rv) = self.row(r);
@@ -339,9 +390,14 @@ impl Echelon {
     /// [`Echelon::insert`] with a dense accumulator: the same arithmetic in the same order.
     /// The accumulator is zero outside the positions in `s.touched` between calls (a position
     /// is zeroed when it is taken), so a zero value marks a position that may be new to the set
-    /// (inserting one already there is harmless).
-    fn insert_dense(&mut self, v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
-        let f = self.field;
+    /// (inserting one already there is harmless). Inside the set it holds residues in the
+    /// representation of `A` (for 2⁶¹ − 1 not fully reduced), reduced when taken.
+    fn insert_dense<A: Accumulate>(
+        &mut self,
+        v: Vec<(u32, u64)>,
+        s: &mut Scratch,
+        acc_rule: A,
+    ) -> bool {
         for &(q, x) in &v {
             s.acc[q as usize] = x;
             s.touched.insert(q);
@@ -349,7 +405,7 @@ impl Echelon {
         let mut from = v[0].0;
         while let Some(p) = s.touched.take_from(from) {
             from = p;
-            let lead = std::mem::take(&mut s.acc[p as usize]);
+            let lead = acc_rule.reduce(std::mem::take(&mut s.acc[p as usize]));
             if lead == 0 {
                 continue;
             }
@@ -360,7 +416,7 @@ impl Echelon {
                 out.push((p, lead));
                 while let Some(q) = s.touched.take_from(from) {
                     from = q;
-                    let x = std::mem::take(&mut s.acc[q as usize]);
+                    let x = acc_rule.reduce(std::mem::take(&mut s.acc[q as usize]));
                     if x != 0 {
                         out.push((q, x));
                     }
@@ -377,7 +433,7 @@ impl Echelon {
                 if a == 0 {
                     s.touched.insert(c);
                 }
-                acc[c as usize] = f.sub(a, f.mul(lead, y));
+                acc[c as usize] = acc_rule.sub_mul(a, lead, y);
             }
         }
         false
@@ -426,72 +482,9 @@ impl Echelon {
     }
 }
 
-/// A column order by geometric nested dissection of `points` (one per column): split along the
-/// longer side at the median, order the two halves recursively, then the separator (the points
-/// within `strip` of the cut). Leaves of at most 32 points are ordered by x then y.
-pub fn nested_dissection(points: &[[f64; 2]], strip: f64) -> Vec<u32> {
-    let mut idx: Vec<u32> = (0..points.len() as u32).collect();
-    let mut out = Vec::with_capacity(points.len());
-    dissect(points, &mut idx, strip, &mut out, 0);
-    out
-}
-
-/// A leaf of the dissection: its points by x, then y, then index.
-fn leaf(points: &[[f64; 2]], idx: &mut [u32], out: &mut Vec<u32>) {
-    idx.sort_by(|&a, &b| {
-        let (pa, pb) = (points[a as usize], points[b as usize]);
-        pa[0]
-            .total_cmp(&pb[0])
-            .then(pa[1].total_cmp(&pb[1]))
-            .then(a.cmp(&b))
-    });
-    out.extend_from_slice(idx);
-}
-
-fn dissect(points: &[[f64; 2]], idx: &mut [u32], strip: f64, out: &mut Vec<u32>, depth: usize) {
-    if idx.len() <= 32 || depth > 60 {
-        leaf(points, idx, out);
-        return;
-    }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for &i in idx.iter() {
-        for d in 0..2 {
-            lo[d] = lo[d].min(points[i as usize][d]);
-            hi[d] = hi[d].max(points[i as usize][d]);
-        }
-    }
-    let axis = usize::from(hi[1] - lo[1] > hi[0] - lo[0]);
-    idx.sort_by(|&a, &b| {
-        points[a as usize][axis]
-            .total_cmp(&points[b as usize][axis])
-            .then(a.cmp(&b))
-    });
-    let cut = points[idx[idx.len() / 2] as usize][axis];
-    let mut left = Vec::new();
-    let mut right = Vec::new();
-    let mut sep = Vec::new();
-    for &i in idx.iter() {
-        let x = points[i as usize][axis];
-        if (x - cut).abs() < strip {
-            sep.push(i);
-        } else if x < cut {
-            left.push(i);
-        } else {
-            right.push(i);
-        }
-    }
-    if left.is_empty() || right.is_empty() {
-        leaf(points, idx, out);
-        return;
-    }
-    dissect(points, &mut left, strip, out, depth + 1);
-    dissect(points, &mut right, strip, out, depth + 1);
-    out.extend(sep);
-}
-
 #[cfg(test)]
 mod tests {
-    use super::super::modp::{Field, P61};
+    use super::super::modp::{Field, P61, P64};
     use super::*;
 
     fn dense_rank_rational(m: &[Vec<i64>]) -> usize {
@@ -530,10 +523,10 @@ mod tests {
     #[test]
     fn dense_accumulator_gives_the_same_echelon_as_merging() {
         // Long rows (up to 300 entries) so that the dense path runs; some rows are sums of
-        // others (dependent). Same arithmetic in the same order: identical stored rows.
+        // others (dependent). Same arithmetic in the same order: identical stored rows (with
+        // 2⁶¹ − 1 the dense path's residues are reduced lazily; 2⁶⁴ − 59 keeps them reduced).
         let mut rng = crate::rng::Rng::new(5);
-        let f = Field::new(P61);
-        for _ in 0..6 {
+        for f in [P61, P61, P61, P64, P64, P64].map(Field::new) {
             let n = 200 + rng.below(400) as usize;
             let mut rows: Vec<Vec<(u32, i64)>> = Vec::new();
             for i in 0..n {
@@ -618,14 +611,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn nested_dissection_is_a_permutation() {
-        let mut rng = crate::rng::Rng::new(2);
-        let pts: Vec<[f64; 2]> = (0..1000).map(|_| [rng.uniform(), rng.uniform()]).collect();
-        let mut o = nested_dissection(&pts, 0.01);
-        o.sort_unstable();
-        assert_eq!(o, (0..1000).collect::<Vec<u32>>());
     }
 }

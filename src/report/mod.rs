@@ -506,7 +506,15 @@ impl std::fmt::Display for Report {
                 opt(f.residual),
                 opt(f.condition),
                 t.solution.time_s * 1e3,
-                t.vs_input.map_or(String::new(), |d| format!(", vs input f_t {d:.2e}"))
+                match (t.exact_rank, &self.theorems) {
+                    (Some(r), Some(th)) if r < th.augmented_rank.cols => format!(
+                        " (rank {r} of {} over Q from the theorems: not factorised)",
+                        th.augmented_rank.cols
+                    ),
+                    _ => t
+                        .vs_input
+                        .map_or(String::new(), |d| format!(", vs input f_t {d:.2e}")),
+                }
             )?;
             if let Some(n) = &f.normal {
                 writeln!(

@@ -52,6 +52,10 @@ pub struct Tangential {
     pub moments_size: Option<f64>,
     /// Whether the input's moments entered the torque balance (model `rigid+moments`).
     pub moments_included: bool,
+    /// The rank over ℚ of this k × k matrix when the theorem checks proved it
+    /// (`theorems.augmented_rank` with `exact`); a rank below k is the status `singular`
+    /// without a floating-point factorisation (`time_s` 0).
+    pub exact_rank: Option<usize>,
 }
 
 /// The normal-force solution.
@@ -108,7 +112,8 @@ pub fn tangential_system(
     System::from_int(m, b, order)
 }
 
-/// Solve for f_t.
+/// Solve for f_t. `exact_rank`: the rank over ℚ of the same matrix, when known (the theorem
+/// checks); below k the matrix is singular and is not factorised.
 pub fn tangential(
     p: &Packing,
     net: &ContactNetwork,
@@ -116,6 +121,7 @@ pub fn tangential(
     skip: &[usize],
     order: Option<Vec<u32>>,
     params: &SolveParams,
+    exact_rank: Option<usize>,
 ) -> Tangential {
     let has_forces = net.contacts.iter().any(|c| c.force.is_some());
     let sums = if has_forces {
@@ -124,7 +130,8 @@ pub fn tangential(
         LoopSums::Zero
     };
     let sys = tangential_system(p, net, rows, skip, sums, order);
-    let solution = if sys.int.as_ref().is_some_and(|m| m.nrows() != m.ncols) {
+    let proved_singular = exact_rank.is_some_and(|r| r < net.k());
+    let solution = if proved_singular || sys.int.as_ref().is_some_and(|m| m.nrows() != m.ncols) {
         Solution {
             method: params.method,
             status: SolveStatus::Singular,
@@ -189,6 +196,7 @@ pub fn tangential(
         input_torque_imbalance: imbalance,
         moments_included: moments.is_some_and(|m| m > 0.0),
         moments_size: moments,
+        exact_rank,
     }
 }
 

@@ -134,13 +134,15 @@ pub struct ForcesParams {
     pub cone: ConeParams,
 }
 
-/// Everything the forces section needs.
+/// Everything the forces section needs. `exact_rank`: the augmented matrix's rank over ℚ when
+/// the theorem checks proved it (a singular matrix is then not factorised).
 pub fn forces_report(
     p: &Packing,
     net: &ContactNetwork,
     loop_rows: &LoopRows,
     order: Option<Vec<u32>>,
     fp: &ForcesParams,
+    exact_rank: Option<usize>,
 ) -> ForcesReport {
     let rows = loop_rows.row_loops();
     let rows = &rows[..];
@@ -148,8 +150,15 @@ pub fn forces_report(
     let mr = fp.mu_roll.filter(|&m| m > 0.0);
     let (mut cone_rigid, mut mrm) = (None, None);
     let sys = stability::assemble_at(p, net, fp.pressure);
-    let mut tangential =
-        forces::tangential(p, net, rows, &loop_rows.torque_rows_dropped, order, sp);
+    let mut tangential = forces::tangential(
+        p,
+        net,
+        rows,
+        &loop_rows.torque_rows_dropped,
+        order,
+        sp,
+        exact_rank,
+    );
     tangential.dropped = loop_rows.dropped.clone();
     tangential.drop_safety = Some(loop_rows.safety);
     let normal = tangential

@@ -42,9 +42,9 @@
 
 use super::augmented;
 use crate::contact::ContactNetwork;
+use crate::exact::dissection::nested_dissection_rows;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt, kernel_is_exact};
-use crate::exact::sparse::nested_dissection;
 use crate::loops::faces::Faces;
 use crate::loops::Loop;
 use crate::scene::Packing;
@@ -396,11 +396,10 @@ pub fn relation(
     loops: &[&Loop],
 ) -> (Option<SafeDrops>, Option<Vec<bool>>, Option<Vec<bool>>) {
     let (g, k) = (net.g, net.k());
-    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
     let t = augmented(net, loops).transpose(); // k × (g + L): its null space is the left null space of M
     let mut pts = grain_points(p, net);
     pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
-    let order = nested_dissection(&pts, 2.0 * r_max);
+    let order = nested_dissection_rows(&t, &pts);
     // One echelon form held at a time (each is most of the peak memory at 10⁶ grains).
     let e1 = t.echelon(Field::new(P61), Some(&order));
     let free = e1.free_columns();

@@ -9,9 +9,9 @@
 use super::incidence;
 use super::rows::{DropSafety, Dropped, LoopRows, SafeDrops};
 use crate::contact::ContactNetwork;
+use crate::exact::dissection::nested_dissection_rows;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::{exact_null_vector, kernel_is_exact};
-use crate::exact::sparse::nested_dissection;
 use crate::exact::{bareiss, IntMatrix};
 use crate::loops::faces::Faces;
 use crate::loops::Loop;
@@ -120,11 +120,11 @@ pub struct Theorems {
     pub time_ms: BTreeMap<String, f64>,
 }
 
-/// The column order of the augmented matrix: geometric nested dissection of the contact points.
-pub fn column_order(p: &Packing, net: &ContactNetwork) -> Vec<u32> {
+/// The column order of the augmented matrix `m` (columns: the contacts): nested dissection of
+/// the contacts by the rows they meet, the contact points giving the cuts.
+pub fn column_order(p: &Packing, net: &ContactNetwork, m: &IntMatrix) -> Vec<u32> {
     let normals = super::normals(p, net);
-    let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-    nested_dissection(&contact_points(p, net, &normals), 2.0 * r_max)
+    nested_dissection_rows(m, &contact_points(p, net, &normals))
 }
 
 /// Points for ordering: contact points (columns of the augmented matrix).
@@ -336,7 +336,8 @@ pub fn single_loops(net: &ContactNetwork, loops: &[&Loop]) -> SingleLoops {
 pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRows) -> Theorems {
     let mut time = BTreeMap::new();
     let t0 = Instant::now();
-    let order = column_order(p, net);
+    let m = rows.matrix(net);
+    let order = column_order(p, net, &m);
     let (g, k) = (net.g, net.k());
     let face_loops: Vec<&Loop> = faces.loops().into_iter().map(|(_, l)| l).collect();
     let single = single_loops(net, &face_loops);
@@ -354,7 +355,6 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     }
     let row_loops = rows.row_loops();
     let t = Instant::now();
-    let m = rows.matrix(net);
     let (aug, null) = rank_check(&m, &order, k, rows.augmented_rank_exact, |e| {
         null_vector(p, net, &m, e, &row_loops)
     });
@@ -472,11 +472,7 @@ mod tests {
         let (p, net, f) = setup(800, 4);
         let loops: Vec<&Loop> = f.loops().into_iter().skip(1).map(|(_, l)| l).collect();
         let m = augmented(&net, &loops);
-        let r_max = p.disks.iter().map(|d| d.r).fold(0.0, f64::max);
-        let order = nested_dissection(
-            &contact_points(&p, &net, &super::super::normals(&p, &net)),
-            2.0 * r_max,
-        );
+        let order = column_order(&p, &net, &m);
         let a = m.echelon(Field::new(P61), Some(&order)).rank();
         let b = m.echelon(Field::new(P61), None).rank();
         assert_eq!(a, b);
