@@ -13,6 +13,10 @@ use num_bigint::BigInt;
 use num_integer::Integer;
 use num_traits::{One, Signed, Zero};
 
+/// The largest kernel (free columns modulo the first prime, or relations) whose vectors are
+/// reconstructed to prove a rank deficiency exact before a second prime is tried.
+pub const EXACT_KERNEL_MAX: usize = 16;
+
 /// a/b ≡ u (mod p) with |a|, b ≤ √(p/2), if it exists.
 pub fn rational(u: u64, p: u64) -> Option<(i128, i128)> {
     let bound = ((p / 2) as f64).sqrt() as i128;
@@ -43,19 +47,25 @@ pub fn exact_null_vector(m: &IntMatrix, x_mod: &[u64], field: Field) -> Option<V
         });
     }
     let mut l = BigInt::one();
-    for &(_, b) in &fr {
+    for &(_, b) in fr.iter().filter(|f| f.1 != 1) {
         l = l.lcm(&BigInt::from(b));
     }
     let x: Vec<BigInt> = fr
         .iter()
-        .map(|&(a, b)| BigInt::from(a) * (&l / BigInt::from(b)))
+        .map(|&(a, b)| match (a, b) {
+            (0, _) => BigInt::zero(),
+            (_, 1) => BigInt::from(a) * &l,
+            _ => BigInt::from(a) * (&l / BigInt::from(b)),
+        })
         .collect();
     if x.iter().all(Zero::is_zero) {
         return None;
     }
     for r in &m.rows {
+        // Zero entries skipped: the vectors checked here are often sparse.
         let s: BigInt = r
             .iter()
+            .filter(|&&(c, _)| !x[c as usize].is_zero())
             .map(|&(c, v)| &x[c as usize] * BigInt::from(v))
             .sum();
         if !s.is_zero() {

@@ -67,11 +67,26 @@ impl IntMatrix {
     /// Row echelon form modulo `field.p`, columns eliminated in `order` (a permutation of the
     /// columns; `None`: natural order).
     pub fn echelon(&self, field: Field, order: Option<&[u32]>) -> Echelon {
-        self.echelon_with(field, order, DENSE_FROM)
+        self.echelon_with(field, order, DENSE_FROM, false).0
     }
 
-    /// [`IntMatrix::echelon`] with the merge/dense threshold given (tests compare the two).
-    fn echelon_with(&self, field: Field, order: Option<&[u32]>, dense_from: usize) -> Echelon {
+    /// [`IntMatrix::echelon`] and its multipliers (the L factor), from which the left null
+    /// space is read: [`Multipliers::left_kernel`]. Costs a store per elimination step
+    /// (not per entry) and 12 bytes per multiplier.
+    pub fn echelon_tracked(&self, field: Field, order: Option<&[u32]>) -> (Echelon, Multipliers) {
+        let (e, m) = self.echelon_with(field, order, DENSE_FROM, true);
+        (e, m.expect("tracked"))
+    }
+
+    /// [`IntMatrix::echelon`] with the merge/dense threshold given (tests compare the two), the
+    /// multipliers recorded when `track`.
+    fn echelon_with(
+        &self,
+        field: Field,
+        order: Option<&[u32]>,
+        dense_from: usize,
+        track: bool,
+    ) -> (Echelon, Option<Multipliers>) {
         let n = self.ncols;
         let order: Vec<u32> = order.map_or_else(|| (0..n as u32).collect(), <[u32]>::to_vec);
         assert_eq!(order.len(), n, "column order must be a permutation");
@@ -110,14 +125,20 @@ impl IntMatrix {
             fill: 0,
         };
         let mut scratch = Scratch::new(n, dense_from);
+        scratch.track = track;
+        let mut mult = track.then(Multipliers::default);
         for (_, i, v) in input {
-            if !e.insert(v, &mut scratch) {
-                e.dependent.push(i);
-            } else {
+            let stored = e.insert(v, &mut scratch);
+            if stored {
                 e.origin.push(i);
+            } else {
+                e.dependent.push(i);
+            }
+            if let Some(m) = &mut mult {
+                m.record(stored, &scratch);
             }
         }
-        e
+        (e, mult)
     }
 }
 
@@ -176,6 +197,11 @@ struct Scratch {
     merged: Vec<(u32, u64)>,
     acc: Vec<u64>,
     touched: PositionSet,
+    /// Whether the multipliers of each reduction are recorded (in `mult`), with the inverse of
+    /// the stored row's leading entry (`inv_lead`).
+    track: bool,
+    mult: Vec<(u32, u64)>,
+    inv_lead: u64,
 }
 
 impl Scratch {
@@ -185,7 +211,96 @@ impl Scratch {
             merged: Vec::new(),
             acc: vec![0; n],
             touched: PositionSet::new(n),
+            track: false,
+            mult: Vec::new(),
+            inv_lead: 0,
         }
+    }
+}
+
+/// The multipliers of an elimination: input row i, stored as row j, was reduced to
+/// v = o_i − Σ m_jr U_r over earlier stored rows U_r and stored as U_j = v / s_j (s_j its
+/// leading entry); a dependent row d reduced to 0 = o_d − Σ m_dr U_r.
+#[derive(Clone, Debug, Default)]
+pub struct Multipliers {
+    /// Stored row j's multipliers: `rows[start[j]..start[j + 1]]`, `vals[..]`.
+    start: Vec<usize>,
+    rows: Vec<u32>,
+    vals: Vec<u64>,
+    /// 1 / s_j per stored row.
+    inv_lead: Vec<u64>,
+    /// Each dependent row's multipliers (in the order of `Echelon::dependent`).
+    dependent: Vec<Vec<(u32, u64)>>,
+}
+
+impl Multipliers {
+    fn record(&mut self, stored: bool, s: &Scratch) {
+        if stored {
+            if self.start.is_empty() {
+                self.start.push(0);
+            }
+            self.rows.extend(s.mult.iter().map(|e| e.0));
+            self.vals.extend(s.mult.iter().map(|e| e.1));
+            self.start.push(self.rows.len());
+            self.inv_lead.push(s.inv_lead);
+        } else {
+            self.dependent.push(s.mult.clone());
+        }
+    }
+
+    /// Total multipliers stored (the L factor's fill).
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether none are stored.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The left null vectors of the dependent rows of `e` (the echelon form these multipliers
+    /// came from), each indexed by input row, of an input with `nrows` rows: for dependent row
+    /// d, yᵀ M ≡ 0, y_d = 1 and y zero at the other dependent rows (so they are independent).
+    /// Back substitution through the multipliers: with y = e_d + Σ a_r U_r, a_r = −m_dr to
+    /// start, each stored row j (last first) contributes c = a_j / s_j to y at its input row and
+    /// −c·m_jr to a_r. All the vectors in one pass over the multipliers: time O(D · L fill),
+    /// memory O(D · (rank + nrows)) for D dependent rows.
+    pub fn left_kernel(&self, e: &Echelon, nrows: usize) -> Vec<Vec<u64>> {
+        let f = e.field;
+        let nd = e.dependent.len();
+        let mut a = vec![0u64; e.rank() * nd];
+        for (w, dep) in self.dependent.iter().enumerate() {
+            for &(r, m) in dep {
+                let i = r as usize * nd + w;
+                a[i] = f.sub(a[i], m);
+            }
+        }
+        let mut y = vec![vec![0u64; nrows]; nd];
+        for (w, &d) in e.dependent.iter().enumerate() {
+            y[w][d] = 1;
+        }
+        let mut c = vec![0u64; nd];
+        for j in (0..e.rank()).rev() {
+            let aj = &a[j * nd..(j + 1) * nd];
+            if aj.iter().all(|&v| v == 0) {
+                continue;
+            }
+            let o = e.origin[j];
+            for w in 0..nd {
+                c[w] = f.mul(aj[w], self.inv_lead[j]);
+                y[w][o] = f.add(y[w][o], c[w]);
+            }
+            for k in self.start[j]..self.start[j + 1] {
+                let (r, m) = (self.rows[k] as usize, self.vals[k]);
+                for (w, &cw) in c.iter().enumerate() {
+                    if cw != 0 {
+                        let i = r * nd + w;
+                        a[i] = f.sub(a[i], f.mul(cw, m));
+                    }
+                }
+            }
+        }
+        y
     }
 }
 
@@ -336,10 +451,11 @@ impl Echelon {
     /// row's length instead of both lengths.
     fn insert(&mut self, mut v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
         let f = self.field;
+        s.mult.clear();
         while let Some(&(p, lead)) = v.first() {
             let r = self.pivot[p as usize];
             if r == u32::MAX {
-                self.store(p, lead, &v);
+                s.inv_lead = self.store(p, lead, &v);
                 return true;
             }
             if v.len() > s.dense_from {
@@ -350,6 +466,9 @@ impl Echelon {
                 };
             }
             // v ← v − lead · row (the row's leading entry is 1).
+            if s.track {
+                s.mult.push((r, lead));
+            }
             let (rc, rv) = self.row(r);
             let out = &mut s.merged;
             out.clear();
@@ -377,14 +496,16 @@ impl Echelon {
         false
     }
 
-    /// Store `v` (leading entry `lead` at position `p`), scaled to a leading 1.
-    fn store(&mut self, p: u32, lead: u64, v: &[(u32, u64)]) {
+    /// Store `v` (leading entry `lead` at position `p`), scaled to a leading 1; returns
+    /// 1 / lead.
+    fn store(&mut self, p: u32, lead: u64, v: &[(u32, u64)]) -> u64 {
         let inv = self.field.inv(lead);
         self.pivot[p as usize] = self.rank() as u32;
         self.fill += v.len();
         self.cols.extend(v.iter().map(|e| e.0));
         self.vals.extend(v.iter().map(|e| self.field.mul(e.1, inv)));
         self.start.push(self.cols.len());
+        inv
     }
 
     /// [`Echelon::insert`] with a dense accumulator: the same arithmetic in the same order.
@@ -422,9 +543,12 @@ impl Echelon {
                     }
                 }
                 let out = std::mem::take(&mut s.merged);
-                self.store(p, lead, &out);
+                s.inv_lead = self.store(p, lead, &out);
                 s.merged = out;
                 return true;
+            }
+            if s.track {
+                s.mult.push((r, lead));
             }
             let (rc, rv) = self.row(r);
             let acc = &mut s.acc[..];
@@ -520,6 +644,35 @@ mod tests {
         rank
     }
 
+    /// A random n × n matrix (n in 200..600) with rows of up to 300 entries (so that the dense
+    /// path runs), about one in eight rows the sum of two earlier ones (dependent).
+    fn random_with_dependent_rows(rng: &mut crate::rng::Rng) -> IntMatrix {
+        let n = 200 + rng.below(400) as usize;
+        let mut rows: Vec<Vec<(u32, i64)>> = Vec::new();
+        for i in 0..n {
+            if i > 10 && rng.below(8) == 0 {
+                // a dependent row: the sum of two earlier ones
+                let (a, b) = (rng.below(i as u64) as usize, rng.below(i as u64) as usize);
+                let mut d = std::collections::BTreeMap::new();
+                for &(c, x) in rows[a].iter().chain(&rows[b]) {
+                    *d.entry(c).or_insert(0i64) += x;
+                }
+                rows.push(d.into_iter().filter(|(_, x)| *x != 0).collect());
+                continue;
+            }
+            let len = 1 + rng.below(300) as usize;
+            let mut cols: Vec<u32> = (0..len).map(|_| rng.below(n as u64) as u32).collect();
+            cols.sort_unstable();
+            cols.dedup();
+            rows.push(
+                cols.into_iter()
+                    .map(|c| (c, [1, -1, 2, 3][rng.below(4) as usize]))
+                    .collect(),
+            );
+        }
+        IntMatrix { ncols: n, rows }
+    }
+
     #[test]
     fn dense_accumulator_gives_the_same_echelon_as_merging() {
         // Long rows (up to 300 entries) so that the dense path runs; some rows are sums of
@@ -527,34 +680,12 @@ mod tests {
         // 2⁶¹ − 1 the dense path's residues are reduced lazily; 2⁶⁴ − 59 keeps them reduced).
         let mut rng = crate::rng::Rng::new(5);
         for f in [P61, P61, P61, P64, P64, P64].map(Field::new) {
-            let n = 200 + rng.below(400) as usize;
-            let mut rows: Vec<Vec<(u32, i64)>> = Vec::new();
-            for i in 0..n {
-                if i > 10 && rng.below(8) == 0 {
-                    // a dependent row: the sum of two earlier ones
-                    let (a, b) = (rng.below(i as u64) as usize, rng.below(i as u64) as usize);
-                    let mut d = std::collections::BTreeMap::new();
-                    for &(c, x) in rows[a].iter().chain(&rows[b]) {
-                        *d.entry(c).or_insert(0i64) += x;
-                    }
-                    rows.push(d.into_iter().filter(|(_, x)| *x != 0).collect());
-                    continue;
-                }
-                let len = 1 + rng.below(300) as usize;
-                let mut cols: Vec<u32> = (0..len).map(|_| rng.below(n as u64) as u32).collect();
-                cols.sort_unstable();
-                cols.dedup();
-                rows.push(
-                    cols.into_iter()
-                        .map(|c| (c, [1, -1, 2, 3][rng.below(4) as usize]))
-                        .collect(),
-                );
-            }
-            let m = IntMatrix { ncols: n, rows };
+            let m = random_with_dependent_rows(&mut rng);
+            let n = m.ncols;
             let mut order: Vec<u32> = (0..n as u32).collect();
             order.reverse();
-            let a = m.echelon_with(f, Some(&order), usize::MAX);
-            let b = m.echelon_with(f, Some(&order), 8);
+            let a = m.echelon_with(f, Some(&order), usize::MAX, false).0;
+            let b = m.echelon_with(f, Some(&order), 8, false).0;
             assert_eq!((&a.start, &a.cols, &a.vals), (&b.start, &b.cols, &b.vals));
             assert_eq!(a.dependent, b.dependent);
             assert!(!a.dependent.is_empty());
@@ -566,6 +697,35 @@ mod tests {
                     });
                     assert_eq!(s, 0);
                 }
+            }
+        }
+    }
+
+    /// The left null vectors read from the multipliers annihilate the matrix: yᵀ M ≡ 0,
+    /// y = 1 at its dependent row and 0 at the others; the tracked echelon is the untracked one.
+    #[test]
+    fn left_kernel_vectors_annihilate_the_matrix() {
+        let mut rng = crate::rng::Rng::new(7);
+        for f in [P61, P61, P64].map(Field::new) {
+            let m = random_with_dependent_rows(&mut rng);
+            let order: Vec<u32> = (0..m.ncols as u32).rev().collect();
+            let (e, l) = m.echelon_tracked(f, Some(&order));
+            let plain = m.echelon(f, Some(&order));
+            assert_eq!(
+                (&e.cols, &e.vals, &e.dependent),
+                (&plain.cols, &plain.vals, &plain.dependent)
+            );
+            assert!(!e.dependent.is_empty() && !l.is_empty());
+            for (y, &d) in l.left_kernel(&e, m.nrows()).iter().zip(&e.dependent) {
+                assert_eq!(y[d], 1);
+                assert!(e.dependent.iter().all(|&o| o == d || y[o] == 0));
+                let mut acc = vec![0u64; m.ncols];
+                for (i, r) in m.rows.iter().enumerate() {
+                    for &(c, v) in r {
+                        acc[c as usize] = f.add(acc[c as usize], f.mul(y[i], f.from_i64(v)));
+                    }
+                }
+                assert!(acc.iter().all(|&v| v == 0), "yᵀM ≠ 0 for dependent row {d}");
             }
         }
     }

@@ -333,6 +333,25 @@ pub fn augmented(net: &ContactNetwork, loops: &[&Loop]) -> IntMatrix {
     m
 }
 
+/// The column order of the augmented matrix `m` (columns: the contacts): nested dissection of
+/// the contacts by the rows they meet, the contact points giving the cuts.
+pub fn column_order(p: &Packing, net: &ContactNetwork, m: &IntMatrix) -> Vec<u32> {
+    let normals = normals(p, net);
+    crate::exact::dissection::nested_dissection_rows(m, &contact_points(p, net, &normals))
+}
+
+/// Points for ordering: contact points (columns of the augmented matrix).
+fn contact_points(p: &Packing, net: &ContactNetwork, normals: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    net.contacts
+        .iter()
+        .zip(normals)
+        .map(|(c, n)| {
+            let d = &p.disks[net.grain[c.a as usize].idx()];
+            [d.x + d.r * n[0], d.y + d.r * n[1]]
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

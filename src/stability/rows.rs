@@ -44,6 +44,7 @@ use super::augmented;
 use crate::contact::ContactNetwork;
 use crate::exact::dissection::nested_dissection_rows;
 use crate::exact::modp::{Field, P61, P64};
+use crate::exact::reconstruct::EXACT_KERNEL_MAX;
 use crate::exact::reconstruct::{exact_null_vector, exact_null_vector_crt, kernel_is_exact};
 use crate::loops::faces::Faces;
 use crate::loops::Loop;
@@ -139,6 +140,9 @@ pub struct LoopRows<'a> {
     /// some relation involves f (its row is in the span of the others), else rank M − 1.
     /// `None` otherwise.
     pub augmented_rank_exact: Option<usize>,
+    /// A null vector of M = [A₃; all faces] modulo 2⁶¹ − 1 when M has rank below k (faces in a
+    /// box): a null vector of the augmented matrix too, whichever face is dropped.
+    pub relation_kernel: Option<RelationKernel>,
     pub safety: DropSafety,
     /// Wall time of the relation (ms).
     pub time_ms: f64,
@@ -170,6 +174,7 @@ impl<'a> LoopRows<'a> {
                 dropped: None,
                 safe_drops: None,
                 augmented_rank_exact: None,
+                relation_kernel: None,
                 safety: DropSafety::NoDrop,
                 time_ms: 0.0,
             },
@@ -180,7 +185,12 @@ impl<'a> LoopRows<'a> {
                 let indexed = faces.loops();
                 let loops: Vec<&Loop> = indexed.iter().map(|(_, l)| *l).collect();
                 let outer = faces.outer_loops();
-                let (safe, nonzero, involved) = relation(p, net, &loops);
+                let Relation {
+                    safe,
+                    nonzero,
+                    involved,
+                    kernel,
+                } = relation(p, net, &loops);
                 let is_safe = |i: usize| nonzero.as_ref().is_some_and(|nz| nz[i]);
                 let n_outer = outer.iter().filter(|o| **o).count();
                 let pick = force.filter(|&i| i < loops.len()).or_else(|| {
@@ -220,6 +230,7 @@ impl<'a> LoopRows<'a> {
                         }
                         _ => None,
                     },
+                    relation_kernel: kernel,
                     loops,
                     safe_drops: safe,
                     safety,
@@ -265,6 +276,7 @@ impl<'a> LoopRows<'a> {
             dropped: None,
             safe_drops: None,
             augmented_rank_exact: None,
+            relation_kernel: None,
             safety: if full {
                 DropSafety::Proven
             } else {
@@ -329,6 +341,7 @@ impl<'a> LoopRows<'a> {
             }),
             safe_drops: None,
             augmented_rank_exact: None,
+            relation_kernel: None,
             safety: if full {
                 DropSafety::Proven
             } else {
@@ -385,12 +398,117 @@ fn loop_centre(p: &Packing, net: &ContactNetwork, l: &Loop) -> [f64; 2] {
     ]
 }
 
+/// A null vector of M = [A₃; all faces] modulo a prime.
+#[derive(Clone, Debug)]
+pub struct RelationKernel {
+    pub field: Field,
+    /// By column (contact).
+    pub x: Vec<u64>,
+}
+
+/// What the drop relation found.
+#[derive(Clone, Debug, Default)]
+pub struct Relation {
+    /// The summary.
+    pub safe: Option<SafeDrops>,
+    /// Per loop, whether its coefficient in the one relation is certified nonzero (`None` when
+    /// M = [A₃; loops] has rank below k, or several relations: then no single drop helps).
+    pub nonzero: Option<Vec<bool>>,
+    /// When every relation was reconstructed over ℚ: per loop, whether some relation involves
+    /// it (exactly).
+    pub involved: Option<Vec<bool>>,
+    /// A null vector of M modulo 2⁶¹ − 1 when M has rank below k.
+    pub kernel: Option<RelationKernel>,
+}
+
 /// The relation between the face rows modulo A₃: which loops are safe to drop.
-/// Returns the summary and, per loop, whether its coefficient is certified nonzero (`None` when
-/// M = [A₃; loops] has rank below k, or several relations: then no single drop helps), and in
-/// that case, when every relation was reconstructed over ℚ, per loop whether some relation
-/// involves it (exactly).
-pub fn relation(
+///
+/// One elimination of M = [A₃; all faces] modulo 2⁶¹ − 1 with its multipliers recorded
+/// ([`crate::exact::IntMatrix::echelon_tracked`], columns in [`super::column_order`]): the
+/// rows that reduce to zero give the relations (the left null space, one vector per dependent
+/// row by back substitution through the multipliers), each reconstructed over ℚ and checked
+/// with big integers against Mᵀ; the free columns give M's null space, which lies in every
+/// augmented matrix's (M_f has M's rows but one), so the theorems need no elimination of their
+/// own when the rank is proved. When a relation does not reconstruct with one prime (entries
+/// past √(p/2)), or there are more than [`EXACT_KERNEL_MAX`], the relation is sought as before
+/// by eliminating Mᵀ modulo two primes ([`relation_by_transpose`]).
+pub fn relation(p: &Packing, net: &ContactNetwork, loops: &[&Loop]) -> Relation {
+    let (g, k) = (net.g, net.k());
+    let m = augmented(net, loops);
+    let order = super::column_order(p, net, &m);
+    let field = Field::new(P61);
+    let (e, mult) = m.echelon_tracked(field, Some(&order));
+    let (rank, d) = (e.rank(), e.dependent.len());
+    let t = m.transpose(); // a relation y (yᵀ M = 0) is a null vector of Mᵀ
+    let mut exact = Vec::new();
+    let all_exact = d <= EXACT_KERNEL_MAX
+        && mult.left_kernel(&e, m.nrows()).iter().all(|y| {
+            exact_null_vector(&t, y, field)
+                .map(|z| exact.push(z))
+                .is_some()
+        });
+    drop(mult);
+    if !all_exact {
+        drop((e, t));
+        let (safe, nonzero, involved) = relation_by_transpose(p, net, loops);
+        return Relation {
+            safe,
+            nonzero,
+            involved,
+            kernel: None,
+        };
+    }
+    let kernel = if rank < k {
+        e.free_columns()
+            .first()
+            .and_then(|&c| e.kernel_vector(c))
+            .map(|x| RelationKernel { field, x })
+    } else {
+        None
+    };
+    // Per loop: in some exact relation (they span the left null space over Q).
+    let involved: Vec<bool> = (0..loops.len())
+        .map(|i| exact.iter().any(|z| !z[g + i].is_zero()))
+        .collect();
+    if rank == k && d == 1 {
+        // One relation: its nonzero coefficients are the safe drops (exact, so its zeros too).
+        let unsafe_loops: Vec<usize> = (0..loops.len()).filter(|&i| !involved[i]).collect();
+        return Relation {
+            safe: Some(SafeDrops {
+                count: loops.len() - unsafe_loops.len(),
+                of: loops.len(),
+                unsafe_loops,
+                zeros_exact: true,
+                rank_with_all_loops: k,
+                relations: 1,
+                rank_exact: true,
+            }),
+            nonzero: Some(involved.clone()),
+            involved: Some(involved),
+            kernel,
+        };
+    }
+    Relation {
+        safe: Some(SafeDrops {
+            count: 0,
+            of: loops.len(),
+            unsafe_loops: (0..loops.len()).collect(),
+            zeros_exact: false,
+            rank_with_all_loops: rank,
+            relations: d,
+            rank_exact: true,
+        }),
+        nonzero: None,
+        involved: Some(involved),
+        kernel,
+    }
+}
+
+/// [`relation`] by eliminating Mᵀ (its null space is M's left null space) modulo 2⁶¹ − 1, and
+/// 2⁶⁴ − 59 where the first leaves zeros or the rank unproved, with Chinese remaindering over
+/// up to 40 primes for the one relation. Returns the summary, the nonzero coefficients and the
+/// exact involvement as in [`Relation`].
+pub fn relation_by_transpose(
     p: &Packing,
     net: &ContactNetwork,
     loops: &[&Loop],
@@ -409,7 +527,7 @@ pub fn relation(
         let full = r1 == k.min(g + loops.len());
         let mut involved = vec![false; loops.len()];
         let kernel_exact = !full
-            && kernel_is_exact(&t, &e1, super::theorems::EXACT_KERNEL_MAX, |z| {
+            && kernel_is_exact(&t, &e1, EXACT_KERNEL_MAX, |z| {
                 for (i, inv) in involved.iter_mut().enumerate() {
                     *inv |= !z[g + i].is_zero();
                 }
@@ -520,7 +638,7 @@ mod tests {
             let (p, net, f) = setup(n, seed);
             prop_assume!(net.g > 0 && net.components.count == 1);
             let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
-            let (safe, nonzero, _) = relation(&p, &net, &loops);
+            let Relation { safe, nonzero, .. } = relation(&p, &net, &loops);
             let safe = safe.unwrap();
             for drop in 0..loops.len() {
                 let rows: Vec<&Loop> = loops.iter().enumerate().filter(|(i, _)| *i != drop).map(|(_, l)| *l).collect();
@@ -552,7 +670,42 @@ mod tests {
             if let Some(r) = rows.augmented_rank_exact {
                 let direct = rows.matrix(&net).echelon(Field::new(P61), None).rank();
                 prop_assert_eq!(direct, r);
-                prop_assert!(r < net.k());
+            }
+        }
+
+        /// The relation read from one elimination of M (its dependent rows, through the
+        /// multipliers) is the relation of the elimination of Mᵀ (its null space): the same
+        /// rank, number of relations and safe drops, and the same loops involved; its null
+        /// vector of M is one of every augmented matrix.
+        #[test]
+        fn the_relation_from_the_multipliers_is_the_relation_of_the_transpose(n in 20usize..150, keep in 0.8f64..1.0, seed in 0u64..5000) {
+            let p = generate::deposition(&generate::DepositionParams::square(n, seed));
+            let params = ContactParams::default();
+            let mut rng = crate::rng::Rng::new(seed ^ 0x5eed);
+            let c: Vec<_> = detect(&p, &params).unwrap().into_iter().filter(|_| rng.uniform() < keep).collect();
+            let net = ContactNetwork::build(&p, &c, &params);
+            prop_assume!(net.g > 0 && net.components.count == 1);
+            let f = faces(&p, &net);
+            let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
+            let new = relation(&p, &net, &loops);
+            let (safe, nonzero, involved) = relation_by_transpose(&p, &net, &loops);
+            let (a, b) = (new.safe.clone().unwrap(), safe.unwrap());
+            prop_assert_eq!(
+                (a.count, &a.unsafe_loops, a.rank_with_all_loops, a.relations, a.rank_exact),
+                (b.count, &b.unsafe_loops, b.rank_with_all_loops, b.relations, b.rank_exact)
+            );
+            prop_assert_eq!(new.nonzero, nonzero);
+            if let (Some(x), Some(y)) = (&new.involved, &involved) {
+                prop_assert_eq!(x, y);
+            }
+            if let Some(ker) = &new.kernel {
+                let fd = ker.field;
+                prop_assert!(ker.x.iter().any(|&v| v != 0));
+                let m = augmented(&net, &loops);
+                for r in &m.rows {
+                    let s = r.iter().fold(0u64, |s, &(c, v)| fd.add(s, fd.mul(fd.from_i64(v), ker.x[c as usize])));
+                    prop_assert_eq!(s, 0);
+                }
             }
         }
 
@@ -569,7 +722,7 @@ mod tests {
                 let rank = augmented(&net, &rows.row_loops()).echelon(Field::new(P61), None).rank();
                 prop_assert_eq!(rank, net.k());
                 let outer: Vec<usize> = f.outer_loops().iter().enumerate().filter(|(_, o)| **o).map(|(i, _)| i).collect();
-                let (_, nz, _) = relation(&p, &net, &rows.loops);
+                let nz = relation(&p, &net, &rows.loops).nonzero;
                 if outer.len() == 1 && nz.is_some_and(|nz| nz[outer[0]]) {
                     prop_assert_eq!(rows.dropped.as_ref().map(|d| d.index), Some(outer[0]));
                 }

@@ -6,10 +6,10 @@
 //! determinants with big integers. The loop rows and the safe drops come from
 //! [`super::rows`].
 
+pub use super::column_order;
 use super::incidence;
 use super::rows::{DropSafety, Dropped, LoopRows, SafeDrops};
 use crate::contact::ContactNetwork;
-use crate::exact::dissection::nested_dissection_rows;
 use crate::exact::modp::{Field, P61, P64};
 use crate::exact::reconstruct::{exact_null_vector, kernel_is_exact};
 use crate::exact::{bareiss, IntMatrix};
@@ -40,9 +40,7 @@ pub struct RankCheck {
     pub exact: bool,
 }
 
-/// The largest kernel (free columns modulo the first prime) whose vectors are reconstructed to
-/// prove a rank deficiency exact before a second prime is tried.
-pub const EXACT_KERNEL_MAX: usize = 16;
+pub use crate::exact::reconstruct::EXACT_KERNEL_MAX;
 
 /// Single-loop determinants of every loop of the packing not through the wall.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -118,25 +116,6 @@ pub struct Theorems {
     pub single_loop_det: SingleLoops,
     /// Wall time of each step (ms).
     pub time_ms: BTreeMap<String, f64>,
-}
-
-/// The column order of the augmented matrix `m` (columns: the contacts): nested dissection of
-/// the contacts by the rows they meet, the contact points giving the cuts.
-pub fn column_order(p: &Packing, net: &ContactNetwork, m: &IntMatrix) -> Vec<u32> {
-    let normals = super::normals(p, net);
-    nested_dissection_rows(m, &contact_points(p, net, &normals))
-}
-
-/// Points for ordering: contact points (columns of the augmented matrix).
-fn contact_points(p: &Packing, net: &ContactNetwork, normals: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    net.contacts
-        .iter()
-        .zip(normals)
-        .map(|(c, n)| {
-            let d = &p.disks[net.grain[c.a as usize].idx()];
-            [d.x + d.r * n[0], d.y + d.r * n[1]]
-        })
-        .collect()
 }
 
 /// The name of a prime in certificates.
@@ -225,6 +204,71 @@ fn rank_check<T>(
     }
 }
 
+/// The augmented matrix's rank check and null vector from the drop relation's elimination
+/// alone, when it proved the rank (`LoopRows::augmented_rank_exact`) and, for a singular
+/// matrix, its null vector of M = [A₃; all faces] (one of M_f's, M_f having M's rows but one)
+/// reconstructs over ℚ. `None`: the augmented matrix needs its own elimination.
+fn from_relation(
+    p: &Packing,
+    net: &ContactNetwork,
+    m: &IntMatrix,
+    rows: &LoopRows,
+    loops: &[&Loop],
+) -> Option<(RankCheck, Option<NullVector>)> {
+    let k = net.k();
+    let r = rows.augmented_rank_exact?;
+    let sd = rows.safe_drops.as_ref()?;
+    if m.nrows() != k || m.ncols != k {
+        return None;
+    }
+    let check = |certificate: String| RankCheck {
+        rows: k,
+        cols: k,
+        rank: r,
+        expected: k,
+        holds: r == k,
+        certificate,
+        primes: vec![prime_name(P61).to_string()],
+        exact: true,
+    };
+    if r == k {
+        let c = format!(
+            "full rank modulo {}: [A3; all faces] has rank k and the dropped face has a nonzero coefficient in a relation, so the other rows span its row",
+            prime_name(P61)
+        );
+        return Some((check(c), None));
+    }
+    let ker = rows.relation_kernel.as_ref()?;
+    let exact = exact_null_vector(m, &ker.x, ker.field);
+    let support = ker.x.iter().filter(|&&v| v != 0).count();
+    // Not reconstructed: the augmented matrix's own elimination can try Chinese remaindering
+    // where the support is small enough for it ([`CRT_MAX_SUPPORT`]); above, it would not try.
+    let reconstruction = match &exact {
+        Some(_) => "one prime".to_string(),
+        None if support <= CRT_MAX_SUPPORT => return None,
+        None => format!("not tried: the support has {support} contacts, above {CRT_MAX_SUPPORT}"),
+    };
+    let c = format!(
+        "rank {r} over Q: [A3; all faces] has rank {} modulo {} (a lower bound) and its {} relation{} reconstructed over Q (an upper bound); the dropped face is in {}",
+        sd.rank_with_all_loops,
+        prime_name(P61),
+        sd.relations,
+        if sd.relations == 1 { "" } else { "s" },
+        if r == sd.rank_with_all_loops { "a relation" } else { "none" }
+    );
+    Some((
+        check(c),
+        Some(null_vector_report(
+            p,
+            net,
+            &ker.x,
+            exact,
+            reconstruction,
+            loops,
+        )),
+    ))
+}
+
 fn null_vector(
     p: &Packing,
     net: &ContactNetwork,
@@ -234,23 +278,34 @@ fn null_vector(
 ) -> Option<NullVector> {
     let free = *e.free_columns().first()?;
     let x = e.kernel_vector(free)?;
-    let support: Vec<u32> = (0..x.len() as u32)
-        .filter(|&c| x[c as usize] != 0)
-        .collect();
+    let support = (0..x.len()).filter(|&c| x[c] != 0).count();
     // One prime's reconstruction, else Chinese remaindering over more primes (when the support
     // is small enough for it to have a chance).
     let mut reconstruction = "one prime".to_string();
     let exact = exact_null_vector(m, &x, e.field).or_else(|| {
-        if support.len() > CRT_MAX_SUPPORT {
-            reconstruction = format!(
-                "not tried: the support has {} contacts, above {CRT_MAX_SUPPORT}",
-                support.len()
-            );
+        if support > CRT_MAX_SUPPORT {
+            reconstruction =
+                format!("not tried: the support has {support} contacts, above {CRT_MAX_SUPPORT}");
             return None;
         }
         reconstruction = "crt".into();
         crate::exact::reconstruct::exact_null_vector_crt(m, free, &e.order, 40)
     });
+    Some(null_vector_report(p, net, &x, exact, reconstruction, loops))
+}
+
+/// The report of a null vector `x` modulo p (its exact form when reconstructed).
+fn null_vector_report(
+    p: &Packing,
+    net: &ContactNetwork,
+    x: &[u64],
+    exact: Option<Vec<num_bigint::BigInt>>,
+    reconstruction: String,
+    loops: &[&Loop],
+) -> NullVector {
+    let support: Vec<u32> = (0..x.len() as u32)
+        .filter(|&c| x[c as usize] != 0)
+        .collect();
     let values = match &exact {
         Some(v) => support.iter().map(|&c| v[c as usize].to_string()).collect(),
         None => support
@@ -273,14 +328,14 @@ fn null_vector(
     let touched: Vec<usize> = (0..loops.len())
         .filter(|&i| loops[i].contacts.iter().any(|c| set.contains(&c.0)))
         .collect();
-    Some(NullVector {
+    NullVector {
         exact: exact.is_some(),
         contacts: support,
         values,
         grains,
         loops: touched,
         reconstruction,
-    })
+    }
 }
 
 /// Single-loop determinants: each loop's own G × G matrix, built from the network's incidence.
@@ -355,9 +410,12 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
     }
     let row_loops = rows.row_loops();
     let t = Instant::now();
-    let (aug, null) = rank_check(&m, &order, k, rows.augmented_rank_exact, |e| {
-        null_vector(p, net, &m, e, &row_loops)
-    });
+    let (aug, null) = match from_relation(p, net, &m, rows, &row_loops) {
+        Some(known) => known,
+        None => rank_check(&m, &order, k, rows.augmented_rank_exact, |e| {
+            null_vector(p, net, &m, e, &row_loops)
+        }),
+    };
     let nonsingular = aug.holds && m.nrows() == k;
     time.insert("augmented_rank".into(), t.elapsed().as_secs_f64() * 1e3);
     Theorems {
