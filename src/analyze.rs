@@ -279,13 +279,15 @@ pub fn analyze_checked(
                 solve: params.solve,
                 cone: params.cone,
             };
-            // A rank the theorems proved over ℚ spares the factorisation of a singular matrix.
+            // A rank proved over ℚ (by the theorems, or by the drop relation, which runs with
+            // `--no-theorems` too) spares the factorisation of a singular matrix.
             let exact_rank = report
                 .theorems
                 .as_ref()
                 .map(|t| &t.augmented_rank)
                 .filter(|r| r.exact && r.rows == r.cols)
-                .map(|r| r.rank);
+                .map(|r| r.rank)
+                .or(rows.augmented_rank_exact);
             report.forces = Some(crate::solve::report::forces_report(
                 &packing, &network, &rows, None, &fp, exact_rank,
             ));

@@ -6,17 +6,25 @@
 //! (g + L) × k. When rank M = k, the left null space of M is one vector (x, y):
 //! Σ x_i A₃ᵢ + Σ y_f F_f = 0, so one face row is redundant. Dropping face f leaves k rows of
 //! rank k (a nonsingular augmented matrix) exactly when y_f ≠ 0: these are the **safe drops**.
-//! y is the null vector of Mᵀ modulo p = 2⁶¹ − 1; y_f ≢ 0 (mod p) proves y_f ≠ 0 over ℚ. Zeros
-//! are confirmed modulo 2⁶⁴ − 59 and by an exact rational relation checked with big integers.
-//! When rank M < k (or there is more than one relation) no single drop gives a nonsingular
-//! system, and that is reported.
+//! y is found modulo p = 2⁶¹ − 1 from one elimination of M with its multipliers recorded: the
+//! row that reduces to zero, expressed through the multipliers in the input rows
+//! ([`crate::exact::sparse::Multipliers::left_kernel`]); y_f ≢ 0 (mod p) proves y_f ≠ 0 over
+//! ℚ, and y is reconstructed over ℚ and checked against Mᵀ with big integers, which proves its
+//! zeros too. When a relation does not reconstruct with one prime, y is sought as before as
+//! the null vector of Mᵀ, its zeros confirmed modulo 2⁶⁴ − 59 and by Chinese remaindering
+//! ([`relation_by_transpose`]). When rank M < k (or there is more than one relation) no single
+//! drop gives a nonsingular system, and that is reported; the relations (one per dependent
+//! row) then prove rank M over ℚ when they all reconstruct, and M's null space, found by the
+//! same elimination, lies in the augmented matrix's (the augmented matrix is M less one row):
+//! the theorem checks then need no elimination of their own.
 //!
 //! # Which loop is dropped
 //! The outer face along the free surface ([`crate::loops::faces::Faces::outer`], named from
 //! the topology) when it is one loop and a safe drop; else the longest safe loop (the lowest
 //! index among equals); a forced drop is used as given and its safety reported. The relation
-//! is one sparse elimination mod p (milliseconds on small packings, 43 s at 10⁶ grains), and it
-//! is always computed: a drop is never unchecked, whether or not the theorem checks run.
+//! is one sparse elimination mod p (milliseconds on small packings, about 30 s at 10⁶ grains:
+//! README, Scale), and it is always computed: a drop is never unchecked, whether or not the
+//! theorem checks run.
 //!
 //! # Periodic cells: a greedy choice, certified
 //! In a cell with a periodic axis the relation count differs (on the torus g + λ = k, so the

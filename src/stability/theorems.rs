@@ -4,7 +4,11 @@
 //! modulo a prime proves full rank over ℚ; a certificate names the prime that proved it), null
 //! vectors are reconstructed over ℚ and checked with big integers, determinants are Bareiss
 //! determinants with big integers. The loop rows and the safe drops come from
-//! [`super::rows`].
+//! [`super::rows`]. With the face rows in a box the augmented matrix's rank and null vector
+//! usually come from the drop relation's elimination of [A₃; all faces] (the augmented matrix
+//! is that matrix less the dropped face's row): its rank when the dropped face is in a
+//! relation, one less when it is in none, and its null vectors ([`from_relation`]); the
+//! augmented matrix is eliminated on its own only when that does not settle it.
 
 pub use super::column_order;
 use super::incidence;

@@ -817,22 +817,34 @@ fn a_singular_hex_patch_has_its_rank_proved_exact_with_one_prime() {
     assert_eq!(t["a3_rank"]["exact"], true);
 }
 
-/// A rank deficiency the theorems proved over ℚ is the tangential solve's verdict: `singular`
-/// without a floating-point factorisation (time 0), the rank in `exact_rank`; without the
-/// theorems the factorisation runs and can only call it ill-conditioned (κ ≈ 3.5e17 on this
-/// patch); a nonsingular matrix is factorised with the rank given.
+/// A rank deficiency proved over ℚ (by the theorems, or by the drop relation with
+/// `--no-theorems`) is the tangential solve's verdict: `singular` without a floating-point
+/// factorisation (time 0), the rank in `exact_rank` (before, the factorisation of this exactly
+/// singular matrix called it `ill-conditioned`, κ ≈ 3.5e17). With a basis' rows and no
+/// theorems no rank is known and the factorisation runs; a nonsingular matrix is factorised
+/// with the rank given.
 #[test]
 fn a_rank_proved_below_k_is_the_tangential_verdict_without_a_factorisation() {
-    let r = report(&["fixtures/hex.json", "--forces"]);
-    let t = &r["forces"]["tangential"];
-    assert_eq!(t["exact_rank"], 27, "{t}");
-    assert_eq!(t["status"], "singular", "{t}");
-    assert_eq!(t["time_s"], 0.0, "{t}");
-    let r = report(&["fixtures/hex.json", "--forces", "--no-theorems"]);
+    for extra in [None, Some("--no-theorems")] {
+        let mut args = vec!["fixtures/hex.json", "--forces"];
+        args.extend(extra);
+        let r = report(&args);
+        let t = &r["forces"]["tangential"];
+        assert_eq!(t["exact_rank"], 27, "{extra:?} {t}");
+        assert_eq!(t["status"], "singular", "{t}");
+        assert_eq!(t["time_s"], 0.0, "{t}");
+    }
+    let r = report(&[
+        "fixtures/hex.json",
+        "--forces",
+        "--no-theorems",
+        "--loops",
+        "mcb",
+    ]);
     let t = &r["forces"]["tangential"];
     assert!(t["exact_rank"].is_null(), "{t}");
     assert!(t["time_s"].as_f64().unwrap() > 0.0, "{t}");
-    assert_ne!(t["status"], "solved", "{t}");
+    assert_eq!(t["status"], "solved", "{t}");
     let r = report(&["fixtures/dense-200.json", "--forces"]);
     let t = &r["forces"]["tangential"];
     assert_eq!(t["status"], "solved", "{t}");
