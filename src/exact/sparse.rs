@@ -3,10 +3,13 @@
 //! The elimination is left-looking: rows are inserted one at a time (in order of their first
 //! column) and reduced against the stored rows, each stored row having a distinct pivot, its
 //! first column in a chosen column order, scaled to 1. A row that reduces to zero is dependent.
-//! The column order decides the fill-in; [`nested_dissection`] orders columns by recursive
-//! geometric bisection of points attached to them (the contact points), which keeps the fill of
+//! The column order decides the fill-in; [`super::dissection::nested_dissection_rows`] orders
+//! columns by recursive geometric bisection into halves no row spans, which keeps the fill of
 //! planar contact networks near O(k log k) (A. George, "Nested dissection of a regular finite
 //! element mesh", SIAM J. Numer. Anal. 10 (1973) 345–363).
+//! With [`IntMatrix::echelon_tracked`] the multipliers of every reduction are kept (the L
+//! factor, as many again as the fill), so that the left null space — which input rows combine
+//! to zero — can be read back ([`Multipliers::left_kernel`]).
 //! Time: O(Σ fill) per row reduction; memory O(fill).
 
 use super::modp::{Field, P61};

@@ -7,7 +7,7 @@
 //! [`super::rows`]. With the face rows in a box the augmented matrix's rank and null vector
 //! usually come from the drop relation's elimination of [A₃; all faces] (the augmented matrix
 //! is that matrix less the dropped face's row): its rank when the dropped face is in a
-//! relation, one less when it is in none, and its null vectors ([`from_relation`]); the
+//! relation, one less when it is in none, and its null vectors (`from_relation`); the
 //! augmented matrix is eliminated on its own only when that does not settle it.
 
 pub use super::column_order;
