@@ -129,7 +129,10 @@ impl IntMatrix {
         };
         let mut scratch = Scratch::new(n, dense_from);
         scratch.track = track;
-        let mut mult = track.then(Multipliers::default);
+        let mut mult = track.then(|| Multipliers {
+            start: vec![0],
+            ..Multipliers::default()
+        });
         for (_, i, v) in input {
             let stored = e.insert(v, &mut scratch);
             if stored {
@@ -226,7 +229,7 @@ impl Scratch {
 /// leading entry); a dependent row d reduced to 0 = o_d − Σ m_dr U_r.
 #[derive(Clone, Debug, Default)]
 pub struct Multipliers {
-    /// Stored row j's multipliers: `rows[start[j]..start[j + 1]]`, `vals[..]`.
+    /// Stored row j's multipliers: `rows[start[j]..start[j + 1]]`, `vals[..]` (`start[0]` = 0).
     start: Vec<usize>,
     rows: Vec<u32>,
     vals: Vec<u64>,
@@ -239,9 +242,6 @@ pub struct Multipliers {
 impl Multipliers {
     fn record(&mut self, stored: bool, s: &Scratch) {
         if stored {
-            if self.start.is_empty() {
-                self.start.push(0);
-            }
             self.rows.extend(s.mult.iter().map(|e| e.0));
             self.vals.extend(s.mult.iter().map(|e| e.1));
             self.start.push(self.rows.len());

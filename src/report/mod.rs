@@ -506,10 +506,10 @@ impl std::fmt::Display for Report {
                 opt(f.residual),
                 opt(f.condition),
                 t.solution.time_s * 1e3,
-                match (t.exact_rank, &self.theorems) {
-                    (Some(r), Some(th)) if r < th.augmented_rank.cols => format!(
-                        " (rank {r} of {} over Q from the theorems: not factorised)",
-                        th.augmented_rank.cols
+                match t.exact_rank {
+                    Some(r) if r < self.contacts => format!(
+                        " (rank {r} of {} proved over Q: not factorised)",
+                        self.contacts
                     ),
                     _ => t
                         .vs_input

@@ -129,19 +129,24 @@ pub fn tangential(
     } else {
         LoopSums::Zero
     };
-    let sys = tangential_system(p, net, rows, skip, sums, order);
-    let proved_singular = exact_rank.is_some_and(|r| r < net.k());
-    let solution = if proved_singular || sys.int.as_ref().is_some_and(|m| m.nrows() != m.ncols) {
-        Solution {
-            method: params.method,
-            status: SolveStatus::Singular,
-            x: None,
-            residual: None,
-            condition: None,
-            time_s: 0.0,
-        }
+    let singular = || Solution {
+        method: params.method,
+        status: SolveStatus::Singular,
+        x: None,
+        residual: None,
+        condition: None,
+        time_s: 0.0,
+    };
+    // A matrix proved singular is neither assembled nor factorised.
+    let solution = if exact_rank.is_some_and(|r| r < net.k()) {
+        singular()
     } else {
-        linear::solve(&sys, params.method, params)
+        let sys = tangential_system(p, net, rows, skip, sums, order);
+        if sys.int.as_ref().is_some_and(|m| m.nrows() != m.ncols) {
+            singular()
+        } else {
+            linear::solve(&sys, params.method, params)
+        }
     };
     let given: Vec<f64> = net
         .contacts

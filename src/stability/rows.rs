@@ -446,19 +446,20 @@ pub fn relation(p: &Packing, net: &ContactNetwork, loops: &[&Loop]) -> Relation 
     let order = super::column_order(p, net, &m);
     let field = Field::new(P61);
     let (e, mult) = m.echelon_tracked(field, Some(&order));
-    let (rank, d) = (e.rank(), e.dependent.len());
     let t = m.transpose(); // a relation y (yᵀ M = 0) is a null vector of Mᵀ
+    let (rank, d, nrows) = (e.rank(), e.dependent.len(), m.nrows());
+    drop(m);
     let mut exact = Vec::new();
     let all_exact = d <= EXACT_KERNEL_MAX
-        && mult.left_kernel(&e, m.nrows()).iter().all(|y| {
+        && mult.left_kernel(&e, nrows).iter().all(|y| {
             exact_null_vector(&t, y, field)
                 .map(|z| exact.push(z))
                 .is_some()
         });
     drop(mult);
     if !all_exact {
-        drop((e, t));
-        let (safe, nonzero, involved) = relation_by_transpose(p, net, loops);
+        drop(e);
+        let (safe, nonzero, involved) = relation_by_transpose(p, net, loops, &t);
         return Relation {
             safe,
             nonzero,
@@ -512,20 +513,20 @@ pub fn relation(p: &Packing, net: &ContactNetwork, loops: &[&Loop]) -> Relation 
     }
 }
 
-/// [`relation`] by eliminating Mᵀ (its null space is M's left null space) modulo 2⁶¹ − 1, and
-/// 2⁶⁴ − 59 where the first leaves zeros or the rank unproved, with Chinese remaindering over
-/// up to 40 primes for the one relation. Returns the summary, the nonzero coefficients and the
-/// exact involvement as in [`Relation`].
+/// [`relation`] by eliminating `t` = Mᵀ (k × (g + L): its null space is M's left null space)
+/// modulo 2⁶¹ − 1, and 2⁶⁴ − 59 where the first leaves zeros or the rank unproved, with Chinese
+/// remaindering over up to 40 primes for the one relation. Returns the summary, the nonzero
+/// coefficients and the exact involvement as in [`Relation`].
 pub fn relation_by_transpose(
     p: &Packing,
     net: &ContactNetwork,
     loops: &[&Loop],
+    t: &crate::exact::IntMatrix,
 ) -> (Option<SafeDrops>, Option<Vec<bool>>, Option<Vec<bool>>) {
     let (g, k) = (net.g, net.k());
-    let t = augmented(net, loops).transpose(); // k × (g + L): its null space is the left null space of M
     let mut pts = grain_points(p, net);
     pts.extend(loops.iter().map(|l| loop_centre(p, net, l)));
-    let order = nested_dissection_rows(&t, &pts);
+    let order = nested_dissection_rows(t, &pts);
     // One echelon form held at a time (each is most of the peak memory at 10⁶ grains).
     let e1 = t.echelon(Field::new(P61), Some(&order));
     let free = e1.free_columns();
@@ -535,7 +536,7 @@ pub fn relation_by_transpose(
         let full = r1 == k.min(g + loops.len());
         let mut involved = vec![false; loops.len()];
         let kernel_exact = !full
-            && kernel_is_exact(&t, &e1, EXACT_KERNEL_MAX, |z| {
+            && kernel_is_exact(t, &e1, EXACT_KERNEL_MAX, |z| {
                 for (i, inv) in involved.iter_mut().enumerate() {
                     *inv |= !z[g + i].is_zero();
                 }
@@ -575,8 +576,8 @@ pub fn relation_by_transpose(
         }
         // Exact confirmation: a rational relation checked with big integers, zero there.
         drop(e2);
-        zeros_exact = match exact_null_vector(&t, &z1, f1)
-            .or_else(|| exact_null_vector_crt(&t, free[0], &order, 40))
+        zeros_exact = match exact_null_vector(t, &z1, f1)
+            .or_else(|| exact_null_vector_crt(t, free[0], &order, 40))
         {
             Some(z) => (0..loops.len()).all(|i| nonzero[i] || z[g + i].is_zero()),
             None => false,
@@ -696,7 +697,8 @@ mod tests {
             let f = faces(&p, &net);
             let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
             let new = relation(&p, &net, &loops);
-            let (safe, nonzero, involved) = relation_by_transpose(&p, &net, &loops);
+            let t = augmented(&net, &loops).transpose();
+            let (safe, nonzero, involved) = relation_by_transpose(&p, &net, &loops, &t);
             let (a, b) = (new.safe.clone().unwrap(), safe.unwrap());
             prop_assert_eq!(
                 (a.count, &a.unsafe_loops, a.rank_with_all_loops, a.relations, a.rank_exact),
