@@ -1,6 +1,9 @@
 //! Contact detection (cell list) and network building at 10³ … 10⁶ grains.
 //! `cargo bench --bench contacts`. Target: 10⁶ grains under 1 s on one core.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 mod common;
 
 use divan::Bencher;

@@ -3,6 +3,9 @@
 //! of the μ ladder) at 1681 and 10⁴ disks with 1 and 2 threads. Divan reports items (particle
 //! steps) per second. Side by side with the LAMMPS peer: see the README.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use divan::counter::ItemsCount;
 use divan::Bencher;
 use hyperstat::dem::{force::Law, initial, params::DemParams, State};

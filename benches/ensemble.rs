@@ -4,6 +4,9 @@
 //! Divan reports sweeps (one move per coordinate) per second for one chain; the README turns
 //! them, with the measured autocorrelation times, into effective samples per minute.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use divan::counter::ItemsCount;
 use divan::Bencher;
 use hyperstat::ensemble::{chrr, polytope, prepare};

@@ -2,6 +2,9 @@
 //! the loop rows and the safe drop of `stability::rows`.
 //! Target: under 50 ms for 5000 grains (FLINT's dense exact rank takes about 18 s there).
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 mod common;
 
 use divan::Bencher;

@@ -1,6 +1,9 @@
 //! Force solves and the friction-cone check on the 1681-grain scene (`cargo bench --bench forces`).
 //! Targets (one core): sparse tangential solve under 30 ms, Clarabel check under 200 ms.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 mod common;
 
 use divan::Bencher;

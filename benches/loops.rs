@@ -4,6 +4,9 @@
 //! (Horton's dense elimination, the dual's flows), so they are benchmarked to 10⁴ grains; the
 //! local method (Horton's candidates in face coordinates) to 10⁶.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 mod common;
 
 use divan::Bencher;

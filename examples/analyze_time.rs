@@ -3,6 +3,9 @@
 //! `cargo run --release --example analyze_time -- FILE REPEATS [mu|-] [theorems|no-theorems]`
 //! prints one JSON line: the median and every time (s) of REPEATS calls (the file read once).
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use hyperstat::analyze::{analyze, AnalyzeParams};
 use hyperstat::loops::{LoopsMode, McbMethod};
 

@@ -4,6 +4,9 @@
 //! `cargo run --release --example dem_speed -- [steps] [threads] [disks] [drop|dense]` (defaults
 //! 50 000 steps, 1 thread, 1681 disks, drop).
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use hyperstat::dem::{initial, params::DemParams, settle, State};
 use hyperstat::scene::generate;
 

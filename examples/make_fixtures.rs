@@ -4,6 +4,9 @@
 //! hexagonal patch, the corner grain, loop-degeneracy scenes) and the dense 1681-grain packing made by
 //! rolling deposition (seed 1). Bad fixtures in `fixtures/bad/` are written by hand.
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use hyperstat::scene::{self, generate, Packing};
 use std::fmt::Write as _;
 

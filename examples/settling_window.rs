@@ -4,6 +4,9 @@
 //! radius, the change of ⟨Z⟩ and of the contacts, and ⟨E*⟩ over the run.
 //! `cargo run --release --example settling_window -- DIR [T]`
 
+#[global_allocator]
+static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
+
 use hyperstat::dem::{force::Law, sweep};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -40,6 +40,7 @@
 //! disconnected network with `--allow-disconnected`, a failed theorem check) are values in the
 //! report.
 
+pub mod alloc;
 pub mod analyze;
 pub mod contact;
 pub mod dem;

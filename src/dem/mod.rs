@@ -387,6 +387,10 @@ impl State {
                 prefetch(&f[j]);
                 prefetch(&w[j]);
                 prefetch(&r[j]);
+                prefetch(&tq[j]);
+            }
+            if let Some(q) = self.pairs.get(k + PAIR_PREFETCH_AHEAD) {
+                prefetch(q);
             }
             let p = &mut self.pairs[k];
             let o = pair_force(law, p, x, v, w, r);
@@ -833,6 +837,9 @@ fn half_kick(dt: f64, m: f64, r: f64, f: [f64; 2], t: f64, v: &mut [f64; 2], w: 
 
 /// How many pairs ahead the serial force loop prefetches the second grain's data.
 const PREFETCH_AHEAD: usize = 16;
+
+/// How many pairs ahead the serial force loop prefetches the pair list itself.
+const PAIR_PREFETCH_AHEAD: usize = 64;
 
 /// A hint to bring `t`'s cache line in (x86-64; nothing elsewhere).
 #[inline(always)]

@@ -18,6 +18,7 @@
 
 pub mod chrr;
 pub mod diagnostics;
+pub mod local;
 pub mod output;
 pub mod polytope;
 

@@ -1,0 +1,529 @@
+//! Local hit-and-run: hit-and-run along the self-stresses of small patches of contacts, with
+//! one random-direction step in the whole null space per sweep.
+//!
+//! **Directions.** A patch is a contact and the contacts within `radius` steps of it, a step
+//! joining two contacts that share a *local* equality row (a grain's force or torque row: at
+//! most [`LOCAL_ROW_MAX`] contacts; the torus' pressure row and the total-normal-force row are
+//! *global*). A vector u supported on the patch's unknowns (f_n, f_t and m of its contacts)
+//! satisfies every equality row that meets none of them; so u is in the null space of the whole
+//! system E exactly when it is in the null space of E's rows that meet the patch, global rows
+//! included — a small dense matrix (about 3 rows a grain, 2 or 3 columns a contact), whose
+//! right singular vectors of singular value at most [`NULL_TOL`] × the largest are the
+//! patch's self-stresses (each checked against the whole of E: relative residual at most
+//! [`DIRECTION_TOL`], or left out and counted). The pool is every patch's self-stresses, each a
+//! few dozen entries: overcomplete (patches overlap), and not always spanning the null space.
+//!
+//! **The walk.** The state is the network x itself (in F₀ units) with its cone slacks. A sweep
+//! moves along every pool direction once, in random order — the chord {x + t u} ∩ set from
+//! the slacks of the rows its contacts meet (two a contact, four with moments), a uniform
+//! point of it: O(support) a move — then along one uniformly random direction N g of the whole
+//! null space (g standard normal, N the orthonormal basis; O(n d)), then recomputes the slacks
+//! from x. Every move is hit-and-run along a direction drawn independently of x, so each keeps
+//! the uniform law on the set (the chord's uniform law is symmetric in its two points), and
+//! so does their composition; the random-direction step alone makes the chain irreducible
+//! whether or not the pool spans the null space (Smith's hit-and-run), so the walk is correct
+//! for any pool; the pool only makes it fast. Rounding drift off the affine set is removed by
+//! projecting x back (x₀ + N Nᵀ(x − x₀)) whenever the relative equality residual passes
+//! [`PROJECT_AT`] after a sweep.
+//!
+//! Cost of a sweep: O(Σ support) for the pool (≈ 10⁶ at 1681 grains) plus O(n d) for the one
+//! dense step, against O(n d) per coordinate pass for [`super::chrr`] with every coordinate a
+//! dense column: no rounding (no Newton steps, no eigendecomposition) is needed.
+//! References: R. L. Smith, Oper. Res. 32, 1296 (1984) (hit-and-run); the patch self-stresses
+//! are the local force-network ensemble moves of S. Tighe, J. Snoeijer, T. Vlugt and M. van
+//! Hecke, Soft Matter 6, 2908 (2010), made exact for any patch by a singular value
+//! decomposition.
+
+use super::polytope::Polytope;
+use crate::rng::Rng;
+use faer::Mat;
+
+/// A row with more contacts than this is global (left out of the patches' adjacency).
+pub const LOCAL_ROW_MAX: usize = 16;
+/// Singular values at most this fraction of the largest count as zero in a patch.
+pub const NULL_TOL: f64 = 1e-10;
+/// A pool direction's largest relative residual against the whole system.
+pub const DIRECTION_TOL: f64 = 1e-12;
+/// Project x back onto the affine set when its relative residual passes this.
+pub const PROJECT_AT: f64 = 1e-12;
+
+/// The pool of sparse directions and, per direction, the cone rows it moves.
+#[derive(Clone, Debug)]
+pub struct Directions {
+    /// Direction p has entries `ent[start[p]..start[p + 1]]` of (unknown, value).
+    start: Vec<usize>,
+    ent: Vec<(u32, f64)>,
+    /// And slack derivatives `rows[rstart[p]..rstart[p + 1]]` of (cone row, d slack / dt).
+    rstart: Vec<usize>,
+    rows: Vec<(u32, f64)>,
+    /// Patch radius, patches, directions left out by the residual check.
+    pub radius: usize,
+    pub patches: usize,
+    pub rejected: usize,
+    /// The largest relative residual of a kept direction.
+    pub max_residual: f64,
+}
+
+impl Directions {
+    /// Number of directions in the pool.
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// Whether the pool is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Mean number of unknowns a direction moves.
+    pub fn mean_support(&self) -> f64 {
+        self.ent.len() as f64 / self.len().max(1) as f64
+    }
+
+    /// Direction p as (unknown, value) entries.
+    pub fn direction(&self, p: usize) -> &[(u32, f64)] {
+        &self.ent[self.start[p]..self.start[p + 1]]
+    }
+}
+
+/// Equality rows by row and by column (deduplicated entries summed).
+struct Sparse {
+    by_row: Vec<Vec<(usize, f64)>>,
+    by_col: Vec<Vec<usize>>,
+}
+
+fn sparse(p: &Polytope) -> Sparse {
+    let mut by_row = vec![Vec::<(usize, f64)>::new(); p.eq_rows];
+    for &(i, j, v) in &p.eq {
+        by_row[i].push((j, v));
+    }
+    for r in &mut by_row {
+        r.sort_by_key(|e| e.0);
+        let mut out: Vec<(usize, f64)> = Vec::with_capacity(r.len());
+        for &(j, v) in r.iter() {
+            match out.last_mut() {
+                Some(l) if l.0 == j => l.1 += v,
+                _ => out.push((j, v)),
+            }
+        }
+        *r = out;
+    }
+    let mut by_col = vec![Vec::new(); p.n];
+    for (i, r) in by_row.iter().enumerate() {
+        for &(j, _) in r {
+            by_col[j].push(i);
+        }
+    }
+    Sparse { by_row, by_col }
+}
+
+/// The pool of patch self-stresses of radius `radius` (module docs). O(k s³) for patches of
+/// s unknowns.
+pub fn directions(p: &Polytope, radius: usize) -> Directions {
+    let (k, n) = (p.k, p.n);
+    let per = n / k.max(1); // unknowns a contact: 2, or 3 with moments
+    let sp = sparse(p);
+    let contacts_of = |row: &[(usize, f64)]| -> Vec<usize> {
+        let mut c: Vec<usize> = row.iter().map(|&(j, _)| j % k).collect();
+        c.sort_unstable();
+        c.dedup();
+        c
+    };
+    // Contact adjacency through local rows.
+    let mut adj = vec![Vec::<usize>::new(); k];
+    for r in &sp.by_row {
+        let cs = contacts_of(r);
+        if cs.len() > LOCAL_ROW_MAX {
+            continue;
+        }
+        for &a in &cs {
+            adj[a].extend(cs.iter().copied().filter(|&b| b != a));
+        }
+    }
+    for a in &mut adj {
+        a.sort_unstable();
+        a.dedup();
+    }
+    // Cone rows of each unknown.
+    let mut rows_of = vec![Vec::<usize>::new(); n];
+    for (i, r) in p.ineq.iter().enumerate() {
+        for &(j, _) in r {
+            rows_of[j].push(i);
+        }
+    }
+    let row_norm: Vec<f64> = sp
+        .by_row
+        .iter()
+        .map(|r| r.iter().map(|e| e.1.abs()).sum())
+        .collect();
+    let mut out = Directions {
+        start: vec![0],
+        ent: Vec::new(),
+        rstart: vec![0],
+        rows: Vec::new(),
+        radius,
+        patches: 0,
+        rejected: 0,
+        max_residual: 0.0,
+    };
+    let mut mark = vec![usize::MAX; k];
+    let mut col_at = vec![usize::MAX; n];
+    let mut seen = vec![0usize; p.ineq.len()];
+    let mut resid = vec![0.0f64; p.eq_rows];
+    for seed in 0..k {
+        // The ball of `radius` steps around the seed, in BFS order.
+        let mut patch = vec![seed];
+        mark[seed] = seed;
+        let mut front = 0;
+        for _ in 0..radius {
+            let end = patch.len();
+            for q in front..end {
+                for &b in &adj[patch[q]] {
+                    if mark[b] != seed {
+                        mark[b] = seed;
+                        patch.push(b);
+                    }
+                }
+            }
+            front = end;
+        }
+        patch.sort_unstable();
+        let cols: Vec<usize> = (0..per)
+            .flat_map(|t| patch.iter().map(move |&c| t * k + c))
+            .collect();
+        for (a, &j) in cols.iter().enumerate() {
+            col_at[j] = a;
+        }
+        let mut rows: Vec<usize> = cols.iter().flat_map(|&j| sp.by_col[j].clone()).collect();
+        rows.sort_unstable();
+        rows.dedup();
+        let mut m = Mat::<f64>::zeros(rows.len(), cols.len());
+        for (a, &i) in rows.iter().enumerate() {
+            for &(j, v) in &sp.by_row[i] {
+                if col_at[j] != usize::MAX {
+                    m[(a, col_at[j])] = v;
+                }
+            }
+        }
+        out.patches += 1;
+        let null: Vec<Vec<f64>> = if rows.is_empty() {
+            (0..cols.len())
+                .map(|a| (0..cols.len()).map(|b| f64::from(a == b)).collect())
+                .collect()
+        } else {
+            match m.svd() {
+                Ok(svd) => {
+                    let s = svd.S();
+                    let size = rows.len().min(cols.len());
+                    let smax = (0..size).map(|i| s[i].abs()).fold(0.0f64, f64::max);
+                    let v = svd.V();
+                    (0..cols.len())
+                        .filter(|&j| j >= size || s[j].abs() <= NULL_TOL * smax)
+                        .map(|j| (0..cols.len()).map(|a| v[(a, j)]).collect())
+                        .collect()
+                }
+                Err(_) => Vec::new(),
+            }
+        };
+        for u in null {
+            // Check against the whole system: E u over the rows it meets.
+            let unorm = u.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            let mut worst = 0.0f64;
+            for &i in &rows {
+                resid[i] = 0.0;
+            }
+            for (a, &j) in cols.iter().enumerate() {
+                for &i in &sp.by_col[j] {
+                    let v = sp.by_row[i]
+                        .binary_search_by_key(&j, |e| e.0)
+                        .map(|q| sp.by_row[i][q].1)
+                        .unwrap_or(0.0);
+                    resid[i] += v * u[a];
+                }
+            }
+            for &i in &rows {
+                worst = worst.max(resid[i].abs() / (row_norm[i] * unorm).max(f64::MIN_POSITIVE));
+            }
+            if worst.is_nan() || worst > DIRECTION_TOL || unorm == 0.0 {
+                out.rejected += 1;
+                continue;
+            }
+            out.max_residual = out.max_residual.max(worst);
+            let stamp = out.len() + 1;
+            let mut touched = Vec::new();
+            for (a, &j) in cols.iter().enumerate() {
+                if u[a] != 0.0 {
+                    out.ent.push((j as u32, u[a]));
+                    for &i in &rows_of[j] {
+                        if seen[i] != stamp {
+                            seen[i] = stamp;
+                            touched.push(i);
+                        }
+                    }
+                }
+            }
+            touched.sort_unstable();
+            let val = |jj: usize| {
+                if col_at[jj] == usize::MAX {
+                    0.0
+                } else {
+                    u[col_at[jj]]
+                }
+            };
+            for i in touched {
+                let [(j1, v1), (j2, v2)] = p.ineq[i];
+                out.rows.push((i as u32, v1 * val(j1) + v2 * val(j2)));
+            }
+            out.start.push(out.ent.len());
+            out.rstart.push(out.rows.len());
+        }
+        for &j in &cols {
+            col_at[j] = usize::MAX;
+        }
+    }
+    out
+}
+
+/// One chain of the local walk: the network x and its random stream (the slacks and the pool
+/// order are derived).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Chain {
+    pub x: Vec<f64>,
+    rng: Rng,
+    #[serde(skip)]
+    s: Vec<f64>,
+    #[serde(skip)]
+    order: Vec<u32>,
+}
+
+fn gaussian(rng: &mut Rng) -> f64 {
+    // Box–Muller.
+    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The chord {t : s + t a ≥ 0 on every listed row}: (lo, hi).
+#[inline(always)]
+fn chord(rows: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (a, si) in rows {
+        let q = -si / a;
+        let up = if a > 0.0 { q } else { f64::NEG_INFINITY };
+        let down = if a < 0.0 { q } else { f64::INFINITY };
+        lo = if up > lo { up } else { lo };
+        hi = if down < hi { down } else { hi };
+    }
+    (lo, hi)
+}
+
+impl Chain {
+    /// A chain started from a dispersed point: from x₀ along a random direction of the null
+    /// space, a uniform fraction (up to 0.9) of the way to the boundary.
+    pub fn start(p: &Polytope, seed: u64, chain: u64) -> Chain {
+        let rng = Rng::new(
+            seed ^ chain
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(chain)
+                ^ 0x4C4F_4341_4C00_0000, // "LOCAL": other streams than the coordinate walk's
+        );
+        let mut c = Chain {
+            x: p.x0.clone(),
+            rng,
+            s: Vec::new(),
+            order: Vec::new(),
+        };
+        c.s = p.slacks(&c.x);
+        let (u, a) = c.random_direction(p);
+        let (_, hi) = chord(a.iter().zip(&c.s).map(|(&a, &s)| (a, s)));
+        let t = if hi.is_finite() {
+            0.9 * c.rng.uniform() * hi
+        } else {
+            0.0
+        };
+        for (xi, ui) in c.x.iter_mut().zip(&u) {
+            *xi += t * ui;
+        }
+        c.s = p.slacks(&c.x).into_iter().map(|v| v.max(0.0)).collect();
+        c
+    }
+
+    /// A chain read back from a checkpoint (its slacks recomputed). `None` when its size does
+    /// not fit the set or a value is not finite.
+    pub fn restored(mut self, p: &Polytope) -> Option<Chain> {
+        if self.x.len() != p.n || !self.x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        self.s = p.slacks(&self.x).into_iter().map(|v| v.max(0.0)).collect();
+        Some(self)
+    }
+
+    /// A uniformly random unit direction N g / |g| of the null space and its slack derivatives.
+    fn random_direction(&mut self, p: &Polytope) -> (Vec<f64>, Vec<f64>) {
+        let d = p.dim();
+        let g: Vec<f64> = (0..d).map(|_| gaussian(&mut self.rng)).collect();
+        let norm = g
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        let mut u = vec![0.0; p.n];
+        for (j, gj) in g.iter().enumerate() {
+            let col = p.basis.col(j);
+            let c = gj / norm;
+            for (ui, &b) in u.iter_mut().zip(col.iter()) {
+                *ui += c * b;
+            }
+        }
+        let a = p.slacks(&u);
+        (u, a)
+    }
+
+    /// One sweep (module docs). Returns the number of moves whose chord was empty or
+    /// unbounded (0 on a bounded set).
+    pub fn sweep(&mut self, p: &Polytope, dirs: &Directions) -> usize {
+        let np = dirs.len();
+        if self.order.len() != np {
+            self.order = (0..np as u32).collect();
+        }
+        for i in (1..np).rev() {
+            let j = self.rng.below(i as u64 + 1) as usize;
+            self.order.swap(i, j);
+        }
+        let mut bad = 0;
+        for idx in 0..np {
+            let q = self.order[idx] as usize;
+            let rows = &dirs.rows[dirs.rstart[q]..dirs.rstart[q + 1]];
+            let s = &self.s;
+            let (lo, hi) = chord(rows.iter().map(|&(i, a)| (a, s[i as usize])));
+            if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+                bad += 1;
+                continue;
+            }
+            let t = lo + (hi - lo) * self.rng.uniform();
+            for &(j, v) in dirs.direction(q) {
+                self.x[j as usize] += t * v;
+            }
+            for &(i, a) in rows {
+                let si = &mut self.s[i as usize];
+                *si = (*si + t * a).max(0.0);
+            }
+        }
+        // One random-direction step in the whole null space.
+        let (u, a) = self.random_direction(p);
+        let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
+        if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+            bad += 1;
+        } else {
+            let t = lo + (hi - lo) * self.rng.uniform();
+            for (xi, ui) in self.x.iter_mut().zip(&u) {
+                *xi += t * ui;
+            }
+        }
+        if p.residual(&self.x) > PROJECT_AT {
+            self.project(p);
+        }
+        self.s = p.slacks(&self.x).into_iter().map(|v| v.max(0.0)).collect();
+        bad
+    }
+
+    /// x ← x₀ + N Nᵀ (x − x₀).
+    fn project(&mut self, p: &Polytope) {
+        let dx: Vec<f64> = self.x.iter().zip(&p.x0).map(|(a, b)| a - b).collect();
+        let mut x = p.x0.clone();
+        for j in 0..p.dim() {
+            let col = p.basis.col(j);
+            let c: f64 = col.iter().zip(&dx).map(|(a, b)| a * b).sum();
+            for (xi, &b) in x.iter_mut().zip(col.iter()) {
+                *xi += c * b;
+            }
+        }
+        self.x = x;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::polytope::{from_parts, from_parts_with, Built};
+    use super::*;
+
+    fn ready(b: Built) -> Polytope {
+        let Built::Ready(p) = b else {
+            panic!("not built")
+        };
+        *p
+    }
+
+    fn draws(p: &Polytope, chains: u64, n: usize, thin: usize, seed: u64) -> Vec<Vec<f64>> {
+        let dirs = directions(p, 2);
+        let mut out = Vec::new();
+        for c in 0..chains {
+            let mut ch = Chain::start(p, seed, c);
+            for _ in 0..20 {
+                ch.sweep(p, &dirs);
+            }
+            for _ in 0..n {
+                for _ in 0..thin {
+                    assert_eq!(ch.sweep(p, &dirs), 0);
+                }
+                out.push(ch.x.clone());
+            }
+        }
+        out
+    }
+
+    /// Two contacts, f_n1 + f_n2 = 2 and f_t2 = 0, μ = 0.3 (the triangle of the coordinate
+    /// walk's test): the pool holds its self-stresses, and the draws pass the same χ² test on
+    /// the four cells {f_n1 ≤ 1, > 1} × {f_t1 > 0, ≤ 0} (1/8, 1/8, 3/8, 3/8; 3 degrees of
+    /// freedom, critical value 16.27 at a false-alarm rate of 10⁻³; fixed seed).
+    #[test]
+    fn local_walk_samples_a_triangle_uniformly() {
+        let eq = vec![(0, 0, 1.0), (0, 1, 1.0), (1, 3, 1.0)];
+        let p = ready(from_parts(2, 0.3, eq, vec![2.0, 0.0], 1.0));
+        assert!(!directions(&p, 2).is_empty());
+        let x = draws(&p, 4, 1500, 2, 5);
+        let n = x.len() as f64;
+        let mut cells = [0usize; 4];
+        for v in &x {
+            assert!((v[0] + v[1] - 2.0).abs() < 1e-12 && v[3].abs() < 1e-12);
+            assert!(v[2].abs() <= 0.3 * v[0] + 1e-12 && v[0] <= 2.0 + 1e-12);
+            cells[usize::from(v[0] > 1.0) * 2 + usize::from(v[2] <= 0.0)] += 1;
+        }
+        let expect = [0.125, 0.125, 0.375, 0.375];
+        let chi2: f64 = cells
+            .iter()
+            .zip(expect)
+            .map(|(&o, p)| (o as f64 - p * n).powi(2) / (p * n))
+            .sum();
+        assert!(chi2 < 16.27, "χ² = {chi2}, {cells:?}");
+    }
+
+    /// One contact with f_n = 1, μ = 0.5 and μ_r = 0.2: the rectangle f_t ∈ [−0.5, 0.5] × m ∈
+    /// [−0.2, 0.2]; the 2 × 2 cells split at f_t = 0.25 and m = 0.1 hold 9/16, 3/16, 3/16, 1/16
+    /// (χ², 3 degrees of freedom, 16.27 at 10⁻³; fixed seed).
+    #[test]
+    fn local_walk_samples_a_rolling_rectangle_uniformly() {
+        let p = ready(from_parts_with(
+            1,
+            0.5,
+            Some(0.2),
+            vec![(0, 0, 1.0)],
+            vec![1.0],
+            1.0,
+        ));
+        let x = draws(&p, 4, 2000, 2, 17);
+        let n = x.len() as f64;
+        let mut h = [0usize; 4];
+        for v in &x {
+            assert!(v[1].abs() <= 0.5 * v[0] + 1e-12 && v[2].abs() <= 0.2 * v[0] + 1e-12);
+            h[usize::from(v[1] > 0.25) * 2 + usize::from(v[2] > 0.1)] += 1;
+        }
+        let p = [9.0 / 16.0, 3.0 / 16.0, 3.0 / 16.0, 1.0 / 16.0];
+        let chi2: f64 = h
+            .iter()
+            .zip(p)
+            .map(|(&o, p)| (o as f64 - n * p).powi(2) / (n * p))
+            .sum();
+        assert!(chi2 < 16.27, "χ² = {chi2}, {h:?}");
+    }
+}
