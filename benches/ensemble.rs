@@ -1,7 +1,7 @@
 //! The force-network ensemble (`cargo bench --bench ensemble`): the setup (null basis, interior
 //! point, boundedness, rounding) and sweeps of coordinate hit-and-run per second, on the box
 //! fixture of 200 grains (d = 186 at μ = 1) and the LAMMPS torus of 500 (d = 308 at μ = 0.1).
-//! Divan reports sweeps (one move per coordinate) per second for one chain; the README turns
+//! The local walk's sweeps too. Divan reports sweeps per second for one chain; the README turns
 //! them, with the measured autocorrelation times, into effective samples per minute.
 
 #[global_allocator]
@@ -9,7 +9,7 @@ static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
 
 use divan::counter::ItemsCount;
 use divan::Bencher;
-use hyperstat::ensemble::{chrr, polytope, prepare};
+use hyperstat::ensemble::{chrr, local, polytope, prepare};
 use hyperstat::scene::{self, Format, ReadOptions};
 
 fn main() {
@@ -54,6 +54,25 @@ fn sweeps(bencher: Bencher, case: (&str, f64)) {
     bencher.counter(ItemsCount::new(20usize)).bench_local(|| {
         for _ in 0..20 {
             c.sweep(&r);
+        }
+    });
+}
+
+/// 20 sweeps of one chain of the local walk (patch radius 2: every pool direction once, four
+/// basis columns and two radial moves a sweep).
+#[divan::bench(sample_count = 5, sample_size = 1, args = CASES)]
+fn local_sweeps(bencher: Bencher, case: (&str, f64)) {
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    let polytope::Built::Ready(p) = polytope::build(&pr.network, &sys, case.1, None, None).unwrap()
+    else {
+        panic!("not sampleable")
+    };
+    let dirs = local::directions(&p, 2);
+    let mut c = local::Chain::start(&p, 1, 0);
+    bencher.counter(ItemsCount::new(20usize)).bench_local(|| {
+        for _ in 0..20 {
+            c.sweep(&p, &dirs);
         }
     });
 }

@@ -545,7 +545,7 @@ pub fn sweep(
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
 #[pyfunction]
-#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None))]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="local", patch_radius=2))]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble<'py>(
     py: Python<'py>,
@@ -562,9 +562,21 @@ pub fn ensemble<'py>(
     out: Option<PathBuf>,
     progress: Option<Py<PyAny>>,
     mu_roll: Option<f64>,
+    walk: &str,
+    patch_radius: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use hyperstat::ensemble::{self as ens, EnsembleParams};
+    use hyperstat::ensemble::{self as ens, EnsembleParams, Walk};
     let mut p = EnsembleParams::new(mu);
+    p.walk = match walk {
+        "local" => Walk::Local,
+        "chrr" => Walk::Chrr,
+        other => {
+            return Err(InputError::new_err(format!(
+                "walk: `local` or `chrr`, got `{other}`"
+            )))
+        }
+    };
+    p.patch_radius = patch_radius;
     p.total_fn = total_fn;
     p.mu_roll = mu_roll;
     p.samples = samples;

@@ -64,13 +64,15 @@ def test_sweep_equals_cli_sweep(cli, tmp_path):
     assert any("stage 1" in l for l in lines)
 
 
-def test_ensemble_equals_cli_ensemble(cli, root, tmp_path):
+@pytest.mark.parametrize("walk", ["local", "chrr"])
+def test_ensemble_equals_cli_ensemble(cli, root, tmp_path, walk):
     f = root / "fixtures/periodic/torus-500.json"
-    common = ["--mu", "0.1", "--samples", "30", "--chains", "2", "--burn", "5", "--seed", "3"]
+    common = ["--mu", "0.1", "--samples", "30", "--chains", "2", "--burn", "5", "--seed", "3", "--walk", walk]
     subprocess.run([cli, "ensemble", str(f), "--out", str(tmp_path / "cli")] + common, check=True, capture_output=True)
     want = json.loads((tmp_path / "cli" / "summary.json").read_text())
-    got = hyperstat.ensemble(f, 0.1, samples=30, chains=2, burn=5, seed=3, out=tmp_path / "py")
+    got = hyperstat.ensemble(f, 0.1, samples=30, chains=2, burn=5, seed=3, out=tmp_path / "py", walk=walk)
     s = got["summary"]
+    assert s["walk"] == walk
     strip = lambda d: {k: v for k, v in d.items() if not k.startswith("time")}
     assert strip(s) == strip(want)
     k = s["contacts"]

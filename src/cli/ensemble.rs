@@ -6,6 +6,13 @@ use hyperstat::ensemble::{self, EnsembleParams};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The `--walk` values.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum WalkArg {
+    Local,
+    Chrr,
+}
+
 /// Arguments of `ensemble`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -29,7 +36,16 @@ pub struct Args {
     /// Number of chains (dispersed starts).
     #[arg(long, default_value_t = 4)]
     pub chains: usize,
-    /// Sweeps (one move per coordinate) between kept samples.
+    /// The walk: `local` (hit-and-run along patch self-stresses plus one random direction a
+    /// sweep; sparse, no rounding) or `chrr` (coordinate hit-and-run with rounding; dense).
+    #[arg(long, value_enum, default_value_t = WalkArg::Local)]
+    pub walk: WalkArg,
+    /// Patch radius of the local walk: contacts within that many steps (through shared grains)
+    /// of a contact (1 to 4).
+    #[arg(long, default_value_t = 2)]
+    pub patch_radius: usize,
+    /// Sweeps between kept samples (a sweep: every coordinate once with `chrr`, every pool
+    /// direction once and one random direction with `local`).
     #[arg(long, default_value_t = 1)]
     pub thin: usize,
     /// Sweeps discarded at the start of each chain.
@@ -62,6 +78,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     p.mu_roll = a.mu_roll;
     p.samples = a.samples;
     p.chains = a.chains;
+    p.walk = match a.walk {
+        WalkArg::Local => ensemble::Walk::Local,
+        WalkArg::Chrr => ensemble::Walk::Chrr,
+    };
+    p.patch_radius = a.patch_radius;
     p.thin = a.thin;
     p.burn = a.burn;
     p.ess = a.ess;

@@ -44,6 +44,10 @@ pub const LOCAL_ROW_MAX: usize = 16;
 pub const NULL_TOL: f64 = 1e-10;
 /// A pool direction's largest relative residual against the whole system.
 pub const DIRECTION_TOL: f64 = 1e-12;
+/// Steps along random columns of the null basis in each sweep.
+pub const BASIS_STEPS: usize = 4;
+/// Radial moves about x₀ in each sweep.
+pub const RADIAL_STEPS: usize = 2;
 /// Project x back onto the affine set when its relative residual passes this.
 pub const PROJECT_AT: f64 = 1e-12;
 
@@ -62,6 +66,8 @@ pub struct Directions {
     pub rejected: usize,
     /// The largest relative residual of a kept direction.
     pub max_residual: f64,
+    /// The cone slacks of the centre x₀ of the radial moves.
+    pub centre_slacks: Vec<f64>,
 }
 
 impl Directions {
@@ -165,6 +171,7 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
         patches: 0,
         rejected: 0,
         max_residual: 0.0,
+        centre_slacks: p.slacks(&p.x0),
     };
     let mut mark = vec![usize::MAX; k];
     let mut col_at = vec![usize::MAX; n];
@@ -383,9 +390,10 @@ impl Chain {
     /// unbounded (0 on a bounded set).
     pub fn sweep(&mut self, p: &Polytope, dirs: &Directions) -> usize {
         let np = dirs.len();
-        if self.order.len() != np {
-            self.order = (0..np as u32).collect();
-        }
+        // The order starts from the identity every sweep, so that a chain read back from a
+        // checkpoint (which does not store it) continues exactly as an uninterrupted one.
+        self.order.clear();
+        self.order.extend(0..np as u32);
         for i in (1..np).rev() {
             let j = self.rng.below(i as u64 + 1) as usize;
             self.order.swap(i, j);
@@ -409,22 +417,58 @@ impl Chain {
                 *si = (*si + t * a).max(0.0);
             }
         }
-        // One random-direction step in the whole null space.
-        let (u, a) = self.random_direction(p);
-        let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
-        if !(lo.is_finite() && hi.is_finite()) || hi < lo {
-            bad += 1;
-        } else {
+        // Steps along random columns of the orthonormal null basis N: they span the null
+        // space, so the chain is irreducible whatever the pool.
+        let d = p.dim();
+        for _ in 0..BASIS_STEPS.min(d) {
+            let j = self.rng.below(d as u64) as usize;
+            let col = p.basis.col(j);
+            let u: Vec<f64> = col.iter().copied().collect();
+            let a = p.slacks(&u);
+            let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
+            if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+                bad += 1;
+                continue;
+            }
             let t = lo + (hi - lo) * self.rng.uniform();
             for (xi, ui) in self.x.iter_mut().zip(&u) {
                 *xi += t * ui;
             }
+            for (si, ai) in self.s.iter_mut().zip(&a) {
+                *si = (*si + t * ai).max(0.0);
+            }
+        }
+        for _ in 0..RADIAL_STEPS {
+            bad += usize::from(!self.radial_step(p, &dirs.centre_slacks));
         }
         if p.residual(&self.x) > PROJECT_AT {
             self.project(p);
         }
         self.s = p.slacks(&self.x).into_iter().map(|v| v.max(0.0)).collect();
         bad
+    }
+
+    /// The radial (breathing) move about x₀: x ← x₀ + λ (x − x₀), λ drawn on the chord with
+    /// density ∝ |λ|^(d−1) — the uniform law's conditional on the line through x₀ and x, in
+    /// polar coordinates about x₀ (module docs). O(n). False when the chord is unbounded or
+    /// empty (x is kept).
+    fn radial_step(&mut self, p: &Polytope, s0: &[f64]) -> bool {
+        let (lo, hi) = chord(self.s.iter().zip(s0).map(|(&s, &s0)| (s - s0, s0)));
+        if !(lo.is_finite() && hi.is_finite() && lo < 0.0 && hi > 0.0) {
+            return false;
+        }
+        let d = p.dim() as f64;
+        // P(λ < 0) = |lo|^d / (|lo|^d + hi^d), in logarithms.
+        let p_neg = 1.0 / (1.0 + (d * (hi.ln() - (-lo).ln())).exp());
+        let side = if self.rng.uniform() < p_neg { lo } else { hi };
+        let lam = side * self.rng.uniform().max(f64::MIN_POSITIVE).powf(1.0 / d);
+        for (xi, &ci) in self.x.iter_mut().zip(&p.x0) {
+            *xi = ci + lam * (*xi - ci);
+        }
+        for (si, &ci) in self.s.iter_mut().zip(s0) {
+            *si = (ci + lam * (*si - ci)).max(0.0);
+        }
+        true
     }
 
     /// x ← x₀ + N Nᵀ (x − x₀).
@@ -473,7 +517,8 @@ mod tests {
     }
 
     /// Two contacts, f_n1 + f_n2 = 2 and f_t2 = 0, μ = 0.3 (the triangle of the coordinate
-    /// walk's test): the pool holds its self-stresses, and the draws pass the same χ² test on
+    /// walk's test): the pool holds its self-stresses, every draw is on the affine set to
+    /// [`PROJECT_AT`] and in the cone, and the draws pass the same χ² test on
     /// the four cells {f_n1 ≤ 1, > 1} × {f_t1 > 0, ≤ 0} (1/8, 1/8, 3/8, 3/8; 3 degrees of
     /// freedom, critical value 16.27 at a false-alarm rate of 10⁻³; fixed seed).
     #[test]
@@ -485,7 +530,7 @@ mod tests {
         let n = x.len() as f64;
         let mut cells = [0usize; 4];
         for v in &x {
-            assert!((v[0] + v[1] - 2.0).abs() < 1e-12 && v[3].abs() < 1e-12);
+            assert!(p.residual(v) <= PROJECT_AT && v[3].abs() < 1e-12, "{v:?}");
             assert!(v[2].abs() <= 0.3 * v[0] + 1e-12 && v[0] <= 2.0 + 1e-12);
             cells[usize::from(v[0] > 1.0) * 2 + usize::from(v[2] <= 0.0)] += 1;
         }
@@ -525,5 +570,60 @@ mod tests {
             .map(|(&o, p)| (o as f64 - n * p).powi(2) / (n * p))
             .sum();
         assert!(chi2 < 16.27, "χ² = {chi2}, {h:?}");
+    }
+
+    /// Every pool direction of a real packing is a self-stress of the whole system:
+    /// ‖E u‖∞ ≤ 10⁻¹² ‖E‖ ‖u‖ over every equality row, computed from the polytope's triplets
+    /// (not the patch matrices), and moves only its patch (fewer than 200 unknowns). Two
+    /// packings: the LAMMPS torus (its pressure row is global, but a self-stress that does not
+    /// wrap around the cell has zero virial, so the row holds for every patch vector anyway)
+    /// and the 200-grain box with the total normal force fixed (a global row that patch
+    /// vectors must be made to satisfy). The pool is not empty and no direction was rejected.
+    #[test]
+    fn pool_directions_are_self_stresses_of_the_whole_system() {
+        let load = |name: &str| {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+            let (packing, _) =
+                crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+            super::super::prepare(packing, &Default::default()).unwrap()
+        };
+        let build = |pr: &super::super::Prepared, mu: f64, total: Option<f64>| {
+            let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
+            match super::super::polytope::build(&pr.network, &sys, mu, None, total).unwrap() {
+                Built::Ready(p) => *p,
+                _ => panic!("not built"),
+            }
+        };
+        let torus = load("fixtures/periodic/torus-500.json");
+        let boxed = load("fixtures/dense-200.json");
+        let free = build(&boxed, 1.0, None);
+        let fixed = free.max_total_fn.unwrap() * free.scale * 0.7;
+        for p in [build(&torus, 0.5, None), build(&boxed, 1.0, Some(fixed))] {
+            let dirs = directions(&p, 2);
+            assert!(dirs.len() > 50 && dirs.rejected == 0, "{}", dirs.len());
+            let mut norm = vec![0.0f64; p.eq_rows];
+            for &(i, _, v) in &p.eq {
+                norm[i] += v.abs();
+            }
+            for q in 0..dirs.len() {
+                let u = dirs.direction(q);
+                assert!(!u.is_empty() && u.len() < 200);
+                let mut full = vec![0.0; p.n];
+                for &(j, v) in u {
+                    full[j as usize] = v;
+                }
+                let un = full.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                let mut r = vec![0.0; p.eq_rows];
+                for &(i, j, v) in &p.eq {
+                    r[i] += v * full[j];
+                }
+                for (i, ri) in r.iter().enumerate() {
+                    assert!(
+                        ri.abs() <= 1e-12 * norm[i] * un,
+                        "direction {q}, row {i}: {ri}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -44,6 +44,35 @@ pub const OBSERVABLES: [&str; 5] = [
     "max_mobilization",
 ];
 
+/// The walk that samples the set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Walk {
+    /// Coordinate hit-and-run with rounding ([`chrr`]): dense, O(n d) a sweep.
+    Chrr,
+    /// Hit-and-run along local patch self-stresses plus one random direction a sweep
+    /// ([`local`]): sparse, no rounding.
+    #[default]
+    Local,
+}
+
+impl Walk {
+    pub fn name(self) -> &'static str {
+        match self {
+            Walk::Chrr => "chrr",
+            Walk::Local => "local",
+        }
+    }
+}
+
+fn walk_chrr() -> Walk {
+    Walk::Chrr
+}
+
+fn radius_two() -> usize {
+    2
+}
+
 /// Parameters of the ensemble.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnsembleParams {
@@ -66,8 +95,12 @@ pub struct EnsembleParams {
     pub seed: u64,
     /// Chains run side by side (the samples do not depend on it).
     pub threads: usize,
-    /// Newton steps towards the analytic centre before rounding.
+    /// Newton steps towards the analytic centre before rounding (the `chrr` walk).
     pub max_newton: usize,
+    /// The walk, and the patch radius of the `local` walk (contacts within that many steps of
+    /// a contact, a step through a shared grain).
+    pub walk: Walk,
+    pub patch_radius: usize,
     pub contacts: ContactParams,
 }
 
@@ -86,6 +119,8 @@ impl EnsembleParams {
             seed: 1,
             threads: 1,
             max_newton: 60,
+            walk: Walk::default(),
+            patch_radius: 2,
             contacts: ContactParams::default(),
         }
     }
@@ -117,6 +152,9 @@ impl EnsembleParams {
         if let Some(e) = self.ess {
             crate::error::in_range_open("ess", e, 0.0, 1e12)?;
         }
+        require((1..=4).contains(&self.patch_radius), "patch-radius", || {
+            format!("1 to 4 steps, got {}", self.patch_radius)
+        })?;
         self.contacts.validate()
     }
 }
@@ -160,6 +198,19 @@ pub struct GibbsSummary {
     pub values: usize,
 }
 
+/// The `local` walk's pool ([`local::Directions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LocalSummary {
+    pub patch_radius: usize,
+    pub patches: usize,
+    /// Directions in the pool, their mean number of unknowns, those left out by the residual
+    /// check, and the largest relative residual of a kept one.
+    pub directions: usize,
+    pub mean_support: f64,
+    pub rejected: usize,
+    pub max_residual: f64,
+}
+
 /// What the ensemble run gave.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -179,9 +230,13 @@ pub struct Summary {
     pub depth: f64,
     pub rank: usize,
     pub rank_gap: (f64, f64),
-    /// Newton steps to the centre, the elongation of the rounding ellipsoid.
+    /// Newton steps to the centre, the elongation of the rounding ellipsoid (`chrr`; 0 and
+    /// null with the `local` walk, which does not round).
     pub newton_steps: usize,
     pub ellipsoid_axes: (f64, f64),
+    /// The walk (`chrr` or `local`) and, for `local`, its pool of patch self-stresses.
+    pub walk: &'static str,
+    pub local: Option<LocalSummary>,
     pub chains: usize,
     /// Kept samples per chain.
     pub samples: usize,
@@ -231,7 +286,16 @@ pub struct Checkpoint {
     pub empty: Vec<usize>,
     pub max_eq: f64,
     pub max_cone: f64,
+    /// The chains of the `chrr` walk (empty for `local`).
     pub states: Vec<chrr::Chain>,
+    /// The walk (absent in checkpoints written before the `local` walk: `chrr`), its patch
+    /// radius, and the chains of the `local` walk.
+    #[serde(default = "walk_chrr")]
+    pub walk: Walk,
+    #[serde(default = "radius_two")]
+    pub patch_radius: usize,
+    #[serde(default)]
+    pub local_states: Vec<local::Chain>,
 }
 
 impl Checkpoint {
@@ -244,7 +308,11 @@ impl Checkpoint {
         k: usize,
         d: usize,
     ) -> Option<String> {
-        let checks: [(&str, bool); 10] = [
+        let n_states = match self.walk {
+            Walk::Chrr => self.states.len() + 10 * self.local_states.len(),
+            Walk::Local => self.local_states.len() + 10 * self.states.len(),
+        };
+        let checks: [(&str, bool); 12] = [
             ("grains", self.grains == g),
             ("contacts", self.contacts == k),
             ("dimension", self.dimension == d),
@@ -254,7 +322,12 @@ impl Checkpoint {
             ("seed", self.seed == params.seed),
             (
                 "chains",
-                self.chains == params.chains && self.states.len() == params.chains,
+                self.chains == params.chains && n_states == params.chains,
+            ),
+            ("walk", self.walk == params.walk),
+            (
+                "patch_radius",
+                params.walk == Walk::Chrr || self.patch_radius == params.patch_radius,
             ),
             ("thin", self.thin == params.thin),
             ("burn", self.burn == params.burn),
@@ -431,6 +504,8 @@ pub fn sample(
         rank_gap: (0.0, 0.0),
         newton_steps: 0,
         ellipsoid_axes: (0.0, 0.0),
+        walk: params.walk.name(),
+        local: None,
         chains: params.chains,
         samples: 0,
         sweeps: 0,
@@ -482,12 +557,30 @@ pub fn sample(
         summary.time_s = t0.elapsed().as_secs_f64();
         return Ok((summary, None));
     }
-    let r = chrr::round(&poly, params.max_newton);
-    summary.newton_steps = r.newton_steps;
-    summary.ellipsoid_axes = (r.axes.0 * poly.scale, r.axes.1 * poly.scale);
+    let walker = match params.walk {
+        Walk::Chrr => {
+            let r = chrr::round(&poly, params.max_newton);
+            summary.newton_steps = r.newton_steps;
+            summary.ellipsoid_axes = (r.axes.0 * poly.scale, r.axes.1 * poly.scale);
+            Walker::Chrr(r)
+        }
+        Walk::Local => {
+            let dirs = local::directions(&poly, params.patch_radius);
+            summary.ellipsoid_axes = (f64::NAN, f64::NAN);
+            summary.local = Some(LocalSummary {
+                patch_radius: dirs.radius,
+                patches: dirs.patches,
+                directions: dirs.len(),
+                mean_support: dirs.mean_support(),
+                rejected: dirs.rejected,
+                max_residual: dirs.max_residual,
+            });
+            Walker::Local(dirs)
+        }
+    };
     summary.time_setup_s = t0.elapsed().as_secs_f64();
     progress(&format!(
-        "admissible set: dimension {} ({} = {}), rank gap {:.1e}/{:.1e}, {} Newton steps, {:.1} s",
+        "admissible set: dimension {} ({} = {}), rank gap {:.1e}/{:.1e}, {}, {:.1} s",
         poly.dim(),
         if params.mu_roll.is_some() {
             "with moments 3k − 3g"
@@ -497,7 +590,13 @@ pub fn sample(
         summary.dimension_expected,
         poly.rank_gap.0,
         poly.rank_gap.1,
-        r.newton_steps,
+        match (&walker, &summary.local) {
+            (Walker::Local(_), Some(l)) => format!(
+                "local walk: {} patch self-stresses of {:.0} unknowns on average (radius {})",
+                l.directions, l.mean_support, l.patch_radius
+            ),
+            _ => format!("coordinate walk: {} Newton steps", summary.newton_steps),
+        },
         summary.time_setup_s
     ));
     let loops = observed_loops(pr);
@@ -511,7 +610,12 @@ pub fn sample(
         match resume {
             None => (
                 (0..params.chains as u64)
-                    .map(|c| chrr::Chain::start(&r, params.seed, c))
+                    .map(|c| match &walker {
+                        Walker::Chrr(r) => AnyChain::Chrr(chrr::Chain::start(r, params.seed, c)),
+                        Walker::Local(_) => {
+                            AnyChain::Local(local::Chain::start(&poly, params.seed, c))
+                        }
+                    })
                     .collect::<Vec<_>>(),
                 Samples {
                     forces: vec![Vec::new(); params.chains],
@@ -536,8 +640,21 @@ pub fn sample(
                     return Err(bad("kept (the sample files hold fewer rows)".into()));
                 }
                 let mut states = Vec::with_capacity(params.chains);
-                for c in cp.states {
-                    states.push(c.restored(&r).ok_or_else(|| bad("states".into()))?);
+                match &walker {
+                    Walker::Chrr(r) => {
+                        for c in cp.states {
+                            let c = c.restored(r).ok_or_else(|| bad("states".into()))?;
+                            states.push(AnyChain::Chrr(c));
+                        }
+                    }
+                    Walker::Local(_) => {
+                        for c in cp.local_states {
+                            let c = c
+                                .restored(&poly)
+                                .ok_or_else(|| bad("local_states".into()))?;
+                            states.push(AnyChain::Local(c));
+                        }
+                    }
                 }
                 progress(&format!(
                     "resuming at {} samples per chain ({} sweeps)",
@@ -547,15 +664,15 @@ pub fn sample(
             }
         };
     // Burn-in.
-    let run_sweeps = |chains: &mut [chrr::Chain], empty: &mut [usize], n: usize| {
+    let run_sweeps = |chains: &mut [AnyChain], empty: &mut [usize], n: usize| {
         let per = chains.len().div_ceil(params.threads);
         std::thread::scope(|s| {
             for (cs, es) in chains.chunks_mut(per).zip(empty.chunks_mut(per)) {
-                let r = &r;
+                let (w, p) = (&walker, &poly);
                 s.spawn(move || {
                     for (c, e) in cs.iter_mut().zip(es.iter_mut()) {
                         for _ in 0..n {
-                            *e += c.sweep(r);
+                            *e += c.sweep(w, p);
                         }
                     }
                 });
@@ -572,7 +689,7 @@ pub fn sample(
             run_sweeps(&mut chains, &mut empty, params.thin);
             sweeps += params.thin;
             for (c, ch) in chains.iter().enumerate() {
-                let x = ch.x(&r);
+                let x = ch.x(&walker);
                 max_eq = max_eq.max(poly.residual(&x));
                 let fmax = x[..k].iter().fold(0.0f64, |m, v| m.max(*v));
                 let viol = poly
@@ -638,7 +755,22 @@ pub fn sample(
             empty: empty.clone(),
             max_eq,
             max_cone,
-            states: chains.clone(),
+            states: chains
+                .iter()
+                .filter_map(|c| match c {
+                    AnyChain::Chrr(c) => Some(c.clone()),
+                    AnyChain::Local(_) => None,
+                })
+                .collect(),
+            walk: params.walk,
+            patch_radius: params.patch_radius,
+            local_states: chains
+                .iter()
+                .filter_map(|c| match c {
+                    AnyChain::Local(c) => Some(c.clone()),
+                    AnyChain::Chrr(_) => None,
+                })
+                .collect(),
         };
         on_batch(&summary, &samples, &cp)?;
         if done {
@@ -720,6 +852,37 @@ pub fn sample(
     });
     summary.time_s = t0.elapsed().as_secs_f64();
     Ok((summary, Some(samples)))
+}
+
+/// The prepared walk: the rounding of [`chrr`] or the pool of [`local`].
+enum Walker {
+    Chrr(chrr::Rounded),
+    Local(local::Directions),
+}
+
+/// A chain of either walk.
+#[derive(Clone)]
+enum AnyChain {
+    Chrr(chrr::Chain),
+    Local(local::Chain),
+}
+
+impl AnyChain {
+    fn sweep(&mut self, w: &Walker, p: &polytope::Polytope) -> usize {
+        match (self, w) {
+            (AnyChain::Chrr(c), Walker::Chrr(r)) => c.sweep(r),
+            (AnyChain::Local(c), Walker::Local(d)) => c.sweep(p, d),
+            _ => unreachable!("a chain runs on the walk it was made for"),
+        }
+    }
+
+    fn x(&self, w: &Walker) -> Vec<f64> {
+        match (self, w) {
+            (AnyChain::Chrr(c), Walker::Chrr(r)) => c.x(r),
+            (AnyChain::Local(c), _) => c.x.clone(),
+            _ => unreachable!("a chain runs on the walk it was made for"),
+        }
+    }
 }
 
 fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {

@@ -62,6 +62,8 @@ fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
     assert_eq!(s["chains"], 2);
     assert_eq!(s["samples"], 30);
     assert_eq!(s["samples_checked"], true);
+    assert_eq!(s["walk"], "local");
+    assert!(s["local"]["directions"].as_i64().unwrap() > 0);
     for key in [
         "ess",
         "ess_min",
@@ -257,45 +259,64 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
 }
 
 /// A run cut in two — 20 samples per chain, then `--resume` to 40 — writes the same files as
-/// one run of 40 (its checkpoint included); a resume with another seed is a one-line error
-/// naming the field.
+/// one run of 40 (its checkpoint included), with either walk; a resume with another seed or
+/// another walk is a one-line error naming the field.
 #[test]
 fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
     let f = root().join("fixtures/dense-200.json").display().to_string();
-    let (da, db) = (tmp("ra"), tmp("rb"));
-    let (oa, ob) = (da.display().to_string(), db.display().to_string());
-    let base = [&f[..], "--mu", "1", "--chains", "2", "--burn", "5"];
-    let go = |extra: &[&str]| {
-        let out = run(&[&base[..], extra].concat());
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
-    go(&["--samples", "40", "--out", &oa]);
-    go(&["--samples", "20", "--out", &ob]);
-    go(&["--samples", "40", "--out", &ob, "--resume"]);
-    for name in [
-        "forces.csv",
-        "observables.csv",
-        "loop_sums.csv",
-        "checkpoint.json",
-    ] {
-        assert_eq!(
-            std::fs::read(da.join(name)).unwrap(),
-            std::fs::read(db.join(name)).unwrap(),
-            "{name}"
-        );
+    for walk in ["local", "chrr"] {
+        let (da, db) = (tmp(&format!("ra-{walk}")), tmp(&format!("rb-{walk}")));
+        let (oa, ob) = (da.display().to_string(), db.display().to_string());
+        let base = [
+            &f[..],
+            "--mu",
+            "1",
+            "--chains",
+            "2",
+            "--burn",
+            "5",
+            "--walk",
+            walk,
+        ];
+        let go = |extra: &[&str]| {
+            let out = run(&[&base[..], extra].concat());
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        };
+        go(&["--samples", "40", "--out", &oa]);
+        go(&["--samples", "20", "--out", &ob]);
+        go(&["--samples", "40", "--out", &ob, "--resume"]);
+        for name in [
+            "forces.csv",
+            "observables.csv",
+            "loop_sums.csv",
+            "checkpoint.json",
+        ] {
+            assert_eq!(
+                std::fs::read(da.join(name)).unwrap(),
+                std::fs::read(db.join(name)).unwrap(),
+                "{walk}: {name}"
+            );
+        }
+        let out = run(&[
+            &base[..],
+            &["--samples", "40", "--out", &ob, "--resume", "--seed", "9"],
+        ]
+        .concat());
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("field `seed`"), "{err}");
+        let other = if walk == "local" { "chrr" } else { "local" };
+        let mut args = base.to_vec();
+        args[8] = other;
+        let out = run(&[&args[..], &["--samples", "40", "--out", &ob, "--resume"]].concat());
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("field `walk`"), "{walk}: {err}");
+        let _ = std::fs::remove_dir_all(&da);
+        let _ = std::fs::remove_dir_all(&db);
     }
-    let out = run(&[
-        &base[..],
-        &["--samples", "40", "--out", &ob, "--resume", "--seed", "9"],
-    ]
-    .concat());
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("field `seed`"), "{err}");
-    let _ = std::fs::remove_dir_all(&da);
-    let _ = std::fs::remove_dir_all(&db);
 }
