@@ -1,5 +1,5 @@
-//! Local hit-and-run: hit-and-run along the self-stresses of small patches of contacts, with
-//! one random-direction step in the whole null space per sweep.
+//! Local hit-and-run: hit-and-run along the self-stresses of small patches of contacts and
+//! along random columns of the null basis, and radial moves about the centre.
 //!
 //! **Directions.** A patch is a contact and the contacts within `radius` steps of it, a step
 //! joining two contacts that share a *local* equality row (a grain's force or torque row: at
@@ -9,30 +9,38 @@
 //! system E exactly when it is in the null space of E's rows that meet the patch, global rows
 //! included — a small dense matrix (about 3 rows a grain, 2 or 3 columns a contact), whose
 //! right singular vectors of singular value at most [`NULL_TOL`] × the largest are the
-//! patch's self-stresses (each checked against the whole of E: relative residual at most
-//! [`DIRECTION_TOL`], or left out and counted). The pool is every patch's self-stresses, each a
-//! few dozen entries: overcomplete (patches overlap), and not always spanning the null space.
+//! patch's self-stresses (each checked against the rows it meets: relative residual at most
+//! [`DIRECTION_TOL`], or left out and counted). (On a torus a patch vector that does not wrap
+//! around the cell has zero virial, so the pressure row holds for it anyway; the total normal
+//! force of a box does not.) The pool is every patch's self-stresses, each a few dozen
+//! entries: overcomplete (patches overlap), and not always spanning the null space.
 //!
 //! **The walk.** The state is the network x itself (in F₀ units) with its cone slacks. A sweep
 //! moves along every pool direction once, in random order — the chord {x + t u} ∩ set from
 //! the slacks of the rows its contacts meet (two a contact, four with moments), a uniform
-//! point of it: O(support) a move — then along one uniformly random direction N g of the whole
-//! null space (g standard normal, N the orthonormal basis; O(n d)), then recomputes the slacks
-//! from x. Every move is hit-and-run along a direction drawn independently of x, so each keeps
-//! the uniform law on the set (the chord's uniform law is symmetric in its two points), and
-//! so does their composition; the random-direction step alone makes the chain irreducible
-//! whether or not the pool spans the null space (Smith's hit-and-run), so the walk is correct
-//! for any pool; the pool only makes it fast. Rounding drift off the affine set is removed by
-//! projecting x back (x₀ + N Nᵀ(x − x₀)) whenever the relative equality residual passes
-//! [`PROJECT_AT`] after a sweep.
+//! point of it: O(support) a move —, then along [`BASIS_STEPS`] random columns of the
+//! orthonormal null basis N (O(n) each), then makes [`RADIAL_STEPS`] radial moves
+//! x ← x₀ + λ (x − x₀) with λ drawn on the chord with density ∝ |λ|^(d−1) (the uniform law's
+//! conditional on the line through x₀, in polar coordinates about x₀: it moves the overall
+//! scale of the self-stresses, which the uniform law concentrates near the boundary and local
+//! moves change only slowly), and recomputes the slacks from x. Every move draws x's new value
+//! from the uniform law's conditional on a line chosen independently of x's position on it,
+//! so each keeps the uniform law, and so does their composition; the basis columns span the
+//! null space, so the chain is irreducible whatever the pool (hit-and-run with coordinate
+//! directions); the pool and the radial moves only make it fast. Rounding drift off the affine
+//! set is removed by projecting x back (x₀ + N Nᵀ(x − x₀)) whenever the relative equality
+//! residual passes [`PROJECT_AT`] after a sweep.
 //!
-//! Cost of a sweep: O(Σ support) for the pool (≈ 10⁶ at 1681 grains) plus O(n d) for the one
-//! dense step, against O(n d) per coordinate pass for [`super::chrr`] with every coordinate a
-//! dense column: no rounding (no Newton steps, no eigendecomposition) is needed.
+//! Cost of a sweep: O(Σ support) for the pool (about 1.6 · 10⁵ at 1681 grains) and O(n) per
+//! basis column or radial move, against O(n d) for a sweep of [`super::chrr`], whose every
+//! coordinate is a dense column; no rounding (no Newton steps, no eigendecomposition).
+//! Tried and left out: dense directions spanning what the pool leaves out (eigenvectors of the
+//! pool's Gram matrix in N's coordinates): on the 200-grain box and the 500-grain torus they
+//! made the loop sums mix no faster per sweep and the sweeps slower.
 //! References: R. L. Smith, Oper. Res. 32, 1296 (1984) (hit-and-run); the patch self-stresses
-//! are the local force-network ensemble moves of S. Tighe, J. Snoeijer, T. Vlugt and M. van
-//! Hecke, Soft Matter 6, 2908 (2010), made exact for any patch by a singular value
-//! decomposition.
+//! play the part of the local moves of force-network-ensemble samplers (S. Tighe, J. Snoeijer,
+//! T. Vlugt and M. van Hecke, Soft Matter 6, 2908 (2010)), here exact for any patch by a
+//! singular value decomposition.
 
 use super::polytope::Polytope;
 use crate::rng::Rng;

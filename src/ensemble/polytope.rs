@@ -104,6 +104,29 @@ impl Polytope {
     }
 }
 
+/// Q x for the Q of a column-pivoted QR (its Householder sequence applied to the columns of x).
+fn apply_q(qr: &faer::linalg::solvers::ColPivQr<f64>, mut x: Mat<f64>) -> Mat<f64> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::householder;
+    let (basis, coeff) = (qr.Q_basis(), qr.Q_coeff());
+    let ncols = x.ncols();
+    householder::apply_block_householder_sequence_on_the_left_in_place_with_conj(
+        basis,
+        coeff,
+        faer::Conj::No,
+        x.as_mut(),
+        faer::Par::Seq,
+        MemStack::new(&mut MemBuffer::new(
+            householder::apply_block_householder_sequence_on_the_left_in_place_scratch::<f64>(
+                basis.nrows(),
+                coeff.nrows(),
+                ncols,
+            ),
+        )),
+    );
+    x
+}
+
 fn csc(m: usize, n: usize, e: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     let (i, j, v): (Vec<usize>, Vec<usize>, Vec<f64>) = e.iter().fold(
         (Vec::new(), Vec::new(), Vec::new()),
@@ -310,9 +333,10 @@ pub fn from_parts_with(
             0.0
         },
     );
-    let q = qr.compute_Q();
     let d = n - rank;
-    let basis = Mat::<f64>::from_fn(n, d, |i, j| q[(i, rank + j)]);
+    // N = Q [0; I_d]: the Householder sequence applied to d columns, not the whole n × n Q
+    // (O(n m d) instead of O(n² m)).
+    let basis = apply_q(&qr, Mat::<f64>::from_fn(n, d, |i, j| f64::from(i == rank + j)));
     // The interior point: variables (x, t); minimise −t + ½ 10⁻⁶ ‖x‖².
     let nv = n + 1;
     let mut a: Vec<(usize, usize, f64)> = eq.clone();
@@ -358,10 +382,9 @@ pub fn from_parts_with(
             *p += c * basis[(i, j)];
         }
     }
-    for (j, uj) in u.iter().enumerate() {
-        for (i, p) in proj.iter_mut().enumerate() {
-            *p += uj * q[(i, j)];
-        }
+    let q1u = apply_q(&qr, Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }));
+    for (i, p) in proj.iter_mut().enumerate() {
+        *p += q1u[(i, 0)];
     }
     x0 = proj;
     let mut poly = Polytope {
