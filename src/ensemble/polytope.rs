@@ -13,13 +13,19 @@
 //! [`crate::stability::moments`]), and the rolling cone adds |m| ≤ μ_r f_n, two rows per contact.
 //! Every inequality is a row of two terms (`ineq`), so the walk needs no other change.
 //!
-//! **Null space.** A column-pivoted Householder QR of Eᵀ (2k × m): Eᵀ P = Q R. Its numerical
-//! rank r counts |R_ii| > [`RANK_TOL`] |R_00|; the last 2k − r columns of Q are an orthonormal
-//! basis N of the null space (the self-stresses and tangential freedoms: the dimension is
-//! 2k − rank E, 2k − 3g for a generic box packing). The first r columns fix the particular
-//! part: with Pᵀ E Q₁ = R₁ᵀ, E x = e is R₁ᵀ u = Pᵀ e, u = Q₁ᵀ x, a triangular solve; every
-//! sample is x₀ + N y, so it satisfies the equalities to the rounding of N (checked and
-//! reported). O((2k)² m) time and O((2k)²) memory: dense, practical to a few thousand grains.
+//! **Null space.** A QR of Eᵀ (2k × m). First an unpivoted, blocked Householder
+//! QR, Eᵀ = Q R; when R's reciprocal condition, estimated by power iterations on Rᵀ R and its
+//! inverse (triangular solves), exceeds 10 × [`RANK_TOL`], E has full row rank m and the last
+//! 2k − m columns of Q are an orthonormal basis N of the null space (`rank_gap` is then that
+//! estimate and 0). Otherwise a column-pivoted QR, Eᵀ P = Q R, whose numerical rank r counts
+//! |R_ii| > [`RANK_TOL`] |R_00| (`rank_gap`: |R_rr| / |R_00| of the last counted pivot and of the
+//! first left out), N the last 2k − r columns of Q. (faer's pivoted QR is unblocked: 82 s at
+//! 1681 grains against 14 s for the whole setup with the blocked one.) Only N is formed: Q's
+//! Householder sequence applied to [0; I] (O(n m d)), never the whole 2k × 2k Q. The
+//! dimension is 2k − rank E, 2k − 3g for a generic box packing. The first r columns fix the
+//! particular part: with Pᵀ E Q₁ = R₁ᵀ, E x = e is R₁ᵀ u = Pᵀ e, u = Q₁ᵀ x, a triangular solve;
+//! every sample is x₀ + N y, so it satisfies the equalities to the rounding of N (checked and
+//! reported). O((2k) m²) time and O((2k) m) memory: dense, practical to a few thousand grains.
 //!
 //! **An interior point** by Clarabel: max t subject to E x = e, every cone slack ≥ t, t ≤ 1
 //! (and ½ 10⁻⁶ ‖x‖² to make it unique). t > 0: the set has an interior in its affine hull.
@@ -104,11 +110,158 @@ impl Polytope {
     }
 }
 
-/// Q x for the Q of a column-pivoted QR (its Householder sequence applied to the columns of x).
-fn apply_q(qr: &faer::linalg::solvers::ColPivQr<f64>, mut x: Mat<f64>) -> Mat<f64> {
+/// A null basis of E from a QR of Eᵀ = Q R (Eᵀ P = Q R with pivoting).
+struct NullSpace {
+    rank: usize,
+    /// |R_rr| / |R_00| of the last counted pivot and of the first left out (pivoted); the
+    /// estimated reciprocal condition of R and 0 (unpivoted, full rank).
+    gap: (f64, f64),
+    basis: Mat<f64>,
+    /// R (its leading rank × rank block is used), the row order P of E, and Q's Householder
+    /// sequence.
+    r: Mat<f64>,
+    perm: Vec<usize>,
+    householder: Mat<f64>,
+    coeff: Mat<f64>,
+}
+
+/// The reciprocal condition of the upper-triangular m × m block of `r`, estimated from σ_max
+/// and σ_min by power iterations on Rᵀ R and on (Rᵀ R)⁻¹ (triangular solves, O(m²) each;
+/// 0 when a diagonal entry is zero).
+fn rcond_upper(r: faer::MatRef<'_, f64>, m: usize) -> f64 {
+    if m == 0 {
+        return 1.0;
+    }
+    if (0..m).any(|i| r[(i, i)] == 0.0 || !r[(i, i)].is_finite()) {
+        return 0.0;
+    }
+    let mul = |x: &[f64]| -> Vec<f64> {
+        // y = Rᵀ (R x)
+        let mut rx = vec![0.0; m];
+        for (j, &xj) in x.iter().enumerate() {
+            for (i, v) in rx.iter_mut().enumerate().take(j + 1) {
+                *v += r[(i, j)] * xj;
+            }
+        }
+        let mut y = vec![0.0; m];
+        for (j, yj) in y.iter_mut().enumerate() {
+            *yj = (0..=j).map(|i| r[(i, j)] * rx[i]).sum();
+        }
+        y
+    };
+    let solve = |b: &[f64]| -> Vec<f64> {
+        // z = R⁻¹ R⁻ᵀ b: forward with Rᵀ, then backward with R.
+        let mut w = vec![0.0; m];
+        for j in 0..m {
+            let s: f64 = (0..j).map(|i| r[(i, j)] * w[i]).sum();
+            w[j] = (b[j] - s) / r[(j, j)];
+        }
+        // Column by column (R is stored by columns).
+        for i in (0..m).rev() {
+            w[i] /= r[(i, i)];
+            let zi = w[i];
+            for k in 0..i {
+                w[k] -= r[(k, i)] * zi;
+            }
+        }
+        w
+    };
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    // A fixed start with every component present (deterministic).
+    let start: Vec<f64> = (0..m).map(|i| 1.0 + (i % 7) as f64 * 0.1).collect();
+    let (mut a, mut b) = (start.clone(), start);
+    let (mut big, mut small_inv) = (0.0f64, 0.0f64);
+    for _ in 0..30 {
+        let na = norm(&a).max(f64::MIN_POSITIVE);
+        a.iter_mut().for_each(|v| *v /= na);
+        let y = mul(&a);
+        big = norm(&y);
+        a = y;
+        let nb = norm(&b).max(f64::MIN_POSITIVE);
+        b.iter_mut().for_each(|v| *v /= nb);
+        let z = solve(&b);
+        small_inv = norm(&z);
+        b = z;
+    }
+    // big ≈ σ_max², small_inv ≈ 1/σ_min² (both from below, so the estimate is optimistic by
+    // at most the iterations' convergence; a factor 10 of margin is kept by the caller).
+    if !(big.is_finite() && small_inv.is_finite()) || big == 0.0 {
+        return 0.0;
+    }
+    (1.0 / (big * small_inv)).sqrt()
+}
+
+/// The null space of E from Eᵀ (n × m): an unpivoted blocked QR when R's estimated
+/// reciprocal condition exceeds 10 [`RANK_TOL`] (full column rank: the last n − m columns of
+/// Q are the null basis), else a column-pivoted QR whose rank counts |R_ii| > RANK_TOL |R_00|.
+fn null_space(et: Mat<f64>) -> NullSpace {
+    let (n, m) = (et.nrows(), et.ncols());
+    if m < n {
+        let qr = et.qr();
+        let rc = rcond_upper(qr.R(), m);
+        if rc > 10.0 * RANK_TOL {
+            let basis = apply_q(
+                qr.Q_basis(),
+                qr.Q_coeff(),
+                Mat::<f64>::from_fn(n, n - m, |i, j| f64::from(i == m + j)),
+            );
+            return NullSpace {
+                rank: m,
+                gap: (rc, 0.0),
+                basis,
+                r: qr.R().to_owned(),
+                perm: (0..m).collect(),
+                householder: qr.Q_basis().to_owned(),
+                coeff: qr.Q_coeff().to_owned(),
+            };
+        }
+    }
+    let qr = et.col_piv_qr();
+    let r = qr.R();
+    let size = n.min(m);
+    let r00 = if size > 0 { r[(0, 0)].abs() } else { 0.0 };
+    let rank = (0..size)
+        .take_while(|&i| r[(i, i)].abs() > RANK_TOL * r00)
+        .count();
+    let gap = (
+        if rank > 0 {
+            r[(rank - 1, rank - 1)].abs() / r00
+        } else {
+            0.0
+        },
+        if rank < size {
+            r[(rank, rank)].abs() / r00
+        } else {
+            0.0
+        },
+    );
+    // N = Q [0; I_d]: the Householder sequence applied to d columns, not the whole n × n Q
+    // (O(n m d) instead of O(n² m)).
+    let basis = apply_q(
+        qr.Q_basis(),
+        qr.Q_coeff(),
+        Mat::<f64>::from_fn(n, n - rank, |i, j| f64::from(i == rank + j)),
+    );
+    let (fwd, _) = qr.P().arrays();
+    NullSpace {
+        rank,
+        gap,
+        basis,
+        r: r.to_owned(),
+        perm: fwd.to_vec(),
+        householder: qr.Q_basis().to_owned(),
+        coeff: qr.Q_coeff().to_owned(),
+    }
+}
+
+/// Q x for the Q of a QR given by its Householder sequence (basis and block coefficients).
+fn apply_q(
+    basis: faer::MatRef<'_, f64>,
+    coeff: faer::MatRef<'_, f64>,
+    mut x: Mat<f64>,
+) -> Mat<f64> {
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::householder;
-    let (basis, coeff) = (qr.Q_basis(), qr.Q_coeff());
     let ncols = x.ncols();
     householder::apply_block_householder_sequence_on_the_left_in_place_with_conj(
         basis,
@@ -309,34 +462,16 @@ pub fn from_parts_with(
     let m = rhs.len();
     let n = if mu_roll.is_some() { 3 * k } else { 2 * k };
     let ineq = cone_rows(k, mu, mu_roll);
-    // Null space: QR of Eᵀ (n × m) with column pivoting.
+    // Null space: QR of Eᵀ (n × m), blocked and unpivoted when that proves full column rank,
+    // else with column pivoting (module docs).
     let mut et = Mat::<f64>::zeros(n, m);
     for &(i, j, v) in &eq {
         et[(j, i)] += v;
     }
-    let qr = et.col_piv_qr();
-    let r = qr.R();
-    let size = n.min(m);
-    let r00 = if size > 0 { r[(0, 0)].abs() } else { 0.0 };
-    let rank = (0..size)
-        .take_while(|&i| r[(i, i)].abs() > RANK_TOL * r00)
-        .count();
-    let gap = (
-        if rank > 0 {
-            r[(rank - 1, rank - 1)].abs() / r00
-        } else {
-            0.0
-        },
-        if rank < size {
-            r[(rank, rank)].abs() / r00
-        } else {
-            0.0
-        },
-    );
+    let q = null_space(et);
+    let (rank, gap) = (q.rank, q.gap);
     let d = n - rank;
-    // N = Q [0; I_d]: the Householder sequence applied to d columns, not the whole n × n Q
-    // (O(n m d) instead of O(n² m)).
-    let basis = apply_q(&qr, Mat::<f64>::from_fn(n, d, |i, j| f64::from(i == rank + j)));
+    let basis = q.basis;
     // The interior point: variables (x, t); minimise −t + ½ 10⁻⁶ ‖x‖².
     let nv = n + 1;
     let mut a: Vec<(usize, usize, f64)> = eq.clone();
@@ -364,8 +499,8 @@ pub fn from_parts_with(
     }
     let mut x0: Vec<f64> = sol[..n].to_vec();
     // Put x₀ on the affine set to rounding: u = Q₁ᵀ x with R₁ᵀ u = Pᵀ e.
-    let (fwd, _) = qr.P().arrays();
-    let pe: Vec<f64> = fwd.iter().map(|&i| rhs[i]).collect();
+    let pe: Vec<f64> = q.perm.iter().map(|&i| rhs[i]).collect();
+    let r = &q.r;
     let mut u = vec![0.0; rank];
     for i in 0..rank {
         let mut s = pe[i];
@@ -382,7 +517,11 @@ pub fn from_parts_with(
             *p += c * basis[(i, j)];
         }
     }
-    let q1u = apply_q(&qr, Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }));
+    let q1u = apply_q(
+        q.householder.as_ref(),
+        q.coeff.as_ref(),
+        Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }),
+    );
     for (i, p) in proj.iter_mut().enumerate() {
         *p += q1u[(i, 0)];
     }
@@ -465,5 +604,57 @@ mod tests {
             panic!("not built")
         };
         assert!(!q.bounded);
+    }
+
+    /// A repeated equality row makes E rank-deficient: the unpivoted QR must not be trusted
+    /// there (R is singular), the pivoted one counts rank 2 of 3 rows, and the null basis has
+    /// the true dimension 4 − 2 = 2, orthonormal and in E's null space. Full-rank rows take the
+    /// unpivoted path and give the same dimension as the pivoted count.
+    #[test]
+    fn a_dependent_row_is_counted_and_the_null_basis_has_the_true_dimension() {
+        let eq = vec![
+            (0, 0, 1.0),
+            (0, 1, 1.0),
+            (1, 0, 1.0),
+            (1, 1, 1.0),
+            (2, 3, 1.0),
+        ];
+        let Built::Ready(p) = from_parts(2, 0.3, eq.clone(), vec![2.0, 2.0, 0.0], 1.0) else {
+            panic!("not built")
+        };
+        assert_eq!((p.rank, p.dim()), (2, 2));
+        let b = &p.basis;
+        for i in 0..2 {
+            for j in 0..2 {
+                let dot: f64 = (0..4).map(|r| b[(r, i)] * b[(r, j)]).sum();
+                assert!((dot - f64::from(i == j)).abs() < 1e-14);
+            }
+            assert!((b[(0, i)] + b[(1, i)]).abs() < 1e-14 && b[(3, i)].abs() < 1e-14);
+        }
+        assert!(p.residual(&p.x0) < 1e-14);
+        let full = vec![(0, 0, 1.0), (0, 1, 1.0), (1, 3, 1.0)];
+        let Built::Ready(q) = from_parts(2, 0.3, full, vec![2.0, 0.0], 1.0) else {
+            panic!("not built")
+        };
+        assert_eq!((q.rank, q.dim()), (2, 2));
+        assert_eq!(q.rank_gap.1, 0.0);
+    }
+
+    /// The condition estimate of a triangular matrix: diag(1, 10⁻⁶) has reciprocal condition
+    /// 10⁻⁶; a zero diagonal gives 0; the identity 1.
+    #[test]
+    fn triangular_condition_estimate_is_close() {
+        let r = Mat::<f64>::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1.0,
+            (1, 1) => 1e-6,
+            (0, 1) => 0.5,
+            _ => 0.0,
+        });
+        let rc = rcond_upper(r.as_ref(), 2);
+        assert!(rc > 2e-7 && rc < 2e-6, "{rc}");
+        let z = Mat::<f64>::from_fn(2, 2, |i, j| f64::from(i == j && i == 0));
+        assert_eq!(rcond_upper(z.as_ref(), 2), 0.0);
+        let id = Mat::<f64>::identity(3, 3);
+        assert!((rcond_upper(id.as_ref(), 3) - 1.0).abs() < 1e-12);
     }
 }
