@@ -188,8 +188,14 @@ def ensemble(
     out: Optional[Union[str, "_os.PathLike[str]"]] = None,
     progress: Any = None,
     mu_roll: Optional[float] = None,
+    walk: str = "local",
+    patch_radius: int = 2,
 ) -> dict:
     """``hyperstat ensemble``: uniform samples of every force network the contact network admits.
+
+    ``walk`` is ``"local"`` (hit-and-run along patch self-stresses of ``patch_radius``, the
+    default) or ``"chrr"`` (coordinate hit-and-run with rounding), as ``--walk`` on the command
+    line.
 
     Returns ``summary`` (the dict of summary.json), ``contacts`` (the ``A-B`` column names),
     and, when sampled, ``forces`` (chains × samples × 2k: f_n then f_t; 3k with ``mu_roll``:
@@ -213,6 +219,8 @@ def ensemble(
         out=out,
         progress=_progress(progress),
         mu_roll=mu_roll,
+        walk=walk,
+        patch_radius=patch_radius,
     )
     d["summary"] = _json.loads(d.pop("summary_json"))
     return d

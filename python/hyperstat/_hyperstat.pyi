@@ -204,4 +204,6 @@ def ensemble(
     out: Optional[_Path] = None,
     progress: Optional[Callable[[str], Any]] = None,
     mu_roll: Optional[float] = None,
+    walk: str = "local",
+    patch_radius: int = 2,
 ) -> dict[str, Any]: ...

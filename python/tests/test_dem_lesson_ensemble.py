@@ -113,3 +113,11 @@ def test_ensemble_with_moments_has_a_moment_per_contact(root):
     assert np.abs(m).max() > 0.0
     with pytest.raises(hyperstat.InputError, match="mu-roll"):
         hyperstat.ensemble(f, 0.1, mu_roll=-1.0, samples=5, chains=2)
+
+
+def test_ensemble_names_a_bad_walk_or_patch_radius(root):
+    f = root / "fixtures/dense-200.json"
+    with pytest.raises(hyperstat.InputError, match="walk"):
+        hyperstat.ensemble(f, 1.0, samples=4, walk="gibbs")
+    with pytest.raises(hyperstat.InputError, match="patch-radius"):
+        hyperstat.ensemble(f, 1.0, samples=4, patch_radius=9)
