@@ -59,7 +59,7 @@ fn sweeps(bencher: Bencher, case: (&str, f64)) {
 }
 
 /// 20 sweeps of one chain of the local walk (patch radius 2: every pool direction once, four
-/// basis columns and two radial moves a sweep).
+/// basis columns, the Dikin axes, the Σ f_n direction and two radial moves a sweep).
 #[divan::bench(sample_count = 5, sample_size = 1, args = CASES)]
 fn local_sweeps(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);

@@ -19,7 +19,10 @@
 //! moves along every pool direction once, in random order — the chord {x + t u} ∩ set from
 //! the slacks of the rows its contacts meet (two a contact, four with moments), a uniform
 //! point of it: O(support) a move —, then along [`BASIS_STEPS`] random columns of the
-//! orthonormal null basis N (O(n) each), then makes [`RADIAL_STEPS`] radial moves
+//! orthonormal null basis N, along the [`AXES`] longest axes of the Dikin ellipsoid at x₀
+//! (the eigenvectors of Dᵀ diag(s₀⁻²) D with the smallest eigenvalues, D = S N the slack
+//! directions: the set's long directions, which local moves cross slowly) and along N Nᵀ [1; 0],
+//! the steepest change of Σ f_n (all dense, O(n) each), then makes [`RADIAL_STEPS`] radial moves
 //! x ← x₀ + λ (x − x₀) with λ drawn on the chord with density ∝ |λ|^(d−1) (the uniform law's
 //! conditional on the line through x₀, in polar coordinates about x₀: it moves the overall
 //! scale of the self-stresses, which the uniform law concentrates near the boundary and local
@@ -34,6 +37,9 @@
 //! Cost of a sweep: O(Σ support) for the pool (about 1.6 · 10⁵ at 1681 grains) and O(n) per
 //! basis column or radial move, against O(n d) for a sweep of [`super::chrr`], whose every
 //! coordinate is a dense column; no rounding (no Newton steps, no eigendecomposition).
+//! The axes cost O(n_rows d² + d³) once. Measured (README): on the 500-grain torus they
+//! raised the slowest observable's ESS per minute from 250–410 to 1600–1740; at 1681 grains
+//! they cost more per sweep than they gained (89–160 against 160–190).
 //! Tried and left out: dense directions spanning what the pool leaves out (eigenvectors of the
 //! pool's Gram matrix in N's coordinates): on the 200-grain box and the 500-grain torus they
 //! made the loop sums mix no faster per sweep and the sweeps slower.
@@ -54,6 +60,8 @@ pub const NULL_TOL: f64 = 1e-10;
 pub const DIRECTION_TOL: f64 = 1e-12;
 /// Steps along random columns of the null basis in each sweep.
 pub const BASIS_STEPS: usize = 4;
+/// Longest axes of the Dikin ellipsoid at x₀ moved along in each sweep.
+pub const AXES: usize = 16;
 /// Radial moves about x₀ in each sweep.
 pub const RADIAL_STEPS: usize = 2;
 /// Project x back onto the affine set when its relative residual passes this.
@@ -76,6 +84,10 @@ pub struct Directions {
     pub max_residual: f64,
     /// The cone slacks of the centre x₀ of the radial moves.
     pub centre_slacks: Vec<f64>,
+    /// The longest axes of the Dikin ellipsoid at x₀ (n × a, dense) and their slack
+    /// derivatives (cone rows × a).
+    pub axes: Mat<f64>,
+    axes_slacks: Mat<f64>,
 }
 
 impl Directions {
@@ -180,6 +192,8 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
         rejected: 0,
         max_residual: 0.0,
         centre_slacks: p.slacks(&p.x0),
+        axes: Mat::zeros(n, 0),
+        axes_slacks: Mat::zeros(p.ineq.len(), 0),
     };
     let mut mark = vec![usize::MAX; k];
     let mut col_at = vec![usize::MAX; n];
@@ -296,7 +310,51 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
             col_at[j] = usize::MAX;
         }
     }
+    long_axes(p, &mut out);
     out
+}
+
+/// The [`AXES`] longest axes of the Dikin ellipsoid at x₀: with D = S N the slack directions
+/// of the null basis and s₀ the slacks of x₀, the eigenvectors of H = Dᵀ diag(s₀⁻²) D with the
+/// smallest eigenvalues; N times them. O(n_rows d² + d³) once.
+fn long_axes(p: &Polytope, dirs: &mut Directions) {
+    let d = p.dim();
+    let a = AXES.min(d);
+    if a == 0 {
+        return;
+    }
+    let s0 = &dirs.centre_slacks;
+    let w = Mat::<f64>::from_fn(p.ineq.len(), d, |i, j| {
+        let [(a, u), (b, v)] = p.ineq[i];
+        (u * p.basis[(a, j)] + v * p.basis[(b, j)]) / s0[i].max(f64::MIN_POSITIVE)
+    });
+    let h = w.transpose() * &w;
+    let Ok(e) = h.self_adjoint_eigen(faer::Side::Lower) else {
+        return;
+    };
+    let mut idx: Vec<usize> = (0..d).collect();
+    idx.sort_by(|&i, &j| e.S()[i].total_cmp(&e.S()[j]));
+    let u = e.U();
+    // The last column: the direction of steepest change of Σ f_n on the set, Nᵀ [1; 0]
+    // (normalised), which local moves change slowly.
+    let mut g: Vec<f64> = (0..d)
+        .map(|j| (0..p.k).map(|i| p.basis[(i, j)]).sum::<f64>())
+        .collect();
+    let gn = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let extra = usize::from(gn > 0.0);
+    if gn > 0.0 {
+        g.iter_mut().for_each(|x| *x /= gn);
+    }
+    let v = Mat::<f64>::from_fn(
+        d,
+        a + extra,
+        |i, c| if c < a { u[(i, idx[c])] } else { g[i] },
+    );
+    dirs.axes = &p.basis * &v;
+    dirs.axes_slacks = Mat::from_fn(p.ineq.len(), a + extra, |i, c| {
+        let [(j1, v1), (j2, v2)] = p.ineq[i];
+        v1 * dirs.axes[(j1, c)] + v2 * dirs.axes[(j2, c)]
+    });
 }
 
 /// One chain of the local walk: the network x and its random stream (the slacks and the pool
@@ -363,12 +421,18 @@ impl Chain {
     }
 
     /// A chain read back from a checkpoint (its slacks recomputed). `None` when its size does
-    /// not fit the set or a value is not finite.
+    /// not fit the set, a value is not finite, or x is not in the set (off the affine set by
+    /// more than 10⁻⁹ relative, or outside the cone by more than 10⁻⁹ of its largest entry).
     pub fn restored(mut self, p: &Polytope) -> Option<Chain> {
         if self.x.len() != p.n || !self.x.iter().all(|v| v.is_finite()) {
             return None;
         }
-        self.s = p.slacks(&self.x).into_iter().map(|v| v.max(0.0)).collect();
+        let s = p.slacks(&self.x);
+        let xmax = self.x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        if p.residual(&self.x) > 1e-9 || s.iter().any(|&v| v < -1e-9 * xmax) {
+            return None;
+        }
+        self.s = s.into_iter().map(|v| v.max(0.0)).collect();
         Some(self)
     }
 
@@ -443,6 +507,21 @@ impl Chain {
                 *xi += t * ui;
             }
             for (si, ai) in self.s.iter_mut().zip(&a) {
+                *si = (*si + t * ai).max(0.0);
+            }
+        }
+        for c in 0..dirs.axes.ncols() {
+            let (u, a) = (dirs.axes.col(c), dirs.axes_slacks.col(c));
+            let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
+            if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+                bad += 1;
+                continue;
+            }
+            let t = lo + (hi - lo) * self.rng.uniform();
+            for (xi, ui) in self.x.iter_mut().zip(u.iter()) {
+                *xi += t * ui;
+            }
+            for (si, ai) in self.s.iter_mut().zip(a.iter()) {
                 *si = (*si + t * ai).max(0.0);
             }
         }

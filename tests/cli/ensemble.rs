@@ -260,7 +260,8 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
 
 /// A run cut in two — 20 samples per chain, then `--resume` to 40 — writes the same files as
 /// one run of 40 (its checkpoint included), with either walk; a resume with another seed or
-/// another walk is a one-line error naming the field.
+/// another walk, or from a checkpoint whose local chain was moved off the set, is a one-line
+/// error naming the field.
 #[test]
 fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
     let f = root().join("fixtures/dense-200.json").display().to_string();
@@ -316,6 +317,19 @@ fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("field `walk`"), "{walk}: {err}");
+        if walk == "local" {
+            // A chain moved off the set in the checkpoint: refused, naming the field.
+            let cp = db.join("checkpoint.json");
+            let mut v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&cp).unwrap()).unwrap();
+            let x0 = v["local_states"][0]["x"][0].as_f64().unwrap();
+            v["local_states"][0]["x"][0] = serde_json::json!(x0 + 1e3);
+            std::fs::write(&cp, serde_json::to_string(&v).unwrap()).unwrap();
+            let out = run(&[&base[..], &["--samples", "40", "--out", &ob, "--resume"]].concat());
+            assert_eq!(out.status.code(), Some(2));
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains("field `local_states`"), "{err}");
+        }
         let _ = std::fs::remove_dir_all(&da);
         let _ = std::fs::remove_dir_all(&db);
     }
