@@ -713,4 +713,71 @@ mod tests {
             }
         }
     }
+
+    /// A 12-dimensional cube: 12 contacts with f_n = 1 fixed, each f_t uniform on [−μ, μ]
+    /// independently (μ = 0.5). The largest |f_t|/μ — the cube's "radius", which the radial
+    /// moves act on — has P(max ≤ a) = a¹², so P(max ≤ 0.9) = 0.2824 and P(max ≤ 0.95) = 0.5404;
+    /// a χ² test on the three cells (2 degrees of freedom, critical value 13.82 at 10⁻³; fixed
+    /// seed) and the mean |f_t| = μ/2 within four standard errors.
+    #[test]
+    fn local_walk_samples_a_cube_uniformly() {
+        let k = 12;
+        let eq: Vec<(usize, usize, f64)> = (0..k).map(|c| (c, c, 1.0)).collect();
+        let p = ready(from_parts(k, 0.5, eq, vec![1.0; k], 1.0));
+        assert_eq!(p.dim(), k);
+        let x = draws(&p, 4, 1500, 2, 23);
+        let n = x.len() as f64;
+        let mut cells = [0usize; 3];
+        let mut sum = 0.0;
+        for v in &x {
+            let m = (0..k).map(|c| v[k + c].abs() / 0.5).fold(0.0f64, f64::max);
+            assert!(m <= 1.0 + 1e-12);
+            cells[usize::from(m > 0.9) + usize::from(m > 0.95)] += 1;
+            sum += (0..k).map(|c| v[k + c].abs()).sum::<f64>();
+        }
+        let (a, b) = (0.9f64.powi(12), 0.95f64.powi(12));
+        let expect = [a, b - a, 1.0 - b];
+        let chi2: f64 = cells
+            .iter()
+            .zip(expect)
+            .map(|(&o, q)| (o as f64 - q * n).powi(2) / (q * n))
+            .sum();
+        assert!(chi2 < 13.82, "χ² = {chi2}, {cells:?}");
+        // |f_t| uniform on [0, μ]: mean μ/2, sd μ/√12 per value; the 12 are independent.
+        let mean = sum / (n * k as f64);
+        let se = 0.5 / 12f64.sqrt() / (n * k as f64).sqrt();
+        assert!((mean - 0.25).abs() < 4.0 * se * 2.0, "{mean}");
+    }
+
+    /// A 39-dimensional simplex: 40 contacts with f_t = 0 and Σ f_n = 1 (a global row, so the
+    /// pool is empty and the basis columns, the axes and the radial moves do all the work).
+    /// Uniform on it, min f_n has P(min > t) = (1 − 40 t)³⁹: with t₁ = 0.25/1600 and
+    /// t₂ = 1/1600 the three cells hold 1 − (1 − 40t₁)³⁹, then up to t₂, then the rest (χ²,
+    /// 2 degrees of freedom, 13.82 at 10⁻³; fixed seed).
+    #[test]
+    fn local_walk_samples_a_simplex_uniformly() {
+        let k = 40;
+        let mut eq: Vec<(usize, usize, f64)> = (0..k).map(|c| (c, k + c, 1.0)).collect();
+        eq.extend((0..k).map(|c| (k, c, 1.0)));
+        let mut rhs = vec![0.0; k];
+        rhs.push(1.0);
+        let p = ready(from_parts(k, 0.5, eq, rhs, 1.0));
+        assert_eq!(p.dim(), k - 1);
+        let x = draws(&p, 4, 1500, 3, 29);
+        let n = x.len() as f64;
+        let (t1, t2) = (0.25 / 1600.0, 1.0 / 1600.0);
+        let mut cells = [0usize; 3];
+        for v in &x {
+            let m = v[..k].iter().fold(f64::INFINITY, |a, b| a.min(*b));
+            cells[usize::from(m > t1) + usize::from(m > t2)] += 1;
+        }
+        let cdf = |t: f64| 1.0 - (1.0 - 40.0 * t).powi(39);
+        let expect = [cdf(t1), cdf(t2) - cdf(t1), 1.0 - cdf(t2)];
+        let chi2: f64 = cells
+            .iter()
+            .zip(expect)
+            .map(|(&o, q)| (o as f64 - q * n).powi(2) / (q * n))
+            .sum();
+        assert!(chi2 < 13.82, "χ² = {chi2}, {cells:?}, expected {expect:?}");
+    }
 }
