@@ -193,9 +193,9 @@ def ensemble(
 ) -> dict:
     """``hyperstat ensemble``: uniform samples of every force network the contact network admits.
 
-    ``walk`` is ``"local"`` (hit-and-run along patch self-stresses of ``patch_radius``, the
-    default) or ``"chrr"`` (coordinate hit-and-run with rounding), as ``--walk`` on the command
-    line.
+    ``walk`` is ``"chrr"`` (coordinate hit-and-run with rounding, the default) or ``"local"``
+    (hit-and-run along patch self-stresses of ``patch_radius``; experimental: check
+    ``summary["rhat_fn_max"]``), as ``--walk`` on the command line.
 
     Returns ``summary`` (the dict of summary.json), ``contacts`` (the ``A-B`` column names),
     and, when sampled, ``forces`` (chains × samples × 2k: f_n then f_t; 3k with ``mu_roll``:

@@ -545,7 +545,7 @@ pub fn sweep(
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
 #[pyfunction]
-#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="local", patch_radius=2))]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="chrr", patch_radius=2))]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble<'py>(
     py: Python<'py>,

@@ -36,9 +36,10 @@ pub struct Args {
     /// Number of chains (dispersed starts).
     #[arg(long, default_value_t = 4)]
     pub chains: usize,
-    /// The walk: `local` (hit-and-run along patch self-stresses plus one random direction a
-    /// sweep; sparse, no rounding) or `chrr` (coordinate hit-and-run with rounding; dense).
-    #[arg(long, value_enum, default_value_t = WalkArg::Local)]
+    /// The walk: `chrr` (coordinate hit-and-run with rounding; dense) or `local` (hit-and-run
+    /// along patch self-stresses, Dikin axes and radial moves; sparse, no rounding;
+    /// experimental: its individual forces can fail to mix, see `rhat_fn_max`).
+    #[arg(long, value_enum, default_value_t = WalkArg::Chrr)]
     pub walk: WalkArg,
     /// Patch radius of the local walk: contacts within that many steps (through shared grains)
     /// of a contact (1 to 4).
@@ -115,7 +116,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     match s.status.as_str() {
         "sampled" => {
             outln!(
-                "{}: dimension {} ({} = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3}, checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
+                "{}: dimension {} ({} = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3} (of a contact's f_n {:.3}{}), checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
                 pr.packing.source,
                 s.dimension,
                 if s.params.mu_roll.is_some() { "with moments 3k − 3g" } else { "2k − 3g" },
@@ -130,6 +131,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                     None => "",
                 },
                 s.rhat_max,
+                s.rhat_fn_max,
+                if s.rhat_fn_max > 1.1 { ": the individual forces have NOT mixed" } else { "" },
                 if s.samples_checked { "pass" } else { "FAIL" },
                 s.max_eq_residual,
                 s.max_cone_violation,

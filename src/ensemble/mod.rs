@@ -3,7 +3,9 @@
 //!
 //! The admissible set {A₁f_n + A₂f_t = w, (A₃/r) f_t = 0, |f_t| ≤ μ f_n} is a convex polytope
 //! of dimension 2k − rank of the equalities ([`polytope`]); it is sampled by coordinate
-//! hit-and-run with rounding ([`chrr`]) in several chains from dispersed starts, run in
+//! hit-and-run with rounding ([`chrr`], the default; or the experimental [`local`] walk, whose
+//! individual forces can fail to mix: `rhat_fn_max` says) in several chains from dispersed
+//! starts, run in
 //! batches until every observable reaches the target effective sample size or the sample cap
 //! ([`diagnostics`]: split-R̂, ESS). The observables per kept sample: the mean |α| of odd
 //! loops, the mean |α| and |β| of even loops (the face loops, the free surface left out), the
@@ -48,11 +50,12 @@ pub const OBSERVABLES: [&str; 5] = [
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Walk {
-    /// Coordinate hit-and-run with rounding ([`chrr`]): dense, O(n d) a sweep.
-    Chrr,
-    /// Hit-and-run along local patch self-stresses plus one random direction a sweep
-    /// ([`local`]): sparse, no rounding.
+    /// Coordinate hit-and-run with rounding ([`chrr`]): dense, O(n d) a sweep. The default.
     #[default]
+    Chrr,
+    /// Hit-and-run along local patch self-stresses, the Dikin axes and radial moves
+    /// ([`local`]): sparse, no rounding. Experimental: on the LAMMPS torus its individual
+    /// forces do not mix (`rhat_fn_max` 5.1 after 1000 sweeps) although its observables do.
     Local,
 }
 
@@ -248,6 +251,11 @@ pub struct Summary {
     pub ess: Vec<ObservableStats>,
     pub ess_min: f64,
     pub rhat_max: f64,
+    /// The largest split-R̂ of a single contact's f_n over the chains, and that contact (its
+    /// index in the report's contact order): the observables are averages, so their R̂ can
+    /// be near 1 while the individual forces have not mixed; this says whether they have.
+    pub rhat_fn_max: f64,
+    pub rhat_fn_contact: Option<usize>,
     /// Target ESS and whether every observable reached it.
     pub ess_target: Option<f64>,
     pub ess_reached: Option<bool>,
@@ -514,6 +522,8 @@ pub fn sample(
         ess: Vec::new(),
         ess_min: 0.0,
         rhat_max: f64::NAN,
+        rhat_fn_max: f64::NAN,
+        rhat_fn_contact: None,
         ess_target: params.ess,
         ess_reached: None,
         max_eq_residual: 0.0,
@@ -719,6 +729,9 @@ pub fn sample(
         }
         let n = samples.forces[0].len();
         let stats = observable_stats(&samples.observables);
+        let (rf, rc) = contact_rhat(&samples.forces, k);
+        summary.rhat_fn_max = rf;
+        summary.rhat_fn_contact = rc;
         let ess_min = stats
             .iter()
             .map(|s| s.convergence.ess)
@@ -726,7 +739,7 @@ pub fn sample(
             .fold(f64::INFINITY, f64::min);
         let ess_min = if ess_min.is_finite() { ess_min } else { 0.0 };
         progress(&format!(
-            "  {n} samples per chain ({sweeps} sweeps): min ESS {ess_min:.0}, max R̂ {:.3}",
+            "  {n} samples per chain ({sweeps} sweeps): min ESS {ess_min:.0}, max R̂ {:.3}, max R̂ of a contact's f_n {rf:.3}",
             stats
                 .iter()
                 .map(|s| s.convergence.rhat)
@@ -883,6 +896,26 @@ impl AnyChain {
             _ => unreachable!("a chain runs on the walk it was made for"),
         }
     }
+}
+
+/// The largest split-R̂ over contacts of f_n (the first k entries of every kept sample), and
+/// the contact; NaN and `None` with fewer than 4 samples per chain. O(k × samples).
+fn contact_rhat(forces: &[Vec<Vec<f64>>], k: usize) -> (f64, Option<usize>) {
+    if forces.iter().any(|c| c.len() < 4) {
+        return (f64::NAN, None);
+    }
+    let mut best = (f64::NAN, None);
+    for c in 0..k {
+        let chains: Vec<Vec<f64>> = forces
+            .iter()
+            .map(|ch| ch.iter().map(|x| x[c]).collect())
+            .collect();
+        let r = diagnostics::split_rhat(&chains);
+        if r.is_finite() && (best.0.is_nan() || r > best.0) {
+            best = (r, Some(c));
+        }
+    }
+    best
 }
 
 fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {

@@ -62,8 +62,9 @@ fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
     assert_eq!(s["chains"], 2);
     assert_eq!(s["samples"], 30);
     assert_eq!(s["samples_checked"], true);
-    assert_eq!(s["walk"], "local");
-    assert!(s["local"]["directions"].as_i64().unwrap() > 0);
+    assert_eq!(s["walk"], "chrr");
+    assert!(s["rhat_fn_max"].as_f64().unwrap() >= 1.0 - 1e-9);
+    assert!(s["rhat_fn_contact"].as_i64().unwrap() < k);
     for key in [
         "ess",
         "ess_min",
