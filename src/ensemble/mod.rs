@@ -954,6 +954,31 @@ fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
 mod tests {
     use super::*;
 
+    /// The per-contact R̂ finds the contact whose chains disagree: two chains of 40 samples,
+    /// contact 0 the same alternating series in both, contact 1 near 0 in one chain and near 10
+    /// in the other (R̂ far above 1.1), contact 2 mixed: the largest is contact 1's.
+    #[test]
+    fn contact_rhat_names_the_contact_whose_chains_disagree() {
+        let chain = |offset: f64| -> Vec<Vec<f64>> {
+            (0..40)
+                .map(|i| {
+                    let w = if i % 2 == 0 { 1.0 } else { -1.0 };
+                    vec![w, offset + 0.1 * w, 0.5 * w]
+                })
+                .collect()
+        };
+        let (r, c) = contact_rhat(&[chain(0.0), chain(10.0)], 3);
+        assert_eq!(c, Some(1));
+        assert!(r > 10.0, "{r}");
+        let (r, _) = contact_rhat(&[chain(0.0), chain(0.0)], 3);
+        assert!(r < 1.1, "{r}");
+        assert!(
+            contact_rhat(&[chain(0.0)[..3].to_vec(), chain(0.0)[..3].to_vec()], 3)
+                .0
+                .is_nan()
+        );
+    }
+
     /// With moments, every sample balances the torques with its moments, checked with the
     /// stability layer's own matrices (independent of the ensemble's equalities): A₃ f_t + C M = 0
     /// per grain (A₃ = r × the unsigned incidence, C the signed moment incidence), to 1e-10 of
