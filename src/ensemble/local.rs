@@ -494,36 +494,14 @@ impl Chain {
         let d = p.dim();
         for _ in 0..BASIS_STEPS.min(d) {
             let j = self.rng.below(d as u64) as usize;
-            let col = p.basis.col(j);
-            let u: Vec<f64> = col.iter().copied().collect();
+            let u: Vec<f64> = p.basis.col(j).iter().copied().collect();
             let a = p.slacks(&u);
-            let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
-            if !(lo.is_finite() && hi.is_finite()) || hi < lo {
-                bad += 1;
-                continue;
-            }
-            let t = lo + (hi - lo) * self.rng.uniform();
-            for (xi, ui) in self.x.iter_mut().zip(&u) {
-                *xi += t * ui;
-            }
-            for (si, ai) in self.s.iter_mut().zip(&a) {
-                *si = (*si + t * ai).max(0.0);
-            }
+            bad += usize::from(!self.dense_step(&u, &a));
         }
         for c in 0..dirs.axes.ncols() {
-            let (u, a) = (dirs.axes.col(c), dirs.axes_slacks.col(c));
-            let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
-            if !(lo.is_finite() && hi.is_finite()) || hi < lo {
-                bad += 1;
-                continue;
-            }
-            let t = lo + (hi - lo) * self.rng.uniform();
-            for (xi, ui) in self.x.iter_mut().zip(u.iter()) {
-                *xi += t * ui;
-            }
-            for (si, ai) in self.s.iter_mut().zip(a.iter()) {
-                *si = (*si + t * ai).max(0.0);
-            }
+            let u: Vec<f64> = dirs.axes.col(c).iter().copied().collect();
+            let a: Vec<f64> = dirs.axes_slacks.col(c).iter().copied().collect();
+            bad += usize::from(!self.dense_step(&u, &a));
         }
         for _ in 0..RADIAL_STEPS {
             bad += usize::from(!self.radial_step(p, &dirs.centre_slacks));
@@ -533,6 +511,23 @@ impl Chain {
         }
         self.s = p.slacks(&self.x).into_iter().map(|v| v.max(0.0)).collect();
         bad
+    }
+
+    /// Hit-and-run along the dense direction `u` with slack derivatives `a`; false (x kept)
+    /// when the chord is empty or unbounded.
+    fn dense_step(&mut self, u: &[f64], a: &[f64]) -> bool {
+        let (lo, hi) = chord(a.iter().zip(&self.s).map(|(&a, &s)| (a, s)));
+        if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+            return false;
+        }
+        let t = lo + (hi - lo) * self.rng.uniform();
+        for (xi, ui) in self.x.iter_mut().zip(u) {
+            *xi += t * ui;
+        }
+        for (si, ai) in self.s.iter_mut().zip(a) {
+            *si = (*si + t * ai).max(0.0);
+        }
+        true
     }
 
     /// The radial (breathing) move about x₀: x ← x₀ + λ (x − x₀), λ drawn on the chord with
