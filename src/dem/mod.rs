@@ -81,19 +81,27 @@ struct PairOut {
     touching: bool,
 }
 
-/// Buffers derived from the pair list: the per-pair outputs, and for each grain g its pairs in
-/// pair order: first those where g is the second grain j (they have i < g, so they come first
-/// in the canonical order; a CSR list), then those where g is i (one contiguous range of the
-/// sorted pairs). Never compared or saved.
+/// Buffers derived from the pair list for the parallel force pass with `t` members: member k
+/// owns the grains `bounds[k]..bounds[k + 1]` (the contiguous shares of [`team::share`]) and
+/// the pairs whose first grain is one of them, `pair_bounds[k]..pair_bounds[k + 1]` (the pairs
+/// are sorted by their first grain). A pair whose second grain belongs to a later member
+/// "crosses": `cross` lists them in pair order (member k's are `cross_start[k]..cross_start[k +
+/// 1]`), and for each grain g the crossing pairs that end at it are
+/// `in_cross[in_start[g]..in_start[g + 1]]` (indices into `cross`, increasing). Never compared
+/// or saved.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
     valid: bool,
-    pair_out: Vec<PairOut>,
-    /// Pairs with p.i == g are `i_start[g]..i_start[g + 1]`.
-    i_start: Vec<u32>,
-    /// Pairs with p.j == g are `j_pairs[j_start[g]..j_start[g + 1]]`, increasing.
-    j_start: Vec<u32>,
-    j_pairs: Vec<u32>,
+    /// The team size these buffers were made for.
+    t: usize,
+    bounds: Vec<usize>,
+    pair_bounds: Vec<usize>,
+    cross: Vec<u32>,
+    cross_start: Vec<usize>,
+    /// The crossing pairs' outputs (same order as `cross`).
+    cross_out: Vec<PairOut>,
+    in_start: Vec<u32>,
+    in_cross: Vec<u32>,
     /// Per grain: whether any of its wall slots holds a contact (both paths' shortcut; rebuilt
     /// from the slots when not `wall_any_valid`, e.g. after a checkpoint is read).
     wall_any: Vec<bool>,
@@ -301,29 +309,59 @@ impl State {
         self.scratch.valid = false;
     }
 
-    /// Rebuild the derived buffers for the current pairs (see [`Scratch`]).
+    /// Rebuild the derived buffers for the current pairs and team size (see [`Scratch`]):
+    /// O(n + pairs).
     fn refresh_scratch(&mut self) {
         let n = self.len();
+        let t = self.threads.max(1);
         let sc = &mut self.scratch;
-        sc.pair_out.resize(self.pairs.len(), PairOut::default());
-        sc.i_start.clear();
-        sc.i_start.resize(n + 1, 0);
-        sc.j_start.clear();
-        sc.j_start.resize(n + 1, 0);
-        for p in &self.pairs {
-            sc.i_start[p.i as usize + 1] += 1;
-            sc.j_start[p.j as usize + 1] += 1;
+        sc.t = t;
+        sc.bounds = (0..=t)
+            .map(|k| {
+                if k == t {
+                    n
+                } else {
+                    team::share(n, k, t).start
+                }
+            })
+            .collect();
+        // The member owning grain g.
+        let owner = |g: usize| sc.bounds.partition_point(|&b| b <= g) - 1;
+        sc.pair_bounds = sc
+            .bounds
+            .iter()
+            .map(|&b| self.pairs.partition_point(|p| (p.i as usize) < b))
+            .collect();
+        sc.cross.clear();
+        sc.cross_start.clear();
+        for k in 0..t {
+            sc.cross_start.push(sc.cross.len());
+            let end = sc.bounds[k + 1];
+            for pk in sc.pair_bounds[k]..sc.pair_bounds[k + 1] {
+                if self.pairs[pk].j as usize >= end {
+                    sc.cross.push(pk as u32);
+                }
+            }
         }
-        for k in 0..n {
-            sc.i_start[k + 1] += sc.i_start[k];
-            sc.j_start[k + 1] += sc.j_start[k];
+        sc.cross_start.push(sc.cross.len());
+        sc.cross_out.clear();
+        sc.cross_out.resize(sc.cross.len(), PairOut::default());
+        sc.in_start.clear();
+        sc.in_start.resize(n + 1, 0);
+        for &pk in &sc.cross {
+            sc.in_start[self.pairs[pk as usize].j as usize + 1] += 1;
         }
-        let mut fill = sc.j_start.clone();
-        sc.j_pairs.clear();
-        sc.j_pairs.resize(self.pairs.len(), 0);
-        for (k, p) in self.pairs.iter().enumerate() {
-            sc.j_pairs[fill[p.j as usize] as usize] = k as u32;
-            fill[p.j as usize] += 1;
+        for g in 0..n {
+            sc.in_start[g + 1] += sc.in_start[g];
+        }
+        let mut fill = sc.in_start.clone();
+        sc.in_cross.clear();
+        sc.in_cross.resize(sc.cross.len(), 0);
+        for (c, &pk) in sc.cross.iter().enumerate() {
+            let j = self.pairs[pk as usize].j as usize;
+            debug_assert!(owner(j) > owner(self.pairs[pk as usize].i as usize));
+            sc.in_cross[fill[j] as usize] = c as u32;
+            fill[j] += 1;
         }
         sc.valid = true;
     }
@@ -430,60 +468,63 @@ impl State {
         }
     }
 
-    /// The parallel version (with a [`team::Team`] of `threads`): every pair's force (the pairs
-    /// shared out in contiguous parts), then every grain's sum (grains shared out) — gravity,
-    /// its pairs gathered in canonical pair order, its walls in wall order — and, with `kick`,
-    /// the second half-kick of velocity Verlet. Each grain's sum is the same sequence of
-    /// additions as in the serial scatter, so the result is the same bits for any number of
-    /// threads (tested against the serial path).
+    /// The parallel version (with a [`team::Team`] of `threads`), in two passes. Member k owns
+    /// a contiguous share of the grains and the pairs whose first grain is in it (see
+    /// [`Scratch`]). First every member computes its crossing pairs (second grain in a later
+    /// share) into `cross_out`. Then every member, for each of its grains, starts from gravity
+    /// and adds the crossing pairs that end there (from earlier members, in pair order), then
+    /// scatters its own pairs in pair order (a crossing pair's stored output on its first
+    /// grain only), then adds the walls and, with `kick`, the second half-kick. A grain's
+    /// contributions thus arrive in the serial scatter's order (its pairs in canonical order:
+    /// the ones from earlier shares have the smaller first grain), so the result is the same
+    /// bits for any number of threads (tested against the serial path); and the second pass
+    /// touches only the member's own grains. On a packing whose grain order follows space
+    /// (deposition, lattice) few pairs cross: O(pairs / t) per member and no per-pair buffer.
     fn compute_forces_parallel(&mut self, law: &Law, kick: bool) {
         use std::sync::atomic::Ordering;
-        if !self.scratch.valid {
+        let t = self.threads;
+        if !self.scratch.valid || self.scratch.t != t {
             self.refresh_scratch();
         }
         self.refresh_wall_any();
-        let t = self.threads;
         let team = team::team(t);
         let g = self.params.gravity;
         let (gs, gc) = self.params.tilt.sin_cos();
         let (width, density, dt) = (self.width, self.params.density, law.dt);
-        let n = self.r.len();
-        let npairs = self.pairs.len();
         let sc = &mut self.scratch;
         let workers = &sc.workers;
+        let (bounds, pair_bounds, cross, cross_start) =
+            (&sc.bounds, &sc.pair_bounds, &sc.cross, &sc.cross_start);
+        let pairs = team::parts_at(&mut self.pairs, pair_bounds);
         {
             let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
-            let pairs = team::parts(&mut self.pairs, t);
-            let outs = team::parts(&mut sc.pair_out, t);
+            let outs = team::parts_at(&mut sc.cross_out, cross_start);
             team.run(&|k| {
                 if k > 0 {
                     workers.fetch_or(1 << (k % 64), Ordering::Relaxed);
                 }
                 let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
                 let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
-                for idx in 0..ps.len() {
-                    // As in the serial loop: the second grain of a pair ahead, asked for early.
-                    if let Some(q) = ps.get(idx + PREFETCH_AHEAD) {
-                        let j = q.j as usize;
-                        prefetch(&x[j]);
-                        prefetch(&v[j]);
-                    }
-                    os[idx] = pair_force(law, &mut ps[idx], x, v, w, r);
+                let first = pair_bounds[k];
+                for (o, &pk) in os
+                    .iter_mut()
+                    .zip(&cross[cross_start[k]..cross_start[k + 1]])
+                {
+                    *o = pair_force(law, &mut ps[pk as usize - first], x, v, w, r);
                 }
             });
         }
-        debug_assert_eq!(npairs, sc.pair_out.len());
-        let (pair_out, i_start, j_start, j_pairs) =
-            (&sc.pair_out, &sc.i_start, &sc.j_start, &sc.j_pairs);
-        let anys = team::parts(&mut sc.wall_any, t);
+        let (cross_out, in_start, in_cross) = (&sc.cross_out, &sc.in_start, &sc.in_cross);
+        let anys = team::parts_at(&mut sc.wall_any, bounds);
         let (x, r) = (&self.x, &self.r);
-        let fs = team::parts(&mut self.f, t);
-        let tqs = team::parts(&mut self.tq, t);
-        let walls = team::parts(&mut self.walls, t);
-        let vs = team::parts(&mut self.v, t);
-        let ws = team::parts(&mut self.w, t);
+        let fs = team::parts_at(&mut self.f, bounds);
+        let tqs = team::parts_at(&mut self.tq, bounds);
+        let walls = team::parts_at(&mut self.walls, bounds);
+        let vs = team::parts_at(&mut self.v, bounds);
+        let ws = team::parts_at(&mut self.w, bounds);
         team.run(&|k| {
-            let first = team::share(n, k, t).start;
+            let (first, end) = (bounds[k], bounds[k + 1]);
+            let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut tq = tqs[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut wall = walls[k].lock().unwrap_or_else(|e| e.into_inner());
@@ -492,28 +533,69 @@ impl State {
             let mut any = anys[k].lock().unwrap_or_else(|e| e.into_inner());
             for q in 0..f.len() {
                 let i = first + q;
-                let m = disk_mass(density, r[i]);
-                let mut acc = weight(m, g, gs, gc);
+                let mut acc = weight(disk_mass(density, r[i]), g, gs, gc);
                 let mut t = 0.0;
-                for &pk in &j_pairs[j_start[i] as usize..j_start[i + 1] as usize] {
-                    let o = &pair_out[pk as usize];
+                for &c in &in_cross[in_start[i] as usize..in_start[i + 1] as usize] {
+                    let o = &cross_out[c as usize];
                     if o.touching {
                         acc[0] -= o.f[0];
                         acc[1] -= o.f[1];
                         t += o.t[1];
                     }
                 }
-                for o in &pair_out[i_start[i] as usize..i_start[i + 1] as usize] {
-                    if o.touching {
-                        acc[0] += o.f[0];
-                        acc[1] += o.f[1];
-                        t += o.t[0];
+                f[q] = acc;
+                tq[q] = t;
+            }
+            // The member's own pairs in pair order; `next` walks its crossing pairs.
+            let mine = &cross[cross_start[k]..cross_start[k + 1]];
+            let mut next = 0;
+            let p0 = pair_bounds[k];
+            for idx in 0..ps.len() {
+                if let Some(q) = ps.get(idx + PREFETCH_AHEAD) {
+                    let j = q.j as usize;
+                    if j < end {
+                        prefetch(&x[j]);
+                        prefetch(&v[j - first]);
+                        prefetch(&f[j - first]);
+                        prefetch(&w[j - first]);
+                        prefetch(&r[j]);
+                        prefetch(&tq[j - first]);
                     }
                 }
-                // As in the serial path: a grain clear of the walls with no wall history skips
-                // its wall slots.
+                if let Some(q) = ps.get(idx + PAIR_PREFETCH_AHEAD) {
+                    prefetch(q);
+                }
+                let p = &mut ps[idx];
+                let (i, j) = (p.i as usize - first, p.j as usize);
+                if mine.get(next) == Some(&((p0 + idx) as u32)) {
+                    let o = &cross_out[cross_start[k] + next];
+                    next += 1;
+                    if o.touching {
+                        f[i][0] += o.f[0];
+                        f[i][1] += o.f[1];
+                        tq[i] += o.t[0];
+                    }
+                    continue;
+                }
+                let o = pair_force_local(law, p, x, &v, &w, r, first);
+                if o.touching {
+                    let j = j - first;
+                    f[i][0] += o.f[0];
+                    f[i][1] += o.f[1];
+                    f[j][0] -= o.f[0];
+                    f[j][1] -= o.f[1];
+                    tq[i] += o.t[0];
+                    tq[j] += o.t[1];
+                }
+            }
+            debug_assert_eq!(next, mine.len());
+            // As in the serial path: a grain clear of the walls with no wall history skips
+            // its wall slots.
+            for q in 0..f.len() {
+                let i = first + q;
                 let (xi, ri) = (x[i], r[i]);
                 if !clear_of_walls(xi, ri, width) || any[q] {
+                    let (mut acc, mut t) = (f[q], tq[q]);
                     wall_forces_at(
                         law,
                         xi,
@@ -525,12 +607,20 @@ impl State {
                         &mut acc,
                         &mut t,
                     );
+                    f[q] = acc;
+                    tq[q] = t;
                     any[q] = wall[q].iter().any(|s| s.2);
                 }
-                f[q] = acc;
-                tq[q] = t;
                 if kick {
-                    half_kick(dt, m, r[i], acc, t, &mut v[q], &mut w[q]);
+                    half_kick(
+                        dt,
+                        disk_mass(density, ri),
+                        ri,
+                        f[q],
+                        tq[q],
+                        &mut v[q],
+                        &mut w[q],
+                    );
                 }
             }
         });
@@ -779,6 +869,20 @@ pub(crate) fn touch(
     w: &[f64],
     r: &[f64],
 ) -> Option<(force::PairForce, f64)> {
+    touch_at(law, p, d, v, w, r, 0)
+}
+
+/// [`touch`] with v and w holding the grains from `off` on (v[g − off] is grain g's).
+#[inline(always)]
+fn touch_at(
+    law: &Law,
+    p: &mut Pair,
+    d: [f64; 2],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+    off: usize,
+) -> Option<(force::PairForce, f64)> {
     let (i, j) = (p.i as usize, p.j as usize);
     let [dx, dy] = d;
     let sum = r[i] + r[j];
@@ -791,13 +895,13 @@ pub(crate) fn touch(
     let d = d2.sqrt();
     let nn = [dx / d, dy / d];
     let si = Side {
-        v: v[i],
-        w: w[i],
+        v: v[i - off],
+        w: w[i - off],
         r: r[i],
     };
     let sj = Side {
-        v: v[j],
-        w: w[j],
+        v: v[j - off],
+        w: w[j - off],
         r: r[j],
     };
     let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
@@ -866,8 +970,24 @@ fn pair_force(
     w: &[f64],
     r: &[f64],
 ) -> PairOut {
+    pair_force_local(law, p, x, v, w, r, 0)
+}
+
+/// [`pair_force`] with v and w holding the grains from `off` on (both of the pair's grains
+/// among them).
+#[inline(always)]
+fn pair_force_local(
+    law: &Law,
+    p: &mut Pair,
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+    off: usize,
+) -> PairOut {
     let (i, j) = (p.i as usize, p.j as usize);
-    let Some((pf, _)) = touch(law, p, [x[j][0] - x[i][0], x[j][1] - x[i][1]], v, w, r) else {
+    let Some((pf, _)) = touch_at(law, p, [x[j][0] - x[i][0], x[j][1] - x[i][1]], v, w, r, off)
+    else {
         return PairOut::default();
     };
     PairOut {

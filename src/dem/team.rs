@@ -193,6 +193,18 @@ pub fn parts<T>(mut s: &mut [T], t: usize) -> Vec<Mutex<&mut [T]>> {
     out
 }
 
+/// A slice cut at `bounds` (increasing, from 0 to its length; t + 1 of them for t parts), each
+/// part behind its own (uncontended) lock.
+pub fn parts_at<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<Mutex<&'a mut [T]>> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (a, b) = s.split_at_mut(w[1] - w[0]);
+        out.push(Mutex::new(a));
+        s = b;
+    }
+    out
+}
+
 /// One team per size, made once and kept for the process.
 pub fn team(size: usize) -> &'static Team {
     use std::collections::HashMap;
