@@ -1,7 +1,9 @@
 //! Particle-steps per second of the DEM, with T threads: the seed's drop (test 1, μ = 10⁶) of N
 //! disks from the lattice (`drop`), or a dense rolling-deposition packing of N disks resettling
-//! (`dense`, the regime of the μ ladder).
-//! `cargo run --release --example dem_speed -- [steps] [threads] [disks] [drop|dense]` (defaults
+//! (`dense`, the regime of the μ ladder), or the same packing with its disks in a random order
+//! (`shuffled`: what a file whose grain order does not follow space costs), or that shuffled
+//! packing stored in space order (`sorted`: `settle --order space`).
+//! `cargo run --release --example dem_speed -- [steps] [threads] [disks] [drop|dense|shuffled|sorted]` (defaults
 //! 50 000 steps, 1 thread, 1681 disks, drop).
 
 #[global_allocator]
@@ -21,9 +23,22 @@ fn main() {
     let p = DemParams::preset(1, 1e6).unwrap();
     let mode = std::env::args().nth(4).unwrap_or_else(|| "drop".into());
     let width = 0.01 * (n as f64 / 1681.0).sqrt();
-    let mut s = if mode == "dense" {
-        let pk = generate::deposition(&generate::DepositionParams::square(n, 3));
-        State::from_packing(&pk, p).expect("a box")
+    let mut s = if ["dense", "shuffled", "sorted"].contains(&mode.as_str()) {
+        let mut pk = generate::deposition(&generate::DepositionParams::square(n, 3));
+        if mode != "dense" {
+            // Fisher–Yates with a fixed seed.
+            let mut rng = hyperstat::rng::Rng::new(7);
+            for i in (1..pk.disks.len()).rev() {
+                let j = rng.below(i as u64 + 1) as usize;
+                pk.disks.swap(i, j);
+            }
+        }
+        let order = if mode == "sorted" {
+            hyperstat::dem::GrainOrder::Space
+        } else {
+            hyperstat::dem::GrainOrder::File
+        };
+        State::from_packing_in(&pk, p, order).expect("a box")
     } else {
         initial(n, width, 1e-4, 1.5e-4, 12345, p)
     };

@@ -42,6 +42,20 @@ pub struct SettleArgs {
     /// Output packing (JSON with contacts and forces).
     #[arg(long, default_value = "settled.json")]
     pub out: PathBuf,
+    /// Order the DEM stores the file's grains in: `file` (as given: the bits of earlier runs)
+    /// or `space` (bands from the bottom up, by x within a band: faster when the file's order
+    /// does not follow space: 1.4x at 10^6 shuffled disks on one thread, 2.5x on two; the same
+    /// physics, other rounding). The
+    /// output lists the grains in that order, with their ids.
+    #[arg(long, value_enum, default_value_t = Order::File)]
+    pub order: Order,
+}
+
+/// `--order` of `settle`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Order {
+    File,
+    Space,
 }
 
 fn params(test: u32, mu: f64) -> anyhow::Result<DemParams> {
@@ -68,7 +82,11 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     let mut state: State = match &a.file {
         Some(f) => {
             let (pk, _) = hyperstat::scene::load(f, None, &Default::default())?;
-            State::from_packing(&pk, p).ok_or_else(|| {
+            let order = match a.order {
+                Order::File => hyperstat::dem::GrainOrder::File,
+                Order::Space => hyperstat::dem::GrainOrder::Space,
+            };
+            State::from_packing_in(&pk, p, order).ok_or_else(|| {
                 anyhow::anyhow!(
                     "{}: only a packing in a box can be settled (not a periodic cell, an open plane, segment walls or fixed grains)",
                     f.display()

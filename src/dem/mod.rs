@@ -120,6 +120,42 @@ fn one() -> usize {
     1
 }
 
+/// The order the DEM stores a file's grains in (see [`State::from_packing_in`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GrainOrder {
+    /// The file's order.
+    #[default]
+    File,
+    /// Bands of height 2 r_max from the bottom up, by x within a band ([`space_order`]).
+    Space,
+}
+
+/// A permutation of the grains that follows space: bands of height twice the largest radius
+/// (the cell size of the neighbour search) from the bottom up, and by x within a band (ties by
+/// index). A grain's neighbours then sit within about three bands of it in memory, so the force
+/// loop's accesses stay in cache, and few pairs cross between the thread shares. O(n log n).
+/// Without it, a file in random order ran 10⁶ disks at 1.07·10⁷ particle-steps/s against
+/// 1.61·10⁷ in deposition order (README, "The DEM at scale").
+pub fn space_order(x: &[[f64; 2]], r: &[f64]) -> Vec<usize> {
+    let h = 2.0 * r.iter().copied().fold(0.0f64, f64::max);
+    let y0 = x.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+    let band = |i: usize| {
+        if h > 0.0 && h.is_finite() {
+            ((x[i][1] - y0) / h).floor().max(0.0) as u64
+        } else {
+            0
+        }
+    };
+    let mut perm: Vec<usize> = (0..x.len()).collect();
+    perm.sort_by(|&a, &b| {
+        band(a)
+            .cmp(&band(b))
+            .then(x[a][0].total_cmp(&x[b][0]))
+            .then(a.cmp(&b))
+    });
+    perm
+}
+
 /// The most grains a DEM scene may have (memory: about 300 bytes per grain).
 pub const MAX_GRAINS: usize = 10_000_000;
 
@@ -215,6 +251,27 @@ impl State {
             p.disks.iter().map(|d| d.r).collect(),
             x,
         ))
+    }
+
+    /// [`State::from_packing`] with the grains stored in `order`: [`GrainOrder::File`] keeps
+    /// the file's order (the bits of every earlier run), [`GrainOrder::Space`] puts them in
+    /// [`space_order`] (the same physics, other rounding: the pairs are summed in another
+    /// order). The grains keep their ids either way.
+    pub fn from_packing_in(p: &Packing, params: DemParams, order: GrainOrder) -> Option<State> {
+        let s = State::from_packing(p, params)?;
+        Some(match order {
+            GrainOrder::File => s,
+            GrainOrder::Space => {
+                let perm = space_order(&s.x, &s.r);
+                State::new(
+                    s.params,
+                    s.width,
+                    perm.iter().map(|&i| s.ids[i]).collect(),
+                    perm.iter().map(|&i| s.r[i]).collect(),
+                    perm.iter().map(|&i| s.x[i]).collect(),
+                )
+            }
+        })
     }
 
     /// Whether a state (read from a checkpoint) is consistent: every per-grain vector has one

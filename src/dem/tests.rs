@@ -296,3 +296,52 @@ fn golden_hash_of_a_small_settled_packing() {
 }
 
 const GOLDEN: u64 = 0x44ae_3a8f_63f4_70bd;
+
+/// `space_order` is a permutation whose bands (height 2 r_max) never go down and whose x never
+/// goes down within a band; a state built in space order keeps every grain's id, radius and
+/// position (the same grains, stored elsewhere), and on a shuffled packing far fewer pairs
+/// cross between two thread shares than in the shuffled order.
+#[test]
+fn space_order_sorts_bands_upward_and_x_within_a_band() {
+    let mut pk = crate::scene::generate::deposition(
+        &crate::scene::generate::DepositionParams::square(600, 5),
+    );
+    let mut rng = crate::rng::Rng::new(3);
+    for i in (1..pk.disks.len()).rev() {
+        let j = rng.below(i as u64 + 1) as usize;
+        pk.disks.swap(i, j);
+    }
+    let p = params(0.1, 0.5);
+    let file = State::from_packing_in(&pk, p, GrainOrder::File).unwrap();
+    let space = State::from_packing_in(&pk, p, GrainOrder::Space).unwrap();
+    let perm = space_order(&file.x, &file.r);
+    let mut seen = perm.clone();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..file.len()).collect::<Vec<_>>());
+    let h = 2.0 * file.r.iter().copied().fold(0.0, f64::max);
+    let y0 = file.x.iter().map(|x| x[1]).fold(f64::INFINITY, f64::min);
+    let band = |x: [f64; 2]| ((x[1] - y0) / h).floor() as i64;
+    for w in space.x.windows(2) {
+        let (a, b) = (band(w[0]), band(w[1]));
+        assert!(a < b || (a == b && w[0][0] <= w[1][0]), "{w:?}");
+    }
+    for (k, &i) in perm.iter().enumerate() {
+        assert_eq!(space.ids[k], file.ids[i]);
+        assert_eq!(space.r[k], file.r[i]);
+        assert_eq!(space.x[k], file.x[i]);
+    }
+    let crossing = |s: &mut State| {
+        s.rebuild();
+        let half = s.len() / 2;
+        s.pairs
+            .iter()
+            .filter(|q| (q.i as usize) < half && q.j as usize >= half)
+            .count()
+    };
+    let (mut file, mut space) = (file, space);
+    let (cf, cs) = (crossing(&mut file), crossing(&mut space));
+    assert!(
+        cs * 5 < cf,
+        "crossing pairs: {cs} in space order, {cf} shuffled"
+    );
+}

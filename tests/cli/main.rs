@@ -626,6 +626,55 @@ fn settle_and_sweep_write_analysable_packings() {
     assert_eq!(r["input"]["contacts_source"], "file");
     assert_eq!(r["input"]["has_forces"], true);
     assert_eq!(r["euler"]["holds"], true);
+    // `--order space` stores (and writes) the grains in bands from the bottom up, by x within a
+    // band: the same ids, and y never a band lower than the grain before.
+    let out2 = dir.join("s2.json");
+    let o = hyperstat(&[
+        "settle",
+        out.to_str().unwrap(),
+        "--order",
+        "space",
+        "--mu",
+        "0.5",
+        "--e-tol",
+        "1e-6",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let grains = |f: &std::path::Path| -> Vec<(i64, f64, f64)> {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        v["grains"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| {
+                (
+                    g["id"].as_i64().unwrap(),
+                    g["y"].as_f64().unwrap(),
+                    g["r"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (a, b) = (grains(&out), grains(&out2));
+    let ids = |g: &[(i64, f64, f64)]| {
+        let mut v: Vec<i64> = g.iter().map(|t| t.0).collect();
+        v.sort_unstable();
+        v
+    };
+    assert_eq!(ids(&a), ids(&b));
+    assert_ne!(
+        a.iter().map(|t| t.0).collect::<Vec<_>>(),
+        b.iter().map(|t| t.0).collect::<Vec<_>>(),
+        "the order did not change"
+    );
+    let h = 2.0 * b.iter().map(|t| t.2).fold(0.0, f64::max);
+    // Bands of the input (the settle barely moves a settled packing: a band's slack).
+    for w in b.windows(2) {
+        assert!(w[1].1 > w[0].1 - 2.0 * h, "{w:?}");
+    }
     let sw = dir.join("sweep");
     let o = hyperstat(&[
         "sweep",
