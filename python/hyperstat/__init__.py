@@ -113,8 +113,11 @@ def settle(
     packing: Optional[Packing] = None,
     progress: Any = None,
     every: int = 20000,
+    order: str = "file",
 ) -> Packing:
     """``hyperstat settle``: drop ``n`` disks (or settle ``packing``) with stiffness preset ``test``.
+
+    ``order="space"`` stores ``packing``'s grains in bands from the bottom up (``--order space``).
 
     ``progress`` is called every ``every`` steps with a dict (``step``, ``e_star``,
     ``elapsed_s``, ``particle_steps_per_s``); ``progress=True`` shows a tqdm bar when tqdm is
@@ -133,6 +136,7 @@ def settle(
         packing=packing,
         progress=_progress(progress),
         every=every,
+        order=order,
     )
 
 

@@ -406,7 +406,7 @@ fn progress_dict<'py>(
 
 /// `hyperstat settle`: the seed's DEM, from a lattice of `n` disks or from `packing`.
 #[pyfunction]
-#[pyo3(signature = (n=1681, *, test=1, mu=1e6, mu_roll=None, seed=12345, threads=1, max_steps=None, max_time=None, e_tol=1e-8, packing=None, progress=None, every=20000))]
+#[pyo3(signature = (n=1681, *, test=1, mu=1e6, mu_roll=None, seed=12345, threads=1, max_steps=None, max_time=None, e_tol=1e-8, packing=None, progress=None, every=20000, order="file"))]
 #[allow(clippy::too_many_arguments)]
 pub fn settle(
     py: Python<'_>,
@@ -422,8 +422,18 @@ pub fn settle(
     packing: Option<&PyPacking>,
     progress: Option<Py<PyAny>>,
     every: u64,
+    order: &str,
 ) -> PyResult<PyPacking> {
-    use hyperstat::dem::{self, params::DemParams, sweep, State};
+    use hyperstat::dem::{self, params::DemParams, sweep, GrainOrder, State};
+    let order = match order {
+        "file" => GrainOrder::File,
+        "space" => GrainOrder::Space,
+        o => {
+            return Err(InputError::new_err(format!(
+                "order: `file` or `space`, got `{o}`"
+            )))
+        }
+    };
     hyperstat::error::in_range("mu", mu, 0.0, 1e12).map_err(input_err)?;
     let mut p = DemParams::preset(test, mu).ok_or_else(|| {
         InputError::new_err(format!("test: stiffness presets are 1 to 15, got {test}"))
@@ -438,7 +448,7 @@ pub fn settle(
     let max_time = max_time.unwrap_or(sweep::DEFAULT_MAX_TIME);
     hyperstat::error::in_range("max-time", max_time, 0.0, 1e6).map_err(input_err)?;
     let mut state = match packing {
-        Some(pk) => State::from_packing(&pk.inner, p).ok_or_else(|| {
+        Some(pk) => State::from_packing_in(&pk.inner, p, order).ok_or_else(|| {
             InputError::new_err(format!(
                 "{}: only a packing in a box can be settled (not a periodic cell, an open plane, segment walls or fixed grains)",
                 pk.inner.source

@@ -40,6 +40,15 @@ def test_settle_equals_cli_settle_bit_for_bit(cli, tmp_path):
     assert np.array_equal(two.x, got.x) and np.array_equal(two.y, got.y)
     meta = json.loads(got.meta_json)
     assert meta["steps"] == json.loads(want.meta_json)["steps"]
+    # order="space" equals `settle FILE --order space` bit for bit.
+    out2 = tmp_path / "space.json"
+    subprocess.run([cli, "settle", str(out), "--order", "space", "--max-steps", "5000", "--max-time", "0", "--out", str(out2)], check=True, capture_output=True)
+    want2 = hyperstat.read(out2)
+    got2 = hyperstat.settle(packing=want, order="space", max_steps=5000, max_time=0.0)
+    assert np.array_equal(got2.x, want2.x) and np.array_equal(got2.y, want2.y)
+    assert not np.array_equal(got2.x, hyperstat.settle(packing=want, max_steps=5000, max_time=0.0).x)
+    with pytest.raises(hyperstat.InputError):
+        hyperstat.settle(packing=want, order="random")
     with pytest.raises(hyperstat.InputError):
         hyperstat.settle(60, test=16)
     with pytest.raises(hyperstat.InputError):
