@@ -652,7 +652,6 @@ impl State {
                 let i = first + q;
                 let (xi, ri) = (x[i], r[i]);
                 if !clear_of_walls(xi, ri, width) || any[q] {
-                    let (mut acc, mut t) = (f[q], tq[q]);
                     wall_forces_at(
                         law,
                         xi,
@@ -661,11 +660,9 @@ impl State {
                         w[q],
                         &mut wall[q],
                         width,
-                        &mut acc,
-                        &mut t,
+                        &mut f[q],
+                        &mut tq[q],
                     );
-                    f[q] = acc;
-                    tq[q] = t;
                     any[q] = wall[q].iter().any(|s| s.2);
                 }
                 if kick {
