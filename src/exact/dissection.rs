@@ -9,6 +9,8 @@
 //! and the separator, ordered last, is the only fill between them (A. George, "Nested dissection
 //! of a regular finite element mesh", SIAM J. Numer. Anal. 10 (1973) 345–363; on planar contact
 //! networks the separators are O(√k) columns, the fill O(k log k), the elimination O(k^1.5)).
+//! Rows longer than [`LONG_ROW`] (a box's outer face) give no boxes: they may meet both halves,
+//! and the elimination reduces them after all the others.
 //!
 //! [`nested_dissection`] is the older form, by a strip of fixed width around each cut: it has
 //! no matrix, so a row wider than the strip couples the halves (kept for callers with points
@@ -19,7 +21,7 @@
 //! Time: O(n log n) per level with the median by selection (O(n) per level) and each level's
 //! separator sorted; O(n log n) in all for balanced cuts. Memory O(n + nnz).
 
-use super::sparse::IntMatrix;
+use super::sparse::{IntMatrix, LONG_ROW};
 
 /// Leaves of at most this many columns are ordered by their points (x, then y).
 const LEAF: usize = 32;
@@ -47,7 +49,7 @@ fn row_boxes(m: &IntMatrix, col_points: &[[f64; 2]]) -> Vec<[f64; 4]> {
         .collect();
     let mut touched = vec![false; n];
     for r in &m.rows {
-        if r.is_empty() {
+        if r.is_empty() || r.len() > LONG_ROW {
             continue;
         }
         let inv = 1.0 / r.len() as f64;
@@ -275,7 +277,7 @@ mod tests {
         for &c in &s.right {
             side[c as usize] = 2;
         }
-        for r in &m.rows {
+        for r in m.rows.iter().filter(|r| r.len() <= LONG_ROW) {
             let l = r.iter().any(|&(c, _)| side[c as usize] == 1);
             let rt = r.iter().any(|&(c, _)| side[c as usize] == 2);
             assert!(!(l && rt), "a row meets both halves of a cut: {r:?}");
@@ -287,7 +289,8 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(12))]
         /// Every cut of the dissection separates: once its separator is removed, no row of the
-        /// matrix (of [A₃; faces], or of its transpose, the drop relation's) meets both halves.
+        /// matrix (of [A₃; faces], or of its transpose, the drop relation's) meets both halves —
+        /// but the rows longer than `LONG_ROW`, which the elimination reduces last.
         #[test]
         fn no_row_meets_both_halves_of_a_cut(n in 50usize..1500, seed in 0u64..5000) {
             let (m, pts, _) = augmented_with_points(n, seed);
@@ -322,6 +325,18 @@ mod tests {
             .fill;
         assert!(rows < strip, "fill {rows} (rows) against {strip} (strip)");
         eprintln!("fill {rows} (rows) against {strip} (strip)");
+    }
+
+    /// A row longer than `LONG_ROW` does not move a column into a separator: the order is the
+    /// order without it.
+    #[test]
+    fn long_rows_do_not_shape_the_separators() {
+        let (mut m, pts, _) = augmented_with_points(2000, 5);
+        let without = nested_dissection_rows(&m, &pts);
+        let long: Vec<(u32, i64)> = (0..m.ncols as u32).step_by(7).map(|c| (c, 1)).collect();
+        assert!(long.len() > LONG_ROW);
+        m.rows.push(long);
+        assert_eq!(nested_dissection_rows(&m, &pts), without);
     }
 
     #[test]

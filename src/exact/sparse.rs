@@ -115,7 +115,8 @@ impl IntMatrix {
                 (v.first().map_or(u32::MAX, |e| e.0), i, v)
             })
             .collect();
-        input.sort_by_key(|(first, i, _)| (*first, *i));
+        // Long rows last (see LONG_ROW).
+        input.sort_by_key(|(first, i, v)| (v.len() > LONG_ROW, *first, *i));
         let mut e = Echelon {
             field,
             order,
@@ -192,6 +193,15 @@ impl IntMatrix {
         (kept, e)
     }
 }
+
+/// Rows longer than this are inserted last by [`IntMatrix::echelon`] and left out of the
+/// separators of [`super::dissection::nested_dissection_rows`]. Such a row (a box's outer face:
+/// its whole free surface) meets columns everywhere. Inserted first, it would be stored early,
+/// and every row reduced against it would fill with its columns; counted in the separators, it
+/// puts all its columns into every separator it crosses (at 10⁶ grains one of 1536 entries
+/// nearly doubled a second-level separator: 1626 columns against 843 on the other side).
+/// Inserted last it costs one reduction.
+pub const LONG_ROW: usize = 64;
 
 /// Vector length from which [`Echelon::insert`] switches from merging to a dense accumulator.
 const DENSE_FROM: usize = 32;
@@ -366,9 +376,11 @@ impl PositionSet {
 }
 
 /// The accumulator's arithmetic in [`Echelon::insert_dense`]: a − l·y for a stored residue
-/// `a` and reduced `l`, `y`, and the reduction of a stored residue.
+/// `a` and reduced `l`, `y`, computed as `sub_mul(a, prepare(l), y)` (the multiplier prepared once
+/// per stored row), and the reduction of a stored residue.
 trait Accumulate: Copy {
-    fn sub_mul(self, a: u64, l: u64, y: u64) -> u64;
+    fn prepare(self, l: u64) -> u64;
+    fn sub_mul(self, a: u64, m: u64, y: u64) -> u64;
     fn reduce(self, a: u64) -> u64;
 }
 
@@ -377,6 +389,10 @@ trait Accumulate: Copy {
 struct Reduced(Field);
 
 impl Accumulate for Reduced {
+    #[inline]
+    fn prepare(self, l: u64) -> u64 {
+        l
+    }
     #[inline]
     fn sub_mul(self, a: u64, l: u64, y: u64) -> u64 {
         self.0.sub(a, self.0.mul(l, y))
@@ -387,18 +403,26 @@ impl Accumulate for Reduced {
     }
 }
 
-/// 2⁶¹ − 1 with lazy reduction: stored residues in [0, 2⁶²) (congruent, not reduced). With
-/// l, y < p: l·y folded once is t = lo + hi ≤ 2p; a + 2p − t < 2⁶³ needs no branch, and folding
-/// it once more gives a value below 2⁶¹ + 4 — one multiplication and two folds, no compare.
+/// 2⁶¹ − 1 with lazy reduction: stored residues in [0, 2⁶²) (congruent, not reduced).
+/// a − l·y ≡ a + (p − l)·y: with m = p − l ≤ p and y < p the product x = m·y < 2¹²², whose low
+/// word lo and high word hi fold as t = (lo mod 2⁶¹) + ⌊lo / 2⁶¹⌋ + 8·hi < 2⁶² + 8 (2⁶⁴ ≡ 8);
+/// a + t < 2⁶³ needs no branch, and folding it once more gives a value below 2⁶¹ + 4 — one
+/// multiplication, no compare. (The fold is written with the two words, not as x >> 61, which
+/// compiles to a double shift that made the update 25 % slower on an AMD EPYC: 2.8 against
+/// 2.1 ns, measured on a 1000-entry row in L1 cache.)
 #[derive(Clone, Copy)]
 struct LazyP61;
 
 impl Accumulate for LazyP61 {
     #[inline]
-    fn sub_mul(self, a: u64, l: u64, y: u64) -> u64 {
-        let x = l as u128 * y as u128;
-        let t = ((x as u64) & P61) + ((x >> 61) as u64);
-        let s = a + 2 * P61 - t;
+    fn prepare(self, l: u64) -> u64 {
+        P61 - l
+    }
+    #[inline]
+    fn sub_mul(self, a: u64, m: u64, y: u64) -> u64 {
+        let x = m as u128 * y as u128;
+        let (lo, hi) = (x as u64, (x >> 64) as u64);
+        let s = a + (lo & P61) + (lo >> 61) + (hi << 3);
         (s & P61) + (s >> 61)
     }
     #[inline]
@@ -555,12 +579,13 @@ impl Echelon {
             }
             let (rc, rv) = self.row(r);
             let acc = &mut s.acc[..];
+            let m = acc_rule.prepare(lead);
             for (&c, &y) in rc[1..].iter().zip(&rv[1..]) {
                 let a = acc[c as usize];
                 if a == 0 {
                     s.touched.insert(c);
                 }
-                acc[c as usize] = acc_rule.sub_mul(a, lead, y);
+                acc[c as usize] = acc_rule.sub_mul(a, m, y);
             }
         }
         false
@@ -730,6 +755,21 @@ mod tests {
                 }
                 assert!(acc.iter().all(|&v| v == 0), "yᵀM ≠ 0 for dependent row {d}");
             }
+        }
+    }
+
+    /// A row longer than `LONG_ROW` is inserted after the others, though its first column comes
+    /// first: rows e_i + e_(i+1) (i < 99) and a long row over columns 0..70, independent of
+    /// them (its alternating sum is −35), stored last.
+    #[test]
+    fn long_rows_are_reduced_last() {
+        let mut rows: Vec<Vec<(u32, i64)>> = (0..99u32).map(|i| vec![(i, 1), (i + 1, 1)]).collect();
+        rows.push((0..70u32).map(|c| (c, i64::from(c) + 1)).collect());
+        let m = IntMatrix { ncols: 100, rows };
+        for f in [P61, P64].map(Field::new) {
+            let e = m.echelon(f, None);
+            assert_eq!(e.rank(), 100);
+            assert_eq!(e.origin.last(), Some(&99));
         }
     }
 
