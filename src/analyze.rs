@@ -261,7 +261,7 @@ pub fn analyze_checked(
             _ => LoopChoice::Faces(None),
         };
         stage("the loop rows")?;
-        let rows = LoopRows::build(&packing, &network, &faces, choice);
+        let rows = LoopRows::build_on(&packing, &network, &faces, choice, params.threads);
         if params.theorems {
             stage("the theorem checks")?;
             report.theorems = Some(crate::stability::theorems::theorems(

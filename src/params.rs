@@ -5,6 +5,9 @@ use crate::contact::ContactParams;
 use crate::loops::{LoopsMode, McbMethod};
 use serde::{Deserialize, Serialize};
 
+/// Most threads [`AnalyzeParams::threads`] accepts.
+pub const MAX_THREADS: usize = 256;
+
 /// Parameters of an analysis (serialised into every report).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct AnalyzeParams {
@@ -36,6 +39,11 @@ pub struct AnalyzeParams {
     pub solve: crate::solve::SolveParams,
     /// The cone checks.
     pub cone: crate::solve::cone::ConeParams,
+    /// Threads of the exact elimination of the drop relation: 2 or more eliminate the two
+    /// halves of its column order's top cut side by side (the same result for any count, so it
+    /// is not recorded in the report); 0 and 1 mean one thread.
+    #[serde(skip)]
+    pub threads: usize,
 }
 
 impl AnalyzeParams {
@@ -57,6 +65,9 @@ impl AnalyzeParams {
         if let Some(p) = self.pressure {
             crate::error::in_range_open("pressure", p, 0.0, 1e100)?;
         }
+        crate::error::require(self.threads <= MAX_THREADS, "threads", || {
+            format!("must be 1 to {MAX_THREADS}, got {}", self.threads)
+        })?;
         self.solve.validate()?;
         self.cone.validate()
     }

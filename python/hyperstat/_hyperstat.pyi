@@ -89,6 +89,7 @@ class Packing:
         allow_disconnected: bool = False,
         method: str = "sparse-lu",
         cone_time_limit: float = 20.0,
+        threads: int = 1,
     ) -> Report:
         """``hyperstat analyze`` with the same options (snake case); the GIL is released."""
 

@@ -56,6 +56,7 @@ pub const ANALYZE_KEYS: &[&str] = &[
     "allow_disconnected",
     "method",
     "cone_time_limit",
+    "threads",
 ];
 
 fn named<T: serde::de::DeserializeOwned>(
@@ -109,6 +110,15 @@ pub fn analyze_params(kw: Option<&Bound<'_, PyDict>>) -> PyResult<AnalyzeParams>
                     p.solve.method = named(&key, &v, hyperstat::solve::Method::NAMES)?;
                 }
                 "cone_time_limit" => p.cone.time_limit = v.extract().map_err(bad)?,
+                "threads" => {
+                    p.threads = v.extract().map_err(bad)?;
+                    if p.threads == 0 {
+                        return Err(InputError::new_err(format!(
+                            "parameter `threads`: must be 1 to {}, got 0",
+                            hyperstat::params::MAX_THREADS
+                        )));
+                    }
+                }
                 _ => {
                     return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                         "analyze() got an unexpected keyword argument '{key}' (known: {})",

@@ -171,6 +171,16 @@ def test_cone_time_limit_reaches_clarabel(root):
     assert c["status"] == "MaxTime"
 
 
+def test_threads_give_the_same_report(root):
+    p = hyperstat.read(root / "fixtures/dense-1681.json")
+    one = strip_times(json.loads(p.analyze().to_json()))
+    two = strip_times(json.loads(p.analyze(threads=2).to_json()))
+    assert one["theorems"]["safe_drops"] and one == two
+    for bad in (0, 999):
+        with pytest.raises(hyperstat.InputError, match="threads"):
+            p.analyze(threads=bad)
+
+
 def test_local_mcb_on_the_torus_has_hortons_lengths(root):
     p = hyperstat.read(root / "fixtures/periodic/torus-500.json")
     a = p.analyze(loops="mcb", mcb_method="local", theorems=False).to_dict()["mcb"]

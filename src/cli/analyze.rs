@@ -75,6 +75,10 @@ pub struct Args {
     /// With --frames: frames analysed side by side (the output is the same for any count).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub jobs: usize,
+    /// Threads of the exact drop relation (the theorems' elimination): 2 eliminate the two
+    /// halves of the packing side by side; the report is the same for any count.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub threads: usize,
     /// With --frames --series: continue a killed run after the last frame in the series file.
     #[arg(long)]
     pub resume: bool,
@@ -200,7 +204,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             time_limit: a.cone_time_limit,
             ..Default::default()
         },
+        threads: a.threads,
     };
+    hyperstat::error::require(a.threads >= 1, "threads", || {
+        format!("must be 1 to {}, got 0", hyperstat::params::MAX_THREADS)
+    })?;
     params.validate()?;
     if a.frames.is_some() || a.series.is_some() || a.resume || a.jobs != 1 {
         return super::frames::run(&a, &opts, &params);

@@ -49,6 +49,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             pressure: None,
             solve: Default::default(),
             cone: Default::default(),
+            threads: 1,
         };
         let mut reports = vec![("faces", analyze(packing.clone(), format, &params)?.report)];
         if a.mcb {

@@ -21,7 +21,7 @@
 //! Time: O(n log n) per level with the median by selection (O(n) per level) and each level's
 //! separator sorted; O(n log n) in all for balanced cuts. Memory O(n + nnz).
 
-use super::sparse::{IntMatrix, LONG_ROW};
+use super::sparse::{Halves, IntMatrix, LONG_ROW};
 
 /// Leaves of at most this many columns are ordered by their points (x, then y).
 const LEAF: usize = 32;
@@ -31,11 +31,21 @@ const MAX_DEPTH: usize = 60;
 /// A column order by nested dissection of the columns of `m` by the rows they meet;
 /// `col_points[c]` is a point of column c (used for the cuts and for columns without rows).
 pub fn nested_dissection_rows(m: &IntMatrix, col_points: &[[f64; 2]]) -> Vec<u32> {
+    nested_dissection_rows_halves(m, col_points).0
+}
+
+/// [`nested_dissection_rows`] and its top cut: the order starts with the left half's columns,
+/// then the right half's, then the separator ([`Halves`]; `None` when there was no cut), for
+/// [`IntMatrix::echelon_tracked_halves`].
+pub fn nested_dissection_rows_halves(
+    m: &IntMatrix,
+    col_points: &[[f64; 2]],
+) -> (Vec<u32>, Option<Halves>) {
     let boxes = row_boxes(m, col_points);
     let mut idx: Vec<u32> = (0..m.ncols as u32).collect();
     let mut out = Vec::with_capacity(m.ncols);
-    dissect_rows(col_points, &boxes, &mut idx, &mut out, 0);
-    out
+    let halves = dissect_rows(col_points, &boxes, &mut idx, &mut out, 0);
+    (out, halves)
 }
 
 /// Per column, the bounding box [xmin, ymin, xmax, ymax] of the points of the rows it meets
@@ -76,16 +86,17 @@ fn row_boxes(m: &IntMatrix, col_points: &[[f64; 2]]) -> Vec<[f64; 4]> {
     boxes
 }
 
+/// Order `idx` into `out`; returns the sizes of the two halves of its cut, if it was cut.
 fn dissect_rows(
     pts: &[[f64; 2]],
     boxes: &[[f64; 4]],
     idx: &mut [u32],
     out: &mut Vec<u32>,
     depth: usize,
-) {
+) -> Option<Halves> {
     if idx.len() <= LEAF || depth > MAX_DEPTH {
         leaf(pts, idx, out);
-        return;
+        return None;
     }
     let Some(Split {
         mut left,
@@ -95,7 +106,11 @@ fn dissect_rows(
     }) = split(pts, boxes, idx)
     else {
         leaf(pts, idx, out);
-        return;
+        return None;
+    };
+    let halves = Halves {
+        left: left.len(),
+        right: right.len(),
     };
     dissect_rows(pts, boxes, &mut left, out, depth + 1);
     dissect_rows(pts, boxes, &mut right, out, depth + 1);
@@ -108,6 +123,7 @@ fn dissect_rows(
             .then(a.cmp(&b))
     });
     out.extend(sep);
+    Some(halves)
 }
 
 /// One cut of [`dissect_rows`]: the columns wholly left, wholly right, and the separator.
@@ -218,7 +234,7 @@ fn dissect(points: &[[f64; 2]], idx: &mut [u32], strip: f64, out: &mut Vec<u32>,
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::contact::{detect, ContactNetwork, ContactParams};
     use crate::exact::modp::{Field, P61};
@@ -226,7 +242,7 @@ mod tests {
 
     /// The augmented matrix [A₃; all faces] of a deposition packing and a point per contact
     /// (the middle of its grains' centres; a wall contact: its grain's centre).
-    fn augmented_with_points(n: usize, seed: u64) -> (IntMatrix, Vec<[f64; 2]>, f64) {
+    pub(crate) fn augmented_with_points(n: usize, seed: u64) -> (IntMatrix, Vec<[f64; 2]>, f64) {
         let p = crate::scene::generate::deposition(
             &crate::scene::generate::DepositionParams::square(n, seed),
         );

@@ -19,4 +19,4 @@ pub mod reconstruct;
 pub mod ring;
 pub mod sparse;
 
-pub use sparse::{Echelon, IntMatrix};
+pub use sparse::{Echelon, Halves, IntMatrix};

@@ -14,6 +14,8 @@
 
 use super::modp::{Field, P61};
 
+mod halves;
+
 /// A sparse matrix with small integer entries, stored by rows.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IntMatrix {
@@ -70,25 +72,40 @@ impl IntMatrix {
     /// Row echelon form modulo `field.p`, columns eliminated in `order` (a permutation of the
     /// columns; `None`: natural order).
     pub fn echelon(&self, field: Field, order: Option<&[u32]>) -> Echelon {
-        self.echelon_with(field, order, DENSE_FROM, false).0
+        self.echelon_with(field, order, DENSE_FROM, false, None).0
     }
 
     /// [`IntMatrix::echelon`] and its multipliers (the L factor), from which the left null
     /// space is read: [`Multipliers::left_kernel`]. Costs a store per elimination step
     /// (not per entry) and 12 bytes per multiplier.
     pub fn echelon_tracked(&self, field: Field, order: Option<&[u32]>) -> (Echelon, Multipliers) {
-        let (e, m) = self.echelon_with(field, order, DENSE_FROM, true);
+        let (e, m) = self.echelon_with(field, order, DENSE_FROM, true, None);
+        (e, m.expect("tracked"))
+    }
+
+    /// [`IntMatrix::echelon_tracked`] with the two halves of the order's top cut eliminated on
+    /// two threads ([`Halves`]; `None`: one thread). The result is the one-thread result: the
+    /// same stored rows at the same pivots, the same dependent rows in the same order, the same
+    /// left null vectors.
+    pub fn echelon_tracked_halves(
+        &self,
+        field: Field,
+        order: Option<&[u32]>,
+        halves: Option<Halves>,
+    ) -> (Echelon, Multipliers) {
+        let (e, m) = self.echelon_with(field, order, DENSE_FROM, true, halves);
         (e, m.expect("tracked"))
     }
 
     /// [`IntMatrix::echelon`] with the merge/dense threshold given (tests compare the two), the
-    /// multipliers recorded when `track`.
+    /// multipliers recorded when `track`, the halves on two threads when given.
     fn echelon_with(
         &self,
         field: Field,
         order: Option<&[u32]>,
         dense_from: usize,
         track: bool,
+        halves: Option<Halves>,
     ) -> (Echelon, Option<Multipliers>) {
         let n = self.ncols;
         let order: Vec<u32> = order.map_or_else(|| (0..n as u32).collect(), <[u32]>::to_vec);
@@ -97,10 +114,10 @@ impl IntMatrix {
         for (k, &c) in order.iter().enumerate() {
             pos[c as usize] = k as u32;
         }
-        // Rows in positions, sorted; inserted in order of their first position.
-        // (first position, input row, entries by position)
-        type Pending = (u32, usize, Vec<(u32, u64)>);
-        let mut input: Vec<Pending> = self
+        // Rows in positions, sorted; inserted in order of their first position, long rows last.
+        // (long, first position, input row, entries by position)
+        type Sorted = (bool, u32, usize, Vec<(u32, u64)>);
+        let mut input: Vec<Sorted> = self
             .rows
             .iter()
             .enumerate()
@@ -112,38 +129,33 @@ impl IntMatrix {
                     .filter(|(_, x)| *x != 0)
                     .collect();
                 v.sort_unstable_by_key(|e| e.0);
-                (v.first().map_or(u32::MAX, |e| e.0), i, v)
+                (
+                    v.len() > LONG_ROW,
+                    v.first().map_or(u32::MAX, |e| e.0),
+                    i,
+                    v,
+                )
             })
             .collect();
-        // Long rows last (see LONG_ROW).
-        input.sort_by_key(|(first, i, v)| (v.len() > LONG_ROW, *first, *i));
-        let mut e = Echelon {
-            field,
-            order,
-            start: vec![0],
-            cols: Vec::new(),
-            vals: Vec::new(),
-            pivot: vec![u32::MAX; n],
-            dependent: Vec::new(),
-            origin: Vec::new(),
-            fill: 0,
-        };
+        input.sort_by_key(|(long, first, i, _)| (*long, *first, *i));
+        let input: Vec<Pending> = input
+            .into_iter()
+            .enumerate()
+            .map(|(seq, (_, _, row, v))| Pending {
+                seq,
+                row,
+                v,
+                mult: Vec::new(),
+            })
+            .collect();
+        let mut e = Echelon::empty(field, order);
         let mut scratch = Scratch::new(n, dense_from);
         scratch.track = track;
-        let mut mult = track.then(|| Multipliers {
-            start: vec![0],
-            ..Multipliers::default()
-        });
-        for (_, i, v) in input {
-            let stored = e.insert(v, &mut scratch);
-            if stored {
-                e.origin.push(i);
-            } else {
-                e.dependent.push(i);
-            }
-            if let Some(m) = &mut mult {
-                m.record(stored, &scratch);
-            }
+        let mut mult = track.then(Multipliers::empty);
+        if let Some(h) = halves.filter(|h| h.separates(&input, n)) {
+            halves::eliminate(&mut e, input, &mut scratch, &mut mult, h);
+        } else {
+            e.run(input, &mut scratch, &mut mult, &mut Vec::new(), u32::MAX);
         }
         (e, mult)
     }
@@ -162,17 +174,7 @@ impl IntMatrix {
         for (k, &c) in order.iter().enumerate() {
             pos[c as usize] = k as u32;
         }
-        let mut e = Echelon {
-            field,
-            order,
-            start: vec![0],
-            cols: Vec::new(),
-            vals: Vec::new(),
-            pivot: vec![u32::MAX; n],
-            dependent: Vec::new(),
-            origin: Vec::new(),
-            fill: 0,
-        };
+        let mut e = Echelon::empty(field, order);
         let mut scratch = Scratch::new(n, DENSE_FROM);
         let mut kept = Vec::with_capacity(self.rows.len());
         for (i, r) in self.rows.iter().enumerate() {
@@ -182,7 +184,8 @@ impl IntMatrix {
                 .filter(|(_, x)| *x != 0)
                 .collect();
             v.sort_unstable_by_key(|e| e.0);
-            let ok = e.insert(v, &mut scratch);
+            scratch.mult.clear();
+            let ok = matches!(e.insert(v, &mut scratch, u32::MAX), Outcome::Stored);
             if ok {
                 e.origin.push(i);
             } else {
@@ -192,6 +195,33 @@ impl IntMatrix {
         }
         (kept, e)
     }
+}
+
+/// The top cut of a nested-dissection column order: positions `[0, left)` and
+/// `[left, left + right)` are two halves that no row (but the long ones) meets both of, the
+/// positions after them the separator. From
+/// [`super::dissection::nested_dissection_rows_halves`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Halves {
+    pub left: usize,
+    pub right: usize,
+}
+
+/// A row waiting to be inserted or resumed: its place in the insertion order, its input row,
+/// its entries (by position, reduced so far) and its multipliers so far.
+struct Pending {
+    seq: usize,
+    row: usize,
+    v: Vec<(u32, u64)>,
+    mult: Vec<(u32, u64)>,
+}
+
+/// What [`Echelon::insert`] did with a row.
+enum Outcome {
+    Stored,
+    Zero,
+    /// Its leading position reached the stop: the row, reduced so far.
+    Deferred(Vec<(u32, u64)>),
 }
 
 /// Rows longer than this are inserted last by [`IntMatrix::echelon`] and left out of the
@@ -250,6 +280,13 @@ pub struct Multipliers {
 }
 
 impl Multipliers {
+    fn empty() -> Multipliers {
+        Multipliers {
+            start: vec![0],
+            ..Multipliers::default()
+        }
+    }
+
     fn record(&mut self, stored: bool, s: &Scratch) {
         if stored {
             self.rows.extend(s.mult.iter().map(|e| e.0));
@@ -459,6 +496,62 @@ pub struct Echelon {
 }
 
 impl Echelon {
+    fn empty(field: Field, order: Vec<u32>) -> Echelon {
+        let n = order.len();
+        Echelon {
+            field,
+            order,
+            start: vec![0],
+            cols: Vec::new(),
+            vals: Vec::new(),
+            pivot: vec![u32::MAX; n],
+            dependent: Vec::new(),
+            origin: Vec::new(),
+            fill: 0,
+        }
+    }
+
+    /// Insert `rows` in their order, stopping each at `stop` ([`Echelon::insert`]): the stored
+    /// ones in `origin`, the dependent ones in `dependent` (their insertion places in `dep_seq`),
+    /// the multipliers recorded; returns the deferred rows, in order.
+    fn run(
+        &mut self,
+        rows: Vec<Pending>,
+        s: &mut Scratch,
+        mult: &mut Option<Multipliers>,
+        dep_seq: &mut Vec<usize>,
+        stop: u32,
+    ) -> Vec<Pending> {
+        let mut deferred = Vec::new();
+        for r in rows {
+            s.mult.clear();
+            s.mult.extend_from_slice(&r.mult);
+            let stored = match self.insert(r.v, s, stop) {
+                Outcome::Stored => true,
+                Outcome::Zero => false,
+                Outcome::Deferred(v) => {
+                    deferred.push(Pending {
+                        seq: r.seq,
+                        row: r.row,
+                        v,
+                        mult: std::mem::take(&mut s.mult),
+                    });
+                    continue;
+                }
+            };
+            if stored {
+                self.origin.push(r.row);
+            } else {
+                self.dependent.push(r.row);
+                dep_seq.push(r.seq);
+            }
+            if let Some(m) = mult {
+                m.record(stored, s);
+            }
+        }
+        deferred
+    }
+
     /// Rank modulo p.
     pub fn rank(&self) -> usize {
         self.start.len() - 1
@@ -476,20 +569,24 @@ impl Echelon {
     /// entries (a separator's rows under nested dissection), by scattering into a dense
     /// accumulator with a two-level bitset of the positions touched, so that each step costs the stored
     /// row's length instead of both lengths.
-    fn insert(&mut self, mut v: Vec<(u32, u64)>, s: &mut Scratch) -> bool {
+    /// The multipliers are appended to `s.mult` (a resumed row's so far are there). A row whose
+    /// leading position reaches `stop` is handed back, reduced so far: [`Outcome::Deferred`].
+    fn insert(&mut self, mut v: Vec<(u32, u64)>, s: &mut Scratch, stop: u32) -> Outcome {
         let f = self.field;
-        s.mult.clear();
         while let Some(&(p, lead)) = v.first() {
+            if p >= stop {
+                return Outcome::Deferred(v);
+            }
             let r = self.pivot[p as usize];
             if r == u32::MAX {
                 s.inv_lead = self.store(p, lead, &v);
-                return true;
+                return Outcome::Stored;
             }
             if v.len() > s.dense_from {
                 return if f.p == P61 {
-                    self.insert_dense(v, s, LazyP61)
+                    self.insert_dense(v, s, LazyP61, stop)
                 } else {
-                    self.insert_dense(v, s, Reduced(f))
+                    self.insert_dense(v, s, Reduced(f), stop)
                 };
             }
             // v ← v − lead · row (the row's leading entry is 1).
@@ -520,7 +617,7 @@ impl Echelon {
             }
             std::mem::swap(&mut v, out);
         }
-        false
+        Outcome::Zero
     }
 
     /// Store `v` (leading entry `lead` at position `p`), scaled to a leading 1; returns
@@ -545,7 +642,8 @@ impl Echelon {
         v: Vec<(u32, u64)>,
         s: &mut Scratch,
         acc_rule: A,
-    ) -> bool {
+        stop: u32,
+    ) -> Outcome {
         for &(q, x) in &v {
             s.acc[q as usize] = x;
             s.touched.insert(q);
@@ -558,7 +656,8 @@ impl Echelon {
                 continue;
             }
             let r = self.pivot[p as usize];
-            if r == u32::MAX {
+            if r == u32::MAX || p >= stop {
+                // The rest of the row, reduced, out of the accumulator.
                 let out = &mut s.merged;
                 out.clear();
                 out.push((p, lead));
@@ -569,10 +668,13 @@ impl Echelon {
                         out.push((q, x));
                     }
                 }
+                if p >= stop {
+                    return Outcome::Deferred(out.clone());
+                }
                 let out = std::mem::take(&mut s.merged);
                 s.inv_lead = self.store(p, lead, &out);
                 s.merged = out;
-                return true;
+                return Outcome::Stored;
             }
             if s.track {
                 s.mult.push((r, lead));
@@ -588,7 +690,7 @@ impl Echelon {
                 acc[c as usize] = acc_rule.sub_mul(a, m, y);
             }
         }
-        false
+        Outcome::Zero
     }
 
     /// Columns without a pivot.
@@ -712,8 +814,8 @@ mod tests {
             let n = m.ncols;
             let mut order: Vec<u32> = (0..n as u32).collect();
             order.reverse();
-            let a = m.echelon_with(f, Some(&order), usize::MAX, false).0;
-            let b = m.echelon_with(f, Some(&order), 8, false).0;
+            let a = m.echelon_with(f, Some(&order), usize::MAX, false, None).0;
+            let b = m.echelon_with(f, Some(&order), 8, false, None).0;
             assert_eq!((&a.start, &a.cols, &a.vals), (&b.start, &b.cols, &b.vals));
             assert_eq!(a.dependent, b.dependent);
             assert!(!a.dependent.is_empty());

@@ -336,8 +336,17 @@ pub fn augmented(net: &ContactNetwork, loops: &[&Loop]) -> IntMatrix {
 /// The column order of the augmented matrix `m` (columns: the contacts): nested dissection of
 /// the contacts by the rows they meet, the contact points giving the cuts.
 pub fn column_order(p: &Packing, net: &ContactNetwork, m: &IntMatrix) -> Vec<u32> {
+    column_order_halves(p, net, m).0
+}
+
+/// [`column_order`] and its top cut ([`crate::exact::Halves`]).
+pub fn column_order_halves(
+    p: &Packing,
+    net: &ContactNetwork,
+    m: &IntMatrix,
+) -> (Vec<u32>, Option<crate::exact::Halves>) {
     let normals = normals(p, net);
-    crate::exact::dissection::nested_dissection_rows(m, &contact_points(p, net, &normals))
+    crate::exact::dissection::nested_dissection_rows_halves(m, &contact_points(p, net, &normals))
 }
 
 /// Points for ordering: contact points (columns of the augmented matrix).

@@ -164,6 +164,18 @@ impl<'a> LoopRows<'a> {
         faces: &'a Faces,
         choice: LoopChoice<'a>,
     ) -> LoopRows<'a> {
+        Self::build_on(p, net, faces, choice, 1)
+    }
+
+    /// [`LoopRows::build`] with the drop relation's elimination on `threads` threads
+    /// ([`relation_on`]; the same rows for any count).
+    pub fn build_on(
+        p: &Packing,
+        net: &ContactNetwork,
+        faces: &'a Faces,
+        choice: LoopChoice<'a>,
+        threads: usize,
+    ) -> LoopRows<'a> {
         let t0 = Instant::now();
         match choice {
             // On a torus the cycle space has one more dimension than the torque system needs
@@ -198,7 +210,7 @@ impl<'a> LoopRows<'a> {
                     nonzero,
                     involved,
                     kernel,
-                } = relation(p, net, &loops);
+                } = relation_on(p, net, &loops, threads);
                 let is_safe = |i: usize| nonzero.as_ref().is_some_and(|nz| nz[i]);
                 let n_outer = outer.iter().filter(|o| **o).count();
                 let pick = force.filter(|&i| i < loops.len()).or_else(|| {
@@ -441,11 +453,19 @@ pub struct Relation {
 /// past √(p/2)), or there are more than [`EXACT_KERNEL_MAX`], the relation is sought as before
 /// by eliminating Mᵀ modulo two primes ([`relation_by_transpose`]).
 pub fn relation(p: &Packing, net: &ContactNetwork, loops: &[&Loop]) -> Relation {
+    relation_on(p, net, loops, 1)
+}
+
+/// [`relation`] with the elimination on `threads` threads: with 2 or more, the two halves of
+/// the column order's top cut side by side
+/// ([`crate::exact::IntMatrix::echelon_tracked_halves`]); the same result for any count.
+pub fn relation_on(p: &Packing, net: &ContactNetwork, loops: &[&Loop], threads: usize) -> Relation {
     let (g, k) = (net.g, net.k());
     let m = augmented(net, loops);
-    let order = super::column_order(p, net, &m);
+    let (order, halves) = super::column_order_halves(p, net, &m);
     let field = Field::new(P61);
-    let (e, mult) = m.echelon_tracked(field, Some(&order));
+    let halves = halves.filter(|_| threads >= 2);
+    let (e, mult) = m.echelon_tracked_halves(field, Some(&order), halves);
     let t = m.transpose(); // a relation y (yᵀ M = 0) is a null vector of Mᵀ
     let (rank, d, nrows) = (e.rank(), e.dependent.len(), m.nrows());
     drop(m);
