@@ -75,8 +75,11 @@ def test_the_gil_is_released_during_a_long_call(root):
     assert len(inside) > 10, (len(inside), t1 - t0)
 
 
+# SIGINT's handler is set explicitly: a process started in the background by a shell without job
+# control inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler.
 INTERRUPT = """
 import os, signal, sys, threading, time, hyperstat
+signal.signal(signal.SIGINT, signal.default_int_handler)
 threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
 t = time.perf_counter()
 try:
