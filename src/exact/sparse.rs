@@ -669,7 +669,7 @@ impl Echelon {
                     }
                 }
                 if p >= stop {
-                    return Outcome::Deferred(out.clone());
+                    return Outcome::Deferred(std::mem::take(out));
                 }
                 let out = std::mem::take(&mut s.merged);
                 s.inv_lead = self.store(p, lead, &out);

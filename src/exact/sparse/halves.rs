@@ -35,16 +35,17 @@ impl Halves {
         if l == 0 || r == 0 || l + r > n {
             return false;
         }
-        input
-            .iter()
-            .take_while(|p| {
-                p.v.len() <= LONG_ROW && p.v.first().is_some_and(|e| (e.0 as usize) < l)
-            })
-            .all(|p| {
-                p.v.iter()
-                    .all(|e| (e.0 as usize) < l || e.0 as usize >= l + r)
-            })
+        input.iter().take_while(|p| starts_before(p, l)).all(|p| {
+            p.v.iter()
+                .all(|e| (e.0 as usize) < l || e.0 as usize >= l + r)
+        })
     }
+}
+
+/// Whether `p` is a row of the halves' phase that starts before position `end`: not long
+/// (long rows are inserted last) and nonempty.
+fn starts_before(p: &Pending, end: usize) -> bool {
+    p.v.len() <= LONG_ROW && p.v.first().is_some_and(|x| (x.0 as usize) < end)
 }
 
 /// Eliminate `input` (sorted as inserted, [`Halves::separates`] checked) into `e`, the halves
@@ -58,9 +59,6 @@ pub(super) fn eliminate(
 ) {
     let (l, r) = (h.left, h.right);
     let stop = (l + r) as u32;
-    let starts_before = |p: &Pending, end: usize| {
-        p.v.len() <= LONG_ROW && p.v.first().is_some_and(|x| (x.0 as usize) < end)
-    };
     let n_left = input.iter().take_while(|p| starts_before(p, l)).count();
     let n_right = input[n_left..]
         .iter()
