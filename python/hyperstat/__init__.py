@@ -192,12 +192,18 @@ def ensemble(
     out: Optional[Union[str, "_os.PathLike[str]"]] = None,
     progress: Any = None,
     mu_roll: Optional[float] = None,
-    walk: str = "local",
+    walk: str = "billiard",
     patch_radius: int = 2,
+    billiard_length: float = 3.0,
+    max_reflections: float = 20.0,
+    billiard_cache_mb: float = 4096.0,
 ) -> dict:
     """``hyperstat ensemble``: uniform samples of every force network the contact network admits.
 
-    ``walk`` is ``"chrr"`` (coordinate hit-and-run with rounding, the default) or ``"local"``
+    ``walk`` is ``"billiard"`` (the default: the sparse billiard walk in the Dikin metric;
+    ``billiard_length``,
+    ``max_reflections`` and ``billiard_cache_mb`` as ``--billiard-length``,
+    ``--max-reflections`` and ``--billiard-cache-mb``), ``"chrr"`` (coordinate hit-and-run with rounding) or ``"local"``
     (hit-and-run along patch self-stresses of ``patch_radius``; experimental: check
     ``summary["rhat_fn_max"]``), as ``--walk`` on the command line.
 
@@ -225,6 +231,9 @@ def ensemble(
         mu_roll=mu_roll,
         walk=walk,
         patch_radius=patch_radius,
+        billiard_length=billiard_length,
+        max_reflections=max_reflections,
+        billiard_cache_mb=billiard_cache_mb,
     )
     d["summary"] = _json.loads(d.pop("summary_json"))
     return d

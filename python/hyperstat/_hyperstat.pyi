@@ -205,6 +205,9 @@ def ensemble(
     out: Optional[_Path] = None,
     progress: Optional[Callable[[str], Any]] = None,
     mu_roll: Optional[float] = None,
-    walk: str = "local",
+    walk: str = "billiard",
     patch_radius: int = 2,
+    billiard_length: float = 3.0,
+    max_reflections: float = 20.0,
+    billiard_cache_mb: float = 4096.0,
 ) -> dict[str, Any]: ...

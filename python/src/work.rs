@@ -565,7 +565,7 @@ pub fn sweep(
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
 #[pyfunction]
-#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="chrr", patch_radius=2))]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="billiard", patch_radius=2, billiard_length=3.0, max_reflections=20.0, billiard_cache_mb=4096.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble<'py>(
     py: Python<'py>,
@@ -584,19 +584,26 @@ pub fn ensemble<'py>(
     mu_roll: Option<f64>,
     walk: &str,
     patch_radius: usize,
+    billiard_length: f64,
+    max_reflections: f64,
+    billiard_cache_mb: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hyperstat::ensemble::{self as ens, EnsembleParams, Walk};
     let mut p = EnsembleParams::new(mu);
     p.walk = match walk {
         "local" => Walk::Local,
         "chrr" => Walk::Chrr,
+        "billiard" => Walk::Billiard,
         other => {
             return Err(InputError::new_err(format!(
-                "walk: `local` or `chrr`, got `{other}`"
+                "walk: `local`, `chrr` or `billiard`, got `{other}`"
             )))
         }
     };
     p.patch_radius = patch_radius;
+    p.billiard.length = billiard_length;
+    p.billiard.max_reflections = max_reflections;
+    p.billiard.cache_mb = billiard_cache_mb;
     p.total_fn = total_fn;
     p.mu_roll = mu_roll;
     p.samples = samples;

@@ -73,7 +73,7 @@ def test_sweep_equals_cli_sweep(cli, tmp_path):
     assert any("stage 1" in l for l in lines)
 
 
-@pytest.mark.parametrize("walk", ["local", "chrr"])
+@pytest.mark.parametrize("walk", ["local", "chrr", "billiard"])
 def test_ensemble_equals_cli_ensemble(cli, root, tmp_path, walk):
     f = root / "fixtures/periodic/torus-500.json"
     common = ["--mu", "0.1", "--samples", "30", "--chains", "2", "--burn", "5", "--seed", "3", "--walk", walk]
@@ -124,9 +124,13 @@ def test_ensemble_with_moments_has_a_moment_per_contact(root):
         hyperstat.ensemble(f, 0.1, mu_roll=-1.0, samples=5, chains=2)
 
 
-def test_ensemble_names_a_bad_walk_or_patch_radius(root):
+def test_ensemble_names_a_bad_walk_or_its_parameters(root):
     f = root / "fixtures/dense-200.json"
     with pytest.raises(hyperstat.InputError, match="walk"):
         hyperstat.ensemble(f, 1.0, samples=4, walk="gibbs")
     with pytest.raises(hyperstat.InputError, match="patch-radius"):
         hyperstat.ensemble(f, 1.0, samples=4, patch_radius=9)
+    with pytest.raises(hyperstat.InputError, match="billiard-length"):
+        hyperstat.ensemble(f, 1.0, samples=4, walk="billiard", billiard_length=0.0)
+    with pytest.raises(hyperstat.InputError, match="billiard-cache-mb"):
+        hyperstat.ensemble(f, 1.0, samples=4, walk="billiard", billiard_cache_mb=float("nan"))

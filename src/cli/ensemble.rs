@@ -11,6 +11,7 @@ use std::process::ExitCode;
 pub enum WalkArg {
     Local,
     Chrr,
+    Billiard,
 }
 
 /// Arguments of `ensemble`.
@@ -36,11 +37,26 @@ pub struct Args {
     /// Number of chains (dispersed starts).
     #[arg(long, default_value_t = 4)]
     pub chains: usize,
-    /// The walk: `chrr` (coordinate hit-and-run with rounding; dense) or `local` (hit-and-run
-    /// along patch self-stresses, Dikin axes and radial moves; sparse, no rounding;
-    /// experimental: its individual forces can fail to mix, see `rhat_fn_max`).
-    #[arg(long, value_enum, default_value_t = WalkArg::Chrr)]
+    /// The walk: `billiard` (the default: the billiard walk in the Dikin metric; sparse, no
+    /// null basis; a sweep is one trajectory), `chrr` (coordinate hit-and-run with rounding;
+    /// a dense null basis, O(n d) a sweep) or `local` (hit-and-run along patch self-stresses,
+    /// Dikin axes and radial moves; sparse, no rounding; experimental: its individual forces
+    /// can fail to mix, see `rhat_fn_max`).
+    #[arg(long, value_enum, default_value_t = WalkArg::Billiard)]
     pub walk: WalkArg,
+    /// The billiard walk's mean trajectory length, in units of √d times the Dikin
+    /// ellipsoid's radius (> 0).
+    #[arg(long, default_value_t = 3.0)]
+    pub billiard_length: f64,
+    /// The billiard walk's reflection cap of one trajectory, in units of d (> 0); a
+    /// trajectory over it is rejected (the chain stays; `acceptance` counts them).
+    #[arg(long, default_value_t = 20.0)]
+    pub max_reflections: f64,
+    /// Memory (MB) the billiard walk may give its projector's n² columns (8 n² bytes; n the
+    /// unknowns, 2k or 3k): within it a reflection costs O(n), beyond it two sparse solves
+    /// (the same samples either way).
+    #[arg(long, default_value_t = 4096.0)]
+    pub billiard_cache_mb: f64,
     /// Patch radius of the local walk: contacts within that many steps (through shared grains)
     /// of a contact (1 to 4).
     #[arg(long, default_value_t = 2)]
@@ -82,7 +98,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     p.walk = match a.walk {
         WalkArg::Local => ensemble::Walk::Local,
         WalkArg::Chrr => ensemble::Walk::Chrr,
+        WalkArg::Billiard => ensemble::Walk::Billiard,
     };
+    p.billiard.length = a.billiard_length;
+    p.billiard.max_reflections = a.max_reflections;
+    p.billiard.cache_mb = a.billiard_cache_mb;
     p.patch_radius = a.patch_radius;
     p.thin = a.thin;
     p.burn = a.burn;

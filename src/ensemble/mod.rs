@@ -18,9 +18,11 @@
 //! Rolling moments (`mu_roll`): 3k unknowns and the rolling cone (see [`polytope`]). Not done:
 //! the log-volume of the set.
 
+pub mod billiard;
 pub mod chrr;
 pub mod diagnostics;
 pub mod local;
+pub mod normal;
 pub mod output;
 pub mod polytope;
 
@@ -50,13 +52,16 @@ pub const OBSERVABLES: [&str; 5] = [
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Walk {
-    /// Coordinate hit-and-run with rounding ([`chrr`]): dense, O(n d) a sweep. The default.
-    #[default]
+    /// Coordinate hit-and-run with rounding ([`chrr`]): dense, O(n d) a sweep.
     Chrr,
     /// Hit-and-run along local patch self-stresses, the Dikin axes and radial moves
     /// ([`local`]): sparse, no rounding. Experimental: on the LAMMPS torus its individual
     /// forces do not mix (`rhat_fn_max` 5.1 after 1000 sweeps) although its observables do.
     Local,
+    /// The billiard walk in the Dikin metric ([`billiard`]): sparse (no null basis), a
+    /// reflection O(n) with the projector's columns cached. The default.
+    #[default]
+    Billiard,
 }
 
 impl Walk {
@@ -64,6 +69,7 @@ impl Walk {
         match self {
             Walk::Chrr => "chrr",
             Walk::Local => "local",
+            Walk::Billiard => "billiard",
         }
     }
 }
@@ -104,6 +110,8 @@ pub struct EnsembleParams {
     /// a contact, a step through a shared grain).
     pub walk: Walk,
     pub patch_radius: usize,
+    /// The `billiard` walk's trajectory length and reflection cap.
+    pub billiard: billiard::BilliardParams,
     pub contacts: ContactParams,
 }
 
@@ -124,6 +132,7 @@ impl EnsembleParams {
             max_newton: 60,
             walk: Walk::default(),
             patch_radius: 2,
+            billiard: billiard::BilliardParams::default(),
             contacts: ContactParams::default(),
         }
     }
@@ -158,6 +167,14 @@ impl EnsembleParams {
         require((1..=4).contains(&self.patch_radius), "patch-radius", || {
             format!("1 to 4 steps, got {}", self.patch_radius)
         })?;
+        crate::error::in_range_open("billiard-length", self.billiard.length, 0.0, 1e6)?;
+        crate::error::in_range_open("max-reflections", self.billiard.max_reflections, 0.0, 1e6)?;
+        let mb = self.billiard.cache_mb;
+        require(
+            mb.is_finite() && (0.0..=1e7).contains(&mb),
+            "billiard-cache-mb",
+            || format!("0 to 10⁷ MB, got {mb}"),
+        )?;
         self.contacts.validate()
     }
 }
@@ -214,6 +231,23 @@ pub struct LocalSummary {
     pub max_residual: f64,
 }
 
+/// The `billiard` walk's frame and trajectories ([`billiard`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct BilliardSummary {
+    /// Mean trajectory length τ (Dikin units) and the reflection cap of one trajectory.
+    pub tau: f64,
+    pub max_reflections: usize,
+    /// Nonzeros of the LDLᵀ factor of B Bᵀ, and equality rows removed as dependent.
+    pub factor_nnz: usize,
+    pub dropped_rows: usize,
+    /// Whether the projector's n² columns were cached (within `params.billiard.cache_mb`).
+    pub cached: bool,
+    /// Trajectories run, rejected (over the cap), and reflections per trajectory on average.
+    pub trajectories: u64,
+    pub rejected: u64,
+    pub reflections_mean: f64,
+}
+
 /// What the ensemble run gave.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -240,6 +274,8 @@ pub struct Summary {
     /// The walk (`chrr` or `local`) and, for `local`, its pool of patch self-stresses.
     pub walk: &'static str,
     pub local: Option<LocalSummary>,
+    /// For `billiard`: its frame and trajectories (a sweep is one trajectory).
+    pub billiard: Option<BilliardSummary>,
     pub chains: usize,
     /// Kept samples per chain.
     pub samples: usize,
@@ -304,6 +340,9 @@ pub struct Checkpoint {
     pub patch_radius: usize,
     #[serde(default)]
     pub local_states: Vec<local::Chain>,
+    /// The chains of the `billiard` walk (absent in checkpoints written before it).
+    #[serde(default)]
+    pub billiard_states: Vec<billiard::Chain>,
 }
 
 impl Checkpoint {
@@ -316,9 +355,15 @@ impl Checkpoint {
         k: usize,
         d: usize,
     ) -> Option<String> {
+        let (a, b, c) = (
+            self.states.len(),
+            self.local_states.len(),
+            self.billiard_states.len(),
+        );
         let n_states = match self.walk {
-            Walk::Chrr => self.states.len() + 10 * self.local_states.len(),
-            Walk::Local => self.local_states.len() + 10 * self.states.len(),
+            Walk::Chrr => a + 10 * (b + c),
+            Walk::Local => b + 10 * (a + c),
+            Walk::Billiard => c + 10 * (a + b),
         };
         let checks: [(&str, bool); 12] = [
             ("grains", self.grains == g),
@@ -335,7 +380,7 @@ impl Checkpoint {
             ("walk", self.walk == params.walk),
             (
                 "patch_radius",
-                params.walk == Walk::Chrr || self.patch_radius == params.patch_radius,
+                params.walk != Walk::Local || self.patch_radius == params.patch_radius,
             ),
             ("thin", self.thin == params.thin),
             ("burn", self.burn == params.burn),
@@ -496,7 +541,13 @@ pub fn sample(
     let net = &pr.network;
     let (g, k) = (net.g, net.k());
     let sys = crate::stability::assemble_at(&pr.packing, net, None);
-    let built = polytope::build(net, &sys, params.mu, params.mu_roll, params.total_fn)?;
+    // The billiard walk needs no dense null basis: its set is built with the sparse factor.
+    let null = if params.walk == Walk::Billiard {
+        polytope::Null::Sparse
+    } else {
+        polytope::Null::Dense
+    };
+    let built = polytope::build_with(net, &sys, params.mu, params.mu_roll, params.total_fn, null)?;
     let unknowns = if params.mu_roll.is_some() { 3 } else { 2 };
     let mut summary = Summary {
         status: String::new(),
@@ -514,6 +565,7 @@ pub fn sample(
         ellipsoid_axes: (0.0, 0.0),
         walk: params.walk.name(),
         local: None,
+        billiard: None,
         chains: params.chains,
         samples: 0,
         sweeps: 0,
@@ -587,6 +639,31 @@ pub fn sample(
             });
             Walker::Local(dirs)
         }
+        Walk::Billiard => {
+            match billiard::Billiard::new(&poly, params.billiard, params.max_newton, params.threads)
+            {
+                Ok(b) => {
+                    summary.newton_steps = b.newton_steps;
+                    summary.ellipsoid_axes = (f64::NAN, f64::NAN);
+                    summary.billiard = Some(BilliardSummary {
+                        tau: b.tau,
+                        max_reflections: b.max_reflections,
+                        factor_nnz: b.frame.normal.factor_nnz,
+                        dropped_rows: b.frame.normal.dropped,
+                        cached: b.cached(),
+                        trajectories: 0,
+                        rejected: 0,
+                        reflections_mean: 0.0,
+                    });
+                    Walker::Billiard(Box::new(b))
+                }
+                Err(e) => {
+                    summary.status = format!("solver-failed (billiard frame: {e:?})");
+                    summary.time_s = t0.elapsed().as_secs_f64();
+                    return Ok((summary, None));
+                }
+            }
+        }
     };
     summary.time_setup_s = t0.elapsed().as_secs_f64();
     progress(&format!(
@@ -604,6 +681,10 @@ pub fn sample(
             (Walker::Local(_), Some(l)) => format!(
                 "local walk: {} patch self-stresses of {:.0} unknowns on average (radius {})",
                 l.directions, l.mean_support, l.patch_radius
+            ),
+            (Walker::Billiard(b), _) => format!(
+                "billiard walk: {} Newton steps, factor {} nonzeros, {} dependent rows, τ {:.1}",
+                b.newton_steps, b.frame.normal.factor_nnz, b.frame.normal.dropped, b.tau
             ),
             _ => format!("coordinate walk: {} Newton steps", summary.newton_steps),
         },
@@ -624,6 +705,9 @@ pub fn sample(
                         Walker::Chrr(r) => AnyChain::Chrr(chrr::Chain::start(r, params.seed, c)),
                         Walker::Local(_) => {
                             AnyChain::Local(local::Chain::start(&poly, params.seed, c))
+                        }
+                        Walker::Billiard(b) => {
+                            AnyChain::Billiard(billiard::Chain::start(b, params.seed, c))
                         }
                     })
                     .collect::<Vec<_>>(),
@@ -663,6 +747,12 @@ pub fn sample(
                                 .restored(&poly)
                                 .ok_or_else(|| bad("local_states".into()))?;
                             states.push(AnyChain::Local(c));
+                        }
+                    }
+                    Walker::Billiard(b) => {
+                        for c in cp.billiard_states {
+                            let c = c.restored(b).ok_or_else(|| bad("billiard_states".into()))?;
+                            states.push(AnyChain::Billiard(c));
                         }
                     }
                 }
@@ -772,7 +862,7 @@ pub fn sample(
                 .iter()
                 .filter_map(|c| match c {
                     AnyChain::Chrr(c) => Some(c.clone()),
-                    AnyChain::Local(_) => None,
+                    _ => None,
                 })
                 .collect(),
             walk: params.walk,
@@ -781,10 +871,18 @@ pub fn sample(
                 .iter()
                 .filter_map(|c| match c {
                     AnyChain::Local(c) => Some(c.clone()),
-                    AnyChain::Chrr(_) => None,
+                    _ => None,
+                })
+                .collect(),
+            billiard_states: chains
+                .iter()
+                .filter_map(|c| match c {
+                    AnyChain::Billiard(c) => Some(c.clone()),
+                    _ => None,
                 })
                 .collect(),
         };
+        summary.billiard_update(&chains);
         on_batch(&summary, &samples, &cp)?;
         if done {
             break;
@@ -867,10 +965,32 @@ pub fn sample(
     Ok((summary, Some(samples)))
 }
 
+impl Summary {
+    /// The billiard walk's counters, from its chains (acceptance: the share of trajectories
+    /// within the reflection cap).
+    fn billiard_update(&mut self, chains: &[AnyChain]) {
+        if let Some(b) = self.billiard.as_mut() {
+            let (mut t, mut r, mut f) = (0u64, 0u64, 0u64);
+            for c in chains {
+                if let AnyChain::Billiard(c) = c {
+                    t += c.trajectories;
+                    r += c.rejected;
+                    f += c.reflections;
+                }
+            }
+            b.trajectories = t;
+            b.rejected = r;
+            b.reflections_mean = f as f64 / t.max(1) as f64;
+            self.acceptance = 1.0 - r as f64 / t.max(1) as f64;
+        }
+    }
+}
+
 /// The prepared walk: the rounding of [`chrr`] or the pool of [`local`].
 enum Walker {
     Chrr(chrr::Rounded),
     Local(local::Directions),
+    Billiard(Box<billiard::Billiard>),
 }
 
 /// A chain of either walk.
@@ -878,6 +998,7 @@ enum Walker {
 enum AnyChain {
     Chrr(chrr::Chain),
     Local(local::Chain),
+    Billiard(billiard::Chain),
 }
 
 impl AnyChain {
@@ -885,6 +1006,7 @@ impl AnyChain {
         match (self, w) {
             (AnyChain::Chrr(c), Walker::Chrr(r)) => c.sweep(r),
             (AnyChain::Local(c), Walker::Local(d)) => c.sweep(p, d),
+            (AnyChain::Billiard(c), Walker::Billiard(b)) => c.sweep(b),
             _ => unreachable!("a chain runs on the walk it was made for"),
         }
     }
@@ -893,6 +1015,7 @@ impl AnyChain {
         match (self, w) {
             (AnyChain::Chrr(c), Walker::Chrr(r)) => c.x(r),
             (AnyChain::Local(c), _) => c.x.clone(),
+            (AnyChain::Billiard(c), Walker::Billiard(b)) => c.x(b),
             _ => unreachable!("a chain runs on the walk it was made for"),
         }
     }

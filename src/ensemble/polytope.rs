@@ -72,8 +72,10 @@ pub struct Polytope {
     /// The interior point x₀ (2k) and its smallest cone slack t.
     pub x0: Vec<f64>,
     pub depth: f64,
-    /// The orthonormal null basis N (2k × d).
+    /// The orthonormal null basis N (2k × d); 2k × 0 when built without it ([`Null::Sparse`]).
     pub basis: Mat<f64>,
+    /// The dimension d = n − rank.
+    pub d: usize,
     /// Whether the LP found the set bounded; the largest Σ f_n (in F₀) when it is.
     pub bounded: bool,
     pub max_total_fn: Option<f64>,
@@ -82,7 +84,7 @@ pub struct Polytope {
 impl Polytope {
     /// The dimension d of the admissible set.
     pub fn dim(&self) -> usize {
-        self.basis.ncols()
+        self.d
     }
 
     /// The cone slacks of x: μ f_n − f_t and μ f_n + f_t per contact (then μ_r f_n − m and
@@ -407,12 +409,37 @@ pub enum Built {
 
 /// Build the admissible set of a network at friction μ (> 0), with the total normal force fixed
 /// to `total_fn` (N) when given. Errors are bad parameters only; the outcomes are [`Built`].
+/// How the equalities' rank and null space are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Null {
+    /// A dense QR of Eᵀ (module docs): the rank and the orthonormal null basis N, which the
+    /// `chrr` and `local` walks use. O(n m²).
+    Dense,
+    /// The sparse normal equations ([`super::normal`]): the rank, and x₀ projected on the
+    /// affine set; no basis (the `billiard` walk needs none). `rank_gap` is then the square
+    /// root of the smallest pivot kept (the analogue of |R_rr|/|R_00|) and √DROP_PIVOT, the
+    /// bound of a removed one (0 when none was removed).
+    Sparse,
+}
+
 pub fn build(
     net: &ContactNetwork,
     sys: &StabilitySystem,
     mu: f64,
     mu_roll: Option<f64>,
     total_fn: Option<f64>,
+) -> Result<Built> {
+    build_with(net, sys, mu, mu_roll, total_fn, Null::Dense)
+}
+
+/// [`build`], with the null-space method.
+pub fn build_with(
+    net: &ContactNetwork,
+    sys: &StabilitySystem,
+    mu: f64,
+    mu_roll: Option<f64>,
+    total_fn: Option<f64>,
+    null: Null,
 ) -> Result<Built> {
     crate::error::in_range_open("mu", mu, 0.0, 1e12)?;
     if let Some(mr) = mu_roll {
@@ -435,7 +462,7 @@ pub fn build(
         _ => scale,
     };
     let (eq, rhs) = equalities(net, sys, total_fn, scale, mu_roll.is_some());
-    Ok(from_parts_with(k, mu, mu_roll, eq, rhs, scale))
+    Ok(assemble(k, mu, mu_roll, eq, rhs, scale, null))
 }
 
 /// The admissible set of given equalities E x = e (triplets over the 2k unknowns f_n, f_t, in
@@ -459,20 +486,148 @@ pub fn from_parts_with(
     rhs: Vec<f64>,
     scale: f64,
 ) -> Built {
+    assemble(k, mu, mu_roll, eq, rhs, scale, Null::Dense)
+}
+
+/// [`from_parts_with`] without the dense basis ([`Null::Sparse`]).
+pub fn from_parts_sparse(
+    k: usize,
+    mu: f64,
+    mu_roll: Option<f64>,
+    eq: Vec<(usize, usize, f64)>,
+    rhs: Vec<f64>,
+    scale: f64,
+) -> Built {
+    assemble(k, mu, mu_roll, eq, rhs, scale, Null::Sparse)
+}
+
+/// A projection of points on the affine set {E x = e}.
+type Projection = Box<dyn Fn(&[f64]) -> Vec<f64>>;
+
+/// The particular part, rank and null space of one method.
+struct Affine {
+    rank: usize,
+    gap: (f64, f64),
+    basis: Mat<f64>,
+    /// The projection of a point on {E x = e}.
+    project: Projection,
+}
+
+fn dense_affine(n: usize, eq: &[(usize, usize, f64)], rhs: &[f64]) -> Affine {
     let m = rhs.len();
-    let n = if mu_roll.is_some() { 3 * k } else { 2 * k };
-    let ineq = cone_rows(k, mu, mu_roll);
-    // Null space: QR of Eᵀ (n × m), blocked and unpivoted when that proves full column rank,
-    // else with column pivoting (module docs).
     let mut et = Mat::<f64>::zeros(n, m);
-    for &(i, j, v) in &eq {
+    for &(i, j, v) in eq {
         et[(j, i)] += v;
     }
     let q = null_space(et);
     let (rank, gap) = (q.rank, q.gap);
     let d = n - rank;
-    let basis = q.basis;
-    // The interior point: variables (x, t); minimise −t + ½ 10⁻⁶ ‖x‖².
+    let basis = q.basis.clone();
+    let pe: Vec<f64> = q.perm.iter().map(|&i| rhs[i]).collect();
+    let project = Box::new(move |x0: &[f64]| -> Vec<f64> {
+        // x = N Nᵀ x₀ + Q₁ u, R₁ᵀ u = Pᵀ e.
+        let r = &q.r;
+        let mut u = vec![0.0; rank];
+        for i in 0..rank {
+            let mut s = pe[i];
+            for (j, uj) in u.iter().enumerate().take(i) {
+                s -= r[(j, i)] * uj;
+            }
+            u[i] = s / r[(i, i)];
+        }
+        let mut proj = vec![0.0; n];
+        for j in 0..d {
+            let c: f64 = (0..n).map(|i| q.basis[(i, j)] * x0[i]).sum();
+            for (i, p) in proj.iter_mut().enumerate() {
+                *p += c * q.basis[(i, j)];
+            }
+        }
+        let q1u = apply_q(
+            q.householder.as_ref(),
+            q.coeff.as_ref(),
+            Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }),
+        );
+        for (i, p) in proj.iter_mut().enumerate() {
+            *p += q1u[(i, 0)];
+        }
+        proj
+    });
+    Affine {
+        rank,
+        gap,
+        basis,
+        project,
+    }
+}
+
+/// None when the sparse factorization fails.
+fn sparse_affine(n: usize, eq: &[(usize, usize, f64)], rhs: &[f64]) -> Option<Affine> {
+    let m = rhs.len();
+    let f = super::normal::NormalFactor::new(m, n, eq.to_vec()).ok()?;
+    let rank = f.rank();
+    let gap = (
+        f.min_pivot.sqrt(),
+        if f.dropped > 0 {
+            super::normal::DROP_PIVOT.sqrt()
+        } else {
+            0.0
+        },
+    );
+    let eq = eq.to_vec();
+    let rhs = rhs.to_vec();
+    let project = Box::new(move |x0: &[f64]| -> Vec<f64> {
+        // x ← x − Bᵀ (B Bᵀ)⁺ D_r (E x − e), twice (iterative refinement).
+        let mut x = x0.to_vec();
+        let mut w = f.work();
+        for _ in 0..2 {
+            let mut r: Vec<f64> = rhs.iter().map(|v| -v).collect();
+            for &(i, j, v) in &eq {
+                r[i] += v * x[j];
+            }
+            for (ri, sc) in r.iter_mut().zip(&f.row_scale) {
+                *ri *= sc;
+            }
+            f.solve(&mut r, &mut w.tmp);
+            f.sub_transpose(&r, &mut x);
+        }
+        x
+    });
+    Some(Affine {
+        rank,
+        gap,
+        basis: Mat::zeros(n, 0),
+        project,
+    })
+}
+
+fn assemble(
+    k: usize,
+    mu: f64,
+    mu_roll: Option<f64>,
+    eq: Vec<(usize, usize, f64)>,
+    rhs: Vec<f64>,
+    scale: f64,
+    null: Null,
+) -> Built {
+    let m = rhs.len();
+    let n = if mu_roll.is_some() { 3 * k } else { 2 * k };
+    let ineq = cone_rows(k, mu, mu_roll);
+    // Null space: QR of Eᵀ (n × m), blocked and unpivoted when that proves full column rank,
+    // else with column pivoting (module docs).
+    let aff = match null {
+        Null::Dense => dense_affine(n, &eq, &rhs),
+        Null::Sparse => match sparse_affine(n, &eq, &rhs) {
+            Some(a) => a,
+            None => {
+                return Built::SolverFailed {
+                    stage: "sparse factor of the equalities",
+                    status: "failed".into(),
+                }
+            }
+        },
+    };
+    let (rank, gap) = (aff.rank, aff.gap);
+    let d = n - rank;
     let nv = n + 1;
     let mut a: Vec<(usize, usize, f64)> = eq.clone();
     let mut b = rhs.clone();
@@ -497,35 +652,7 @@ pub fn from_parts_with(
             status: format!("{status:?}"),
         };
     }
-    let mut x0: Vec<f64> = sol[..n].to_vec();
-    // Put x₀ on the affine set to rounding: u = Q₁ᵀ x with R₁ᵀ u = Pᵀ e.
-    let pe: Vec<f64> = q.perm.iter().map(|&i| rhs[i]).collect();
-    let r = &q.r;
-    let mut u = vec![0.0; rank];
-    for i in 0..rank {
-        let mut s = pe[i];
-        for (j, uj) in u.iter().enumerate().take(i) {
-            s -= r[(j, i)] * uj;
-        }
-        u[i] = s / r[(i, i)];
-    }
-    // x₀ ← Q₁ u + N Nᵀ x₀.
-    let mut proj = vec![0.0; n];
-    for j in 0..d {
-        let c: f64 = (0..n).map(|i| basis[(i, j)] * x0[i]).sum();
-        for (i, p) in proj.iter_mut().enumerate() {
-            *p += c * basis[(i, j)];
-        }
-    }
-    let q1u = apply_q(
-        q.householder.as_ref(),
-        q.coeff.as_ref(),
-        Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }),
-    );
-    for (i, p) in proj.iter_mut().enumerate() {
-        *p += q1u[(i, 0)];
-    }
-    x0 = proj;
+    let x0 = (aff.project)(&sol[..n]);
     let mut poly = Polytope {
         k,
         n,
@@ -540,7 +667,8 @@ pub fn from_parts_with(
         rank_gap: gap,
         x0,
         depth: 0.0,
-        basis,
+        basis: aff.basis,
+        d,
         bounded: false,
         max_total_fn: None,
     };

@@ -17,11 +17,18 @@ fn tmp(tag: &str) -> std::path::PathBuf {
 
 /// The torus: dimension 2k − 3g + 1 (two dependent force rows, one pressure row), bounded; the
 /// files and keys of the issue; every kept sample in the cone (read back from forces.csv) and
-/// the summary's checks passed; the same bits with one thread or two.
+/// the summary's checks passed; the same bits with one thread or two. For the coordinate walk
+/// (dense null basis) and the billiard walk (sparse factor).
 #[test]
 fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
+    for walk in ["chrr", "billiard"] {
+        torus_ensemble(walk);
+    }
+}
+
+fn torus_ensemble(walk: &str) {
     let f = "fixtures/periodic/torus-500.json";
-    let (d1, d2) = (tmp("t1"), tmp("t2"));
+    let (d1, d2) = (tmp(&format!("t1-{walk}")), tmp(&format!("t2-{walk}")));
     let common = [
         "--mu",
         "0.1",
@@ -33,6 +40,8 @@ fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
         "5",
         "--seed",
         "3",
+        "--walk",
+        walk,
     ];
     let mut a: Vec<&str> = vec![f];
     a.extend_from_slice(&common);
@@ -62,7 +71,14 @@ fn torus_ensemble_is_bounded_checked_and_the_same_for_any_thread_count() {
     assert_eq!(s["chains"], 2);
     assert_eq!(s["samples"], 30);
     assert_eq!(s["samples_checked"], true);
-    assert_eq!(s["walk"], "chrr");
+    assert_eq!(s["walk"], walk);
+    if walk == "billiard" {
+        let b = &s["billiard"];
+        assert_eq!(b["cached"], true);
+        assert_eq!(b["trajectories"].as_i64().unwrap(), 2 * 35);
+        assert!(b["reflections_mean"].as_f64().unwrap() > 1.0);
+        assert_eq!(s["acceptance"].as_f64().unwrap(), 1.0);
+    }
     assert!(s["rhat_fn_max"].as_f64().unwrap() >= 1.0 - 1e-9);
     assert!(s["rhat_fn_contact"].as_i64().unwrap() < k);
     for key in [
@@ -266,7 +282,7 @@ fn ensemble_with_moments_adds_k_dimensions_and_keeps_both_cones() {
 #[test]
 fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
     let f = root().join("fixtures/dense-200.json").display().to_string();
-    for walk in ["local", "chrr"] {
+    for walk in ["local", "chrr", "billiard"] {
         let (da, db) = (tmp(&format!("ra-{walk}")), tmp(&format!("rb-{walk}")));
         let (oa, ob) = (da.display().to_string(), db.display().to_string());
         let base = [
@@ -318,18 +334,23 @@ fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("field `walk`"), "{walk}: {err}");
-        if walk == "local" {
+        let moved = match walk {
+            "local" => Some(("local_states", "x")),
+            "billiard" => Some(("billiard_states", "z")),
+            _ => None,
+        };
+        if let Some((field, coord)) = moved {
             // A chain moved off the set in the checkpoint: refused, naming the field.
             let cp = db.join("checkpoint.json");
             let mut v: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(&cp).unwrap()).unwrap();
-            let x0 = v["local_states"][0]["x"][0].as_f64().unwrap();
-            v["local_states"][0]["x"][0] = serde_json::json!(x0 + 1e3);
+            let x0 = v[field][0][coord][0].as_f64().unwrap();
+            v[field][0][coord][0] = serde_json::json!(x0 + 1e3);
             std::fs::write(&cp, serde_json::to_string(&v).unwrap()).unwrap();
             let out = run(&[&base[..], &["--samples", "40", "--out", &ob, "--resume"]].concat());
             assert_eq!(out.status.code(), Some(2));
             let err = String::from_utf8_lossy(&out.stderr);
-            assert!(err.contains("field `local_states`"), "{err}");
+            assert!(err.contains(&format!("field `{field}`")), "{err}");
         }
         let _ = std::fs::remove_dir_all(&da);
         let _ = std::fs::remove_dir_all(&db);

@@ -1,0 +1,990 @@
+//! The billiard walk in the Dikin metric, sparse: no null basis, no dense matrix.
+//!
+//! **Coordinates.** At an interior point x_c the log barrier −Σ log sᵢ(x) has the Hessian
+//! H = Σ gᵢ gᵢᵀ / sᵢ² (gᵢ the cone rows). Every cone row touches one contact's unknowns
+//! (f_n, f_t, and m with moments), so H is block-diagonal with a 2 × 2 (3 × 3) block per
+//! contact; with H_c = L_c L_cᵀ (Cholesky) and T = L⁻ᵀ (block-diagonal), x = x_c + T z makes
+//! the Dikin ellipsoid {(x − x_c)ᵀ H (x − x_c) ≤ 1} the unit ball of z, restricted to the
+//! subspace V = {z : B z = 0}, B = E T (E the equality rows). It is the rounding of
+//! [`super::chrr`] (which forms the d × d matrix Nᵀ H N of a dense null basis N) without
+//! forming anything dense: B has E's pattern, and the projection onto V is
+//! P v = v − Bᵀ (B Bᵀ)⁻¹ B v, with B's rows scaled to unit length (the projection does not
+//! change) and B Bᵀ (the grains' adjacency, 3 × 3 blocks; dense global rows last) factored
+//! once by clarabel's QDLDL (sparse LDLᵀ, AMD ordering). A row whose pivot falls below
+//! [`super::normal::DROP_PIVOT`] (unit diagonal) depends on earlier rows (a torus' force balances sum to
+//! zero): its pivot is replaced by 10³⁰, which removes it; the count of removed rows gives the
+//! rank, which must equal the QR's rank of [`super::polytope`] (else the walk refuses).
+//!
+//! **Centre.** Newton steps on the barrier φ within the affine set, each in the frame of the
+//! current point (there the Hessian is the identity): Δz = −P Tᵀ∇φ, δ = |Δz|, x ← x + t T Δz
+//! with t halved from 1 until the point is inside and φ falls by at least t δ²/4 (Armijo);
+//! stop when δ < 10⁻³ or after `max_newton` steps. One sparse factorization a step.
+//!
+//! **The walk** (B. T. Polyak and E. N. Gryazina, "Billiard walk — a new sampling algorithm
+//! for control and optimization", IFAC Proc. 47, 6123 (2014)): from z, a direction v uniform
+//! on the unit sphere of V (a projected Gaussian) and a length ℓ = τ·Exp(1); z moves along v,
+//! and at each facet it reaches, v is reflected in that facet's normal within V
+//! (v ← v − 2 (v·p) p/(p·p), p = P aᵢ, aᵢ the facet's row in z: 2 or 3 entries), until the
+//! length is spent. A trajectory that needs more than `max_reflections` reflections is
+//! rejected (the chain stays). The billiard map preserves the uniform measure and is
+//! reversible (run back from the end with −v it retraces the path; its length density is
+//! the same), so the uniform law on the set is stationary.
+//!
+//! **Cost.** The normal of a facet of contact c is Σ_q a_q P e_(q k + c), a combination of
+//! the projector's bs columns of that contact. Within `cache_mb` (8 n² bytes: 340 MB at 1681
+//! grains) every column is computed once (n sparse solves, on the run's threads) and a
+//! reflection costs O(n): the normal, z, v, every facet's slack and rate, and the next facet
+//! reached, in vectorized passes over planes of k (facet e of contact c at e k + c). Beyond
+//! it, every reflection solves for its bs columns (O(bs (nnz L + nnz B))): the same
+//! arithmetic, so the same samples. A trajectory's start costs one projection (O(nnz L)).
+//! The trajectory length τ = `length` √d: in the rounded frame the set's width is O(1) and
+//! a coordinate's speed along a random unit direction O(1/√d).
+
+use super::normal::{NormalFactor, Work};
+use super::polytope::Polytope;
+use crate::rng::Rng;
+
+/// Largest |B z| / max(1, |z|∞) of a chain read back from a checkpoint (the walk keeps it
+/// near 10⁻¹⁵).
+pub const RESTORE_TOL: f64 = 1e-9;
+
+/// Parameters of the billiard walk.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BilliardParams {
+    /// Mean trajectory length, in units of the Dikin ellipsoid's radius times √d.
+    pub length: f64,
+    /// Reflections allowed in one trajectory, times d; beyond, the trajectory is rejected.
+    pub max_reflections: f64,
+    /// Memory (MB) the projector's columns may take (n² values): within it they are computed
+    /// once (n sparse solves) and a reflection costs O(n); beyond, every reflection solves.
+    pub cache_mb: f64,
+}
+
+impl Default for BilliardParams {
+    fn default() -> Self {
+        BilliardParams {
+            length: 3.0,
+            max_reflections: 20.0,
+            cache_mb: 4096.0,
+        }
+    }
+}
+
+/// Why the walk could not be set up.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrameError {
+    /// The sparse factorization's rank differs from the QR's.
+    Rank { sparse: usize, qr: usize },
+    /// The factorization failed (QDLDL's message).
+    Factor(String),
+    /// The point is not inside the cone.
+    NotInterior,
+}
+
+/// The Dikin frame at a point: x = centre + T z, and the projection onto V.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    k: usize,
+    /// Unknowns per contact: 2, or 3 with moments.
+    bs: usize,
+    /// T's block of each contact, row-major 3 × 3 (upper-left bs × bs used).
+    t: Vec<[f64; 9]>,
+    /// The facets in z: contact, coefficients on the contact's z (block positions), slack at
+    /// the centre.
+    facet_contact: Vec<usize>,
+    facet: Vec<[f64; 3]>,
+    pub s0: Vec<f64>,
+    /// The same facets as F = 2 (4 with moments) planes of k, facet e of contact c at
+    /// e k + c (the layout the walk's passes stream through): their coefficient q at
+    /// (e bs + q) k + c, their slacks at the centre, and their coefficients by facet.
+    per_contact: usize,
+    pa: Vec<f64>,
+    ps0: Vec<f64>,
+    ah: Vec<[f64; 3]>,
+    pub centre: Vec<f64>,
+    /// B = E T and the factor of B Bᵀ.
+    pub normal: NormalFactor,
+}
+
+impl Frame {
+    /// The frame at the interior point `x` of `poly`.
+    pub fn at(poly: &Polytope, x: &[f64]) -> Result<Frame, FrameError> {
+        let k = poly.k;
+        let n = poly.n;
+        let bs = n / k.max(1);
+        let s = poly.slacks(x);
+        if !s.iter().all(|v| *v > 0.0 && v.is_finite()) {
+            return Err(FrameError::NotInterior);
+        }
+        // H per contact.
+        let mut h = vec![[0.0f64; 9]; k];
+        let mut facet_contact = Vec::with_capacity(poly.ineq.len());
+        for (row, &si) in poly.ineq.iter().zip(&s) {
+            let c = row[0].0 % k;
+            facet_contact.push(c);
+            let mut g = [0.0f64; 3];
+            for &(j, v) in row {
+                g[j / k] += v;
+            }
+            for a in 0..bs {
+                for b in 0..bs {
+                    h[c][a * 3 + b] += g[a] * g[b] / (si * si);
+                }
+            }
+        }
+        // T = L⁻ᵀ, H = L Lᵀ.
+        let mut t = vec![[0.0f64; 9]; k];
+        for c in 0..k {
+            let hc = &h[c];
+            let mut l = [0.0f64; 9];
+            for i in 0..bs {
+                for j in 0..=i {
+                    let mut v = hc[i * 3 + j];
+                    for q in 0..j {
+                        v -= l[i * 3 + q] * l[j * 3 + q];
+                    }
+                    if i == j {
+                        if v <= 0.0 || !v.is_finite() {
+                            return Err(FrameError::NotInterior);
+                        }
+                        l[i * 3 + i] = v.sqrt();
+                    } else {
+                        l[i * 3 + j] = v / l[j * 3 + j];
+                    }
+                }
+            }
+            // Inverse of L (lower), then T = (L⁻¹)ᵀ.
+            let mut li = [0.0f64; 9];
+            for col in 0..bs {
+                for i in col..bs {
+                    let mut v = if i == col { 1.0 } else { 0.0 };
+                    for q in col..i {
+                        v -= l[i * 3 + q] * li[q * 3 + col];
+                    }
+                    li[i * 3 + col] = v / l[i * 3 + i];
+                }
+            }
+            for i in 0..bs {
+                for j in 0..bs {
+                    t[c][i * 3 + j] = li[j * 3 + i];
+                }
+            }
+        }
+        let facet: Vec<[f64; 3]> = poly
+            .ineq
+            .iter()
+            .zip(&facet_contact)
+            .map(|(row, &c)| {
+                let mut a = [0.0f64; 3];
+                for &(j, v) in row {
+                    let p = j / k;
+                    for (q, aq) in a.iter_mut().enumerate().take(bs) {
+                        *aq += v * t[c][p * 3 + q];
+                    }
+                }
+                a
+            })
+            .collect();
+        // B = E T.
+        let mut trip: Vec<(usize, usize, f64)> = Vec::with_capacity(poly.eq.len() * bs);
+        for &(r, j, v) in &poly.eq {
+            let (p, c) = (j / k, j % k);
+            for q in 0..bs {
+                let w = v * t[c][p * 3 + q];
+                if w != 0.0 {
+                    trip.push((r, q * k + c, w));
+                }
+            }
+        }
+        let normal = NormalFactor::new(poly.eq_rows, n, trip).map_err(FrameError::Factor)?;
+        if normal.rank() != poly.rank {
+            return Err(FrameError::Rank {
+                sparse: normal.rank(),
+                qr: poly.rank,
+            });
+        }
+        let per_contact = poly.ineq.len() / k.max(1);
+        let mut order: Vec<usize> = (0..poly.ineq.len()).collect();
+        // Facet e of contact c (the e-th of its rows in `ineq`) at e k + c.
+        order.sort_by_key(|&i| (facet_contact[i], i));
+        let mut plane = vec![0usize; poly.ineq.len()];
+        for (pos, &i) in order.iter().enumerate() {
+            let (c, e) = (pos / per_contact, pos % per_contact);
+            plane[e * k + c] = i;
+        }
+        let ah: Vec<[f64; 3]> = plane.iter().map(|&i| facet[i]).collect();
+        let ps0: Vec<f64> = plane.iter().map(|&i| s[i]).collect();
+        let mut pa = vec![0.0; per_contact * bs * k];
+        for e in 0..per_contact {
+            for c in 0..k {
+                for q in 0..bs {
+                    pa[(e * bs + q) * k + c] = ah[e * k + c][q];
+                }
+            }
+        }
+        Ok(Frame {
+            k,
+            bs,
+            t,
+            facet_contact,
+            facet,
+            per_contact,
+            pa,
+            ps0,
+            ah,
+            s0: s,
+            centre: x.to_vec(),
+            normal,
+        })
+    }
+
+    pub fn n(&self) -> usize {
+        self.bs * self.k
+    }
+
+    pub fn work(&self) -> Work {
+        self.normal.work()
+    }
+
+    /// v ← P v (onto V).
+    pub fn project(&self, v: &mut [f64], w: &mut Work) {
+        self.normal.project(v, w);
+    }
+
+    /// w.p ← P e_j, the projector's column j.
+    fn column(&self, j: usize, w: &mut Work) {
+        self.normal.project_sparse(std::iter::once((j, 1.0)), w);
+    }
+
+    /// The rate of every facet's slack along v: aᵢ · v.
+    fn rates(&self, v: &[f64], out: &mut [f64]) {
+        for ((o, a), &c) in out.iter_mut().zip(&self.facet).zip(&self.facet_contact) {
+            let mut s = 0.0;
+            for (q, aq) in a.iter().enumerate().take(self.bs) {
+                s += aq * v[q * self.k + c];
+            }
+            *o = s;
+        }
+    }
+
+    /// The slacks at z.
+    pub fn slacks(&self, z: &[f64], out: &mut [f64]) {
+        self.rates(z, out);
+        for (o, s) in out.iter_mut().zip(&self.s0) {
+            *o += s;
+        }
+    }
+
+    /// x = centre + T z.
+    pub fn x(&self, z: &[f64]) -> Vec<f64> {
+        let mut x = self.centre.clone();
+        let k = self.k;
+        for c in 0..k {
+            for p in 0..self.bs {
+                let mut s = 0.0;
+                for q in 0..self.bs {
+                    s += self.t[c][p * 3 + q] * z[q * k + c];
+                }
+                x[p * k + c] += s;
+            }
+        }
+        x
+    }
+
+    /// Tᵀ g.
+    fn t_transpose(&self, g: &[f64]) -> Vec<f64> {
+        let k = self.k;
+        let mut out = vec![0.0; self.n()];
+        for c in 0..k {
+            for q in 0..self.bs {
+                let mut s = 0.0;
+                for p in 0..self.bs {
+                    s += self.t[c][p * 3 + q] * g[p * k + c];
+                }
+                out[q * k + c] = s;
+            }
+        }
+        out
+    }
+}
+
+/// The analytic centre (module docs): the frame there and the Newton steps taken.
+pub fn centre(poly: &Polytope, max_newton: usize) -> Result<(Frame, usize), FrameError> {
+    let mut x = poly.x0.clone();
+    let mut steps = 0;
+    loop {
+        let f = Frame::at(poly, &x)?;
+        if steps >= max_newton {
+            return Ok((f, steps));
+        }
+        // ∇φ = −Σ gᵢ / sᵢ.
+        let mut g = vec![0.0; poly.n];
+        for (row, s) in poly.ineq.iter().zip(&f.s0) {
+            for &(j, v) in row {
+                g[j] -= v / s;
+            }
+        }
+        let mut dz = f.t_transpose(&g);
+        dz.iter_mut().for_each(|v| *v = -*v);
+        let mut w = f.work();
+        f.project(&mut dz, &mut w);
+        let delta = dz.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !delta.is_finite() || delta < 1e-3 {
+            return Ok((f, steps));
+        }
+        // Backtracking (Armijo) on φ along the Newton step, from the full step; the
+        // directional derivative is −δ².
+        let phi = |s: &[f64]| -> f64 { -s.iter().map(|v| v.ln()).sum::<f64>() };
+        let phi0 = phi(&f.s0);
+        let mut t = 1.0;
+        let next = loop {
+            let step: Vec<f64> = dz.iter().map(|v| v * t).collect();
+            let xn = f.x(&step);
+            let sn = poly.slacks(&xn);
+            if sn.iter().all(|s| *s > 0.0) && phi(&sn) <= phi0 - 0.25 * t * delta * delta {
+                break Some(xn);
+            }
+            t *= 0.5;
+            if t < 1e-12 {
+                break None;
+            }
+        };
+        match next {
+            Some(xn) => x = xn,
+            None => return Ok((f, steps)),
+        }
+        steps += 1;
+    }
+}
+
+/// The prepared walk: the frame at the centre and the walk's constants.
+#[derive(Clone, Debug)]
+pub struct Billiard {
+    pub frame: Frame,
+    pub dim: usize,
+    pub newton_steps: usize,
+    /// Mean trajectory length τ (z units) and the reflection cap.
+    pub tau: f64,
+    pub max_reflections: usize,
+    /// The projector's columns P e_j, contact by contact (the bs columns of contact c at
+    /// (c bs + q) n), when they fit the cache.
+    columns: Option<Vec<f64>>,
+}
+
+impl Billiard {
+    /// The walk at the analytic centre of `poly`; the projector's columns computed on
+    /// `threads` threads when they fit `params.cache_mb` (the same bits for any count).
+    pub fn new(
+        poly: &Polytope,
+        params: BilliardParams,
+        max_newton: usize,
+        threads: usize,
+    ) -> Result<Billiard, FrameError> {
+        let (frame, newton_steps) = centre(poly, max_newton)?;
+        let dim = poly.n - poly.rank;
+        let n = frame.n();
+        let fits = (n as f64) * (n as f64) * 8.0 <= params.cache_mb * 1e6;
+        let columns = fits.then(|| {
+            let (k, bs) = (frame.k, frame.bs);
+            let mut cols = vec![0.0f64; n * n];
+            let per = k.div_ceil(threads.max(1)).max(1);
+            std::thread::scope(|sc| {
+                for (chunk, block) in cols.chunks_mut(per * bs * n).enumerate() {
+                    let f = &frame;
+                    sc.spawn(move || {
+                        let mut w = f.work();
+                        for (i, col) in block.chunks_mut(n).enumerate() {
+                            let (c, q) = (chunk * per + i / bs, i % bs);
+                            f.column(q * k + c, &mut w);
+                            col.copy_from_slice(&w.p);
+                        }
+                    });
+                }
+            });
+            cols
+        });
+        Ok(Billiard {
+            frame,
+            dim,
+            newton_steps,
+            tau: params.length * (dim.max(1) as f64).sqrt(),
+            max_reflections: (params.max_reflections * dim.max(1) as f64).ceil() as usize,
+            columns,
+        })
+    }
+
+    /// Whether the projector's columns are cached.
+    pub fn cached(&self) -> bool {
+        self.columns.is_some()
+    }
+
+    /// The bs projector columns P e_(q k + c) of contact c, one after the other: from the
+    /// cache, or solved into `buf` (the same arithmetic, so the same bits).
+    fn columns_of<'a>(&'a self, c: usize, w: &mut Work, buf: &'a mut Vec<f64>) -> &'a [f64] {
+        let f = &self.frame;
+        let (n, k, bs) = (f.n(), f.k, f.bs);
+        match &self.columns {
+            Some(cols) => &cols[c * bs * n..(c + 1) * bs * n],
+            None => {
+                buf.resize(bs * n, 0.0);
+                for q in 0..bs {
+                    f.column(q * k + c, w);
+                    buf[q * n..(q + 1) * n].copy_from_slice(&w.p);
+                }
+                buf
+            }
+        }
+    }
+}
+
+/// The state a trajectory moves: z, v, and the slacks and rates of the facets contact by
+/// contact.
+struct Motion<'a> {
+    z: &'a mut [f64],
+    v: &'a mut [f64],
+    s: &'a mut [f64],
+    r: &'a mut [f64],
+    /// Scratch: the facets' times, the reflection normal p.
+    times: &'a mut [f64],
+    p: &'a mut [f64],
+}
+
+/// The first facet reached: (time, facet) over the planes' slacks (≥ 0) and rates: the
+/// times s/(−r) of the facets with r < 0 (others ∞) into `times` (a vectorized pass: the
+/// division is done for every facet and selected), their minimum in four lanes, then the
+/// first facet with that time.
+fn first_reached(s: &[f64], r: &[f64], times: &mut [f64]) -> (f64, usize) {
+    for ((t, &si), &ri) in times.iter_mut().zip(s).zip(r) {
+        let q = si / -ri;
+        *t = if ri < 0.0 { q } else { f64::INFINITY };
+    }
+    let mut lanes = [f64::INFINITY; 4];
+    let chunks = times.chunks_exact(4);
+    let tail = chunks.remainder();
+    for ch in chunks {
+        for l in 0..4 {
+            lanes[l] = if ch[l] < lanes[l] { ch[l] } else { lanes[l] };
+        }
+    }
+    let best = lanes
+        .iter()
+        .chain(tail)
+        .fold(f64::INFINITY, |m, &t| if t < m { t } else { m });
+    if !best.is_finite() {
+        return (best, usize::MAX);
+    }
+    let hit = times
+        .iter()
+        .position(|&t| t == best)
+        .expect("the minimum is one of them");
+    (best, hit)
+}
+
+/// Slacks and rates from z and v, and the first facet reached along v: (time, facet).
+fn fresh<const BS: usize, const F: usize>(f: &Frame, m: &mut Motion) -> (f64, usize) {
+    let k = f.k;
+    for e in 0..F {
+        let (s, r) = (&mut m.s[e * k..(e + 1) * k], &mut m.r[e * k..(e + 1) * k]);
+        s.copy_from_slice(&f.ps0[e * k..(e + 1) * k]);
+        r.fill(0.0);
+        for q in 0..BS {
+            let a = &f.pa[(e * BS + q) * k..(e * BS + q + 1) * k];
+            let (zq, vq) = (&m.z[q * k..(q + 1) * k], &m.v[q * k..(q + 1) * k]);
+            for c in 0..k {
+                s[c] += a[c] * zq[c];
+                r[c] += a[c] * vq[c];
+            }
+        }
+        for v in s.iter_mut() {
+            *v = v.max(0.0);
+        }
+    }
+    first_reached(m.s, m.r, m.times)
+}
+
+/// One reflection: z and the slacks move by t along v (the facet `hit` reached: its slack
+/// set to 0), then v and the rates are reflected in p = Σ_q a_q P e_(q k + c) (`cols`: the
+/// hit contact's bs columns; coef = 2 (v·p)/(p·p)), plane by plane (vectorized); returns the
+/// next facet reached: (time, facet).
+fn reflect<const BS: usize, const F: usize>(
+    f: &Frame,
+    m: &mut Motion,
+    cols: &[f64],
+    ah: &[f64; 3],
+    coef: f64,
+    t: f64,
+    hit: usize,
+) -> (f64, usize) {
+    let (k, n) = (f.k, f.n());
+    // p on each plane q2 of z: Σ_q ah_q cols[q][q2 k + c]; kept in a scratch of n.
+    let p = &mut *m.p;
+    p.fill(0.0);
+    for q in 0..BS {
+        let col = &cols[q * n..(q + 1) * n];
+        for (pj, cj) in p.iter_mut().zip(col) {
+            *pj += ah[q] * cj;
+        }
+    }
+    for ((zj, vj), pj) in m.z.iter_mut().zip(m.v.iter_mut()).zip(p.iter()) {
+        *zj += t * *vj;
+        *vj -= coef * pj;
+    }
+    for e in 0..F {
+        let (s, r) = (&mut m.s[e * k..(e + 1) * k], &mut m.r[e * k..(e + 1) * k]);
+        for (si, ri) in s.iter_mut().zip(r.iter()) {
+            *si = (*si + t * ri).max(0.0);
+        }
+        for q in 0..BS {
+            let a = &f.pa[(e * BS + q) * k..(e * BS + q + 1) * k];
+            let pq = &p[q * k..(q + 1) * k];
+            for c in 0..k {
+                r[c] -= coef * (a[c] * pq[c]);
+            }
+        }
+    }
+    m.s[hit] = 0.0;
+    first_reached(m.s, m.r, m.times)
+}
+
+/// One chain: its point z and random stream; counters.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Chain {
+    pub z: Vec<f64>,
+    rng: Rng,
+    /// Trajectories, rejected trajectories, reflections.
+    pub trajectories: u64,
+    pub rejected: u64,
+    pub reflections: u64,
+    #[serde(skip)]
+    work: Option<Work>,
+}
+
+fn normal(rng: &mut Rng) -> f64 {
+    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl Chain {
+    /// A unit direction uniform on the sphere of V.
+    fn direction(&mut self, b: &Billiard, w: &mut Work) -> Vec<f64> {
+        let n = b.frame.n();
+        loop {
+            let mut v: Vec<f64> = (0..n).map(|_| normal(&mut self.rng)).collect();
+            b.frame.project(&mut v, w);
+            let len = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if len > 0.0 && len.is_finite() {
+                v.iter_mut().for_each(|x| *x /= len);
+                return v;
+            }
+        }
+    }
+
+    /// A chain started from a dispersed point: from the centre along a random direction, a
+    /// uniform fraction (up to 0.9) of the way to the boundary.
+    pub fn start(b: &Billiard, seed: u64, chain: u64) -> Chain {
+        let rng = Rng::new(
+            seed ^ chain
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(chain)
+                ^ 0xB111_A4D0,
+        );
+        let mut c = Chain {
+            z: vec![0.0; b.frame.n()],
+            rng,
+            trajectories: 0,
+            rejected: 0,
+            reflections: 0,
+            work: None,
+        };
+        let mut w = b.frame.work();
+        let v = c.direction(b, &mut w);
+        let mut r = vec![0.0; b.frame.s0.len()];
+        b.frame.rates(&v, &mut r);
+        let hi = b
+            .frame
+            .s0
+            .iter()
+            .zip(&r)
+            .filter(|(_, d)| **d < 0.0)
+            .map(|(s, d)| s / -d)
+            .fold(f64::INFINITY, f64::min);
+        let t = if hi.is_finite() {
+            0.9 * c.rng.uniform() * hi
+        } else {
+            0.0
+        };
+        c.z = v.iter().map(|x| x * t).collect();
+        c.work = Some(w);
+        c
+    }
+
+    /// A chain read back from a checkpoint; `None` when it does not fit the frame or is not
+    /// inside the set.
+    pub fn restored(mut self, b: &Billiard) -> Option<Chain> {
+        if self.z.len() != b.frame.n() || !self.z.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let mut s = vec![0.0; b.frame.s0.len()];
+        b.frame.slacks(&self.z, &mut s);
+        if !s.iter().all(|v| *v >= 0.0) {
+            return None;
+        }
+        // On the affine set: B z = 0 (B's rows are unit vectors) to the walk's rounding.
+        let mut bz = vec![0.0; b.frame.normal.rows()];
+        b.frame.normal.apply(&self.z, &mut bz);
+        let zn = self.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        if bz.iter().any(|v| v.abs() > RESTORE_TOL * zn) {
+            return None;
+        }
+        self.work = Some(b.frame.work());
+        Some(self)
+    }
+
+    /// One trajectory (module docs). Returns 1 when it was rejected, else 0.
+    pub fn sweep(&mut self, b: &Billiard) -> usize {
+        match (b.frame.bs, b.frame.per_contact) {
+            (2, 2) => self.trajectory::<2, 2>(b),
+            (3, 4) => self.trajectory::<3, 4>(b),
+            other => unreachable!("a contact has 2 unknowns and 2 facets, or 3 and 4: {other:?}"),
+        }
+    }
+
+    fn trajectory<const BS: usize, const F: usize>(&mut self, b: &Billiard) -> usize {
+        let f = &b.frame;
+        let mut w = self.work.take().unwrap_or_else(|| f.work());
+        let mut v = self.direction(b, &mut w);
+        let mut left = -b.tau * self.rng.uniform().max(1e-300).ln();
+        let nf = f.ps0.len();
+        let (mut s, mut r, mut times) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
+        let mut p = vec![0.0; f.n()];
+        let mut z = self.z.clone();
+        let mut buf = Vec::new();
+        let mut m = Motion {
+            z: &mut z,
+            v: &mut v,
+            s: &mut s,
+            r: &mut r,
+            times: &mut times,
+            p: &mut p,
+        };
+        let (mut t, mut hit) = fresh::<BS, F>(f, &mut m);
+        let mut count = 0usize;
+        let accepted = loop {
+            if t >= left {
+                for (zj, vj) in m.z.iter_mut().zip(m.v.iter()) {
+                    *zj += left * vj;
+                }
+                break true;
+            }
+            if count >= b.max_reflections || hit == usize::MAX {
+                break false;
+            }
+            // The normal p = P a_hit at its own contact gives p·p = a_hit·p.
+            let c = hit % f.k;
+            let ah = f.ah[hit];
+            let cols = b.columns_of(c, &mut w, &mut buf);
+            let n = f.n();
+            let mut pp = 0.0;
+            for q2 in 0..BS {
+                let mut acc = 0.0;
+                for q in 0..BS {
+                    acc += ah[q] * cols[q * n + q2 * f.k + c];
+                }
+                pp += ah[q2] * acc;
+            }
+            if pp.is_nan() || pp <= 0.0 {
+                break false;
+            }
+            let coef = 2.0 * m.r[hit] / pp;
+            left -= t;
+            (t, hit) = reflect::<BS, F>(f, &mut m, cols, &ah, coef, t, hit);
+            count += 1;
+        };
+        self.trajectories += 1;
+        self.reflections += count as u64;
+        self.work = Some(w);
+        if accepted {
+            self.z = z;
+        } else {
+            self.rejected += 1;
+        }
+        usize::from(!accepted)
+    }
+
+    /// The network of the current point (in F₀ units).
+    pub fn x(&self, b: &Billiard) -> Vec<f64> {
+        b.frame.x(&self.z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::polytope::{from_parts_sparse, from_parts_with, Built, Null};
+    use super::*;
+
+    fn ready(b: Built) -> Polytope {
+        match b {
+            Built::Ready(p) => *p,
+            _ => panic!("not built"),
+        }
+    }
+
+    fn draws(p: &Polytope, chains: u64, n: usize, thin: usize, seed: u64) -> Vec<Vec<f64>> {
+        let b = Billiard::new(p, BilliardParams::default(), 20, 1).expect("a frame");
+        let mut out = Vec::new();
+        for c in 0..chains {
+            let mut ch = Chain::start(&b, seed, c);
+            for _ in 0..20 {
+                ch.sweep(&b);
+            }
+            for _ in 0..n {
+                for _ in 0..thin {
+                    assert_eq!(ch.sweep(&b), 0, "a trajectory over the cap");
+                }
+                out.push(ch.x(&b));
+            }
+        }
+        out
+    }
+
+    fn chi2(cells: &[usize], expect: &[f64]) -> f64 {
+        let n = cells.iter().sum::<usize>() as f64;
+        cells
+            .iter()
+            .zip(expect)
+            .map(|(&o, p)| (o as f64 - p * n).powi(2) / (p * n))
+            .sum()
+    }
+
+    /// The triangle of the coordinate walk's test: two contacts, f_n1 + f_n2 = 2, f_t2 = 0,
+    /// μ = 0.3, vertices (f_n1, f_t1) = (0, 0), (2, ±0.6). The cells {f_n1 ≤ 1, > 1} ×
+    /// {f_t1 > 0, ≤ 0} hold 1/8, 1/8, 3/8, 3/8 (χ², 3 degrees of freedom, 16.27 at a
+    /// false-alarm rate of 10⁻³; fixed seed); every draw on the affine set and in the cone.
+    #[test]
+    fn billiard_walk_samples_a_triangle_uniformly() {
+        let eq = vec![(0, 0, 1.0), (0, 1, 1.0), (1, 3, 1.0)];
+        let p = ready(from_parts_sparse(2, 0.3, None, eq, vec![2.0, 0.0], 1.0));
+        let x = draws(&p, 4, 1500, 1, 5);
+        let mut cells = [0usize; 4];
+        for v in &x {
+            assert!(p.residual(v) < 1e-13 && v[3].abs() < 1e-13, "{v:?}");
+            assert!(v[2].abs() <= 0.3 * v[0] + 1e-12 && v[0] <= 2.0 + 1e-12);
+            cells[usize::from(v[0] > 1.0) * 2 + usize::from(v[2] <= 0.0)] += 1;
+        }
+        let c = chi2(&cells, &[0.125, 0.125, 0.375, 0.375]);
+        assert!(c < 16.27, "χ² = {c}, {cells:?}");
+    }
+
+    /// The same triangle with its first equality row written twice (once scaled by 3): the
+    /// factor removes one row as dependent, the rank is the QR's, and the draws pass the same
+    /// test.
+    #[test]
+    fn a_dependent_row_is_removed_and_the_walk_is_unchanged() {
+        let eq = vec![
+            (0, 0, 1.0),
+            (0, 1, 1.0),
+            (1, 3, 1.0),
+            (2, 0, 3.0),
+            (2, 1, 3.0),
+        ];
+        let rhs = vec![2.0, 0.0, 6.0];
+        let p = ready(from_parts_sparse(
+            2,
+            0.3,
+            None,
+            eq.clone(),
+            rhs.clone(),
+            1.0,
+        ));
+        let dense = ready(from_parts_with(2, 0.3, None, eq, rhs, 1.0));
+        assert_eq!((p.rank, dense.rank, p.dim()), (2, 2, 2));
+        let b = Billiard::new(&p, BilliardParams::default(), 20, 1).unwrap();
+        assert_eq!(b.frame.normal.dropped, 1);
+        let x = draws(&p, 4, 1500, 1, 7);
+        let mut cells = [0usize; 4];
+        for v in &x {
+            assert!(p.residual(v) < 1e-13, "{v:?}");
+            cells[usize::from(v[0] > 1.0) * 2 + usize::from(v[2] <= 0.0)] += 1;
+        }
+        let c = chi2(&cells, &[0.125, 0.125, 0.375, 0.375]);
+        assert!(c < 16.27, "χ² = {c}, {cells:?}");
+    }
+
+    /// The rolling rectangle: f_n = 1, μ = 0.5, μ_r = 0.2 — f_t ∈ [−0.5, 0.5] × m ∈
+    /// [−0.2, 0.2]; the 2 × 2 cells at f_t = 0.25, m = 0.1 hold 9/16, 3/16, 3/16, 1/16 (χ², 16.27
+    /// at 10⁻³), and var m = μ_r²/3 (within 10 %).
+    #[test]
+    fn billiard_walk_samples_a_rolling_rectangle_uniformly() {
+        let p = ready(from_parts_sparse(
+            1,
+            0.5,
+            Some(0.2),
+            vec![(0, 0, 1.0)],
+            vec![1.0],
+            1.0,
+        ));
+        let x = draws(&p, 4, 2000, 1, 17);
+        let mut h = [0usize; 4];
+        for v in &x {
+            assert!(v[1].abs() <= 0.5 * v[0] + 1e-12 && v[2].abs() <= 0.2 * v[0] + 1e-12);
+            h[usize::from(v[1] > 0.25) * 2 + usize::from(v[2] > 0.1)] += 1;
+        }
+        let c = chi2(&h, &[9.0 / 16.0, 3.0 / 16.0, 3.0 / 16.0, 1.0 / 16.0]);
+        assert!(c < 16.27, "χ² = {c}, {h:?}");
+        let n = x.len() as f64;
+        let mean = x.iter().map(|v| v[2]).sum::<f64>() / n;
+        let var = x.iter().map(|v| (v[2] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        assert!((var - 0.04 / 3.0).abs() < 0.1 * 0.04 / 3.0, "{var}");
+    }
+
+    /// A 12-dimensional cube: 12 contacts with f_n = 1, |f_t| ≤ 0.5. The largest |f_t|/μ has
+    /// P(max ≤ a) = a¹²: cells at 0.9 and 0.95 (χ², 2 degrees of freedom, 13.82 at 10⁻³).
+    #[test]
+    fn billiard_walk_samples_a_cube_uniformly() {
+        let k = 12;
+        let eq: Vec<(usize, usize, f64)> = (0..k).map(|c| (c, c, 1.0)).collect();
+        let p = ready(from_parts_sparse(k, 0.5, None, eq, vec![1.0; k], 1.0));
+        let x = draws(&p, 4, 1500, 1, 23);
+        let mut cells = [0usize; 3];
+        for v in &x {
+            let m = (0..k).map(|c| v[k + c].abs() / 0.5).fold(0.0f64, f64::max);
+            assert!(m <= 1.0 + 1e-12);
+            cells[usize::from(m > 0.9) + usize::from(m > 0.95)] += 1;
+        }
+        let (a, b) = (0.9f64.powi(12), 0.95f64.powi(12));
+        let c = chi2(&cells, &[a, b - a, 1.0 - b]);
+        assert!(c < 13.82, "χ² = {c}, {cells:?}");
+    }
+
+    /// A 39-dimensional simplex: 40 contacts with f_t = 0 and Σ f_n = 1 (a dense row). min f_n
+    /// has P(min > t) = (1 − 40t)³⁹: cells at t = 0.25/1600 and 1/1600 (χ², 13.82 at 10⁻³).
+    #[test]
+    fn billiard_walk_samples_a_simplex_uniformly() {
+        let k = 40;
+        let mut eq: Vec<(usize, usize, f64)> = (0..k).map(|c| (c, k + c, 1.0)).collect();
+        eq.extend((0..k).map(|c| (k, c, 1.0)));
+        let mut rhs = vec![0.0; k];
+        rhs.push(1.0);
+        let p = ready(from_parts_sparse(k, 0.5, None, eq, rhs, 1.0));
+        let x = draws(&p, 4, 1500, 1, 29);
+        let (t1, t2) = (0.25 / 1600.0, 1.0 / 1600.0);
+        let mut cells = [0usize; 3];
+        for v in &x {
+            assert!(p.residual(v) < 1e-12);
+            let m = v[..k].iter().fold(f64::INFINITY, |a, b| a.min(*b));
+            cells[usize::from(m > t1) + usize::from(m > t2)] += 1;
+        }
+        let cdf = |t: f64| 1.0 - (1.0 - 40.0 * t).powi(39);
+        let c = chi2(&cells, &[cdf(t1), cdf(t2) - cdf(t1), 1.0 - cdf(t2)]);
+        assert!(c < 13.82, "χ² = {c}, {cells:?}");
+    }
+
+    /// On the LAMMPS torus (its pressure row dense; `stability` has left its dependent force
+    /// rows out) and on the 200-grain box with a fixed total force (a dense row): the sparse
+    /// rank is the QR's, every projected direction is a
+    /// self-stress of the whole system (T P v: E residual ≤ 10⁻¹² of |E| |v|), and P is a
+    /// projection (P P v = P v).
+    #[test]
+    fn projected_directions_are_self_stresses_of_the_whole_system() {
+        let load = |name: &str| {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+            let (packing, _) =
+                crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+            super::super::prepare(packing, &Default::default()).unwrap()
+        };
+        let build = |pr: &super::super::Prepared, mu: f64, total: Option<f64>| {
+            let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
+            let with = |null| {
+                ready(
+                    super::super::polytope::build_with(&pr.network, &sys, mu, None, total, null)
+                        .unwrap(),
+                )
+            };
+            let (sparse, dense) = (with(Null::Sparse), with(Null::Dense));
+            assert_eq!(sparse.rank, dense.rank);
+            sparse
+        };
+        let torus = load("fixtures/periodic/torus-500.json");
+        let boxed = load("fixtures/dense-200.json");
+        let free = build(&boxed, 1.0, None);
+        let fixed = free.max_total_fn.unwrap() * free.scale * 0.7;
+        for p in [build(&torus, 0.5, None), build(&boxed, 1.0, Some(fixed))] {
+            let b = Billiard::new(&p, BilliardParams::default(), 20, 1).unwrap();
+            assert_eq!(b.frame.normal.dropped, 0);
+            let mut rng = Rng::new(3);
+            let mut w = b.frame.work();
+            let mut norm = vec![0.0f64; p.eq_rows];
+            for &(i, _, v) in &p.eq {
+                norm[i] += v.abs();
+            }
+            for _ in 0..5 {
+                let mut v: Vec<f64> = (0..p.n).map(|_| normal(&mut rng)).collect();
+                b.frame.project(&mut v, &mut w);
+                let mut again = v.clone();
+                b.frame.project(&mut again, &mut w);
+                let vn = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                for (a, c) in again.iter().zip(&v) {
+                    assert!((a - c).abs() <= 1e-12 * vn);
+                }
+                let zero = vec![0.0; p.n];
+                let x: Vec<f64> = b
+                    .frame
+                    .x(&v)
+                    .iter()
+                    .zip(b.frame.x(&zero))
+                    .map(|(a, c)| a - c)
+                    .collect();
+                let xn = x.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+                let mut r = vec![0.0; p.eq_rows];
+                for &(i, j, val) in &p.eq {
+                    r[i] += val * x[j];
+                }
+                for (i, ri) in r.iter().enumerate() {
+                    assert!(ri.abs() <= 1e-12 * norm[i] * xn, "row {i}: {ri}");
+                }
+            }
+        }
+    }
+
+    /// With the projector's columns cached and without (every reflection solving), the
+    /// torus' chains give the same bits, and so do 1 and 2 threads for the cache.
+    #[test]
+    fn the_cache_gives_the_same_bits_as_the_solves() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/periodic/torus-500.json");
+        let (packing, _) =
+            crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+        let pr = super::super::prepare(packing, &Default::default()).unwrap();
+        let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
+        let p = ready(
+            super::super::polytope::build_with(&pr.network, &sys, 0.5, None, None, Null::Sparse)
+                .unwrap(),
+        );
+        let run = |cache_mb: f64, threads: usize| {
+            let params = BilliardParams {
+                cache_mb,
+                ..BilliardParams::default()
+            };
+            let b = Billiard::new(&p, params, 20, threads).unwrap();
+            assert_eq!(b.cached(), cache_mb > 0.0);
+            let mut ch = Chain::start(&b, 4, 0);
+            for _ in 0..3 {
+                ch.sweep(&b);
+            }
+            assert!(ch.reflections > 10);
+            ch.x(&b)
+        };
+        let solved = run(0.0, 1);
+        assert_eq!(run(4096.0, 1), solved);
+        assert_eq!(run(4096.0, 2), solved);
+    }
+
+    /// The same seed gives the same draws; another seed others.
+    #[test]
+    fn the_same_seed_gives_the_same_billiard_draws() {
+        let eq = vec![(0, 0, 1.0), (0, 1, 1.0), (1, 3, 1.0)];
+        let p = ready(from_parts_sparse(2, 0.3, None, eq, vec![2.0, 0.0], 1.0));
+        assert_eq!(draws(&p, 2, 50, 1, 9), draws(&p, 2, 50, 1, 9));
+        assert_ne!(draws(&p, 2, 50, 1, 9), draws(&p, 2, 50, 1, 10));
+    }
+}
