@@ -44,8 +44,8 @@ use super::normal::{NormalFactor, Work};
 use super::polytope::Polytope;
 use crate::rng::Rng;
 
-/// Largest |B z| / max(1, |z|∞) of a chain read back from a checkpoint (the walk keeps it
-/// near 10⁻¹⁵).
+/// Largest |B z| / max(1, |z|∞), and largest negative slack over max(1, |z|∞), of a chain
+/// read back from a checkpoint (the walk keeps both near 10⁻¹⁵).
 pub const RESTORE_TOL: f64 = 1e-9;
 
 /// Parameters of the billiard walk.
@@ -626,13 +626,13 @@ impl Chain {
         }
         let mut s = vec![0.0; b.frame.s0.len()];
         b.frame.slacks(&self.z, &mut s);
-        if !s.iter().all(|v| *v >= 0.0) {
+        let zn = self.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        if !s.iter().all(|v| *v >= -RESTORE_TOL * zn) {
             return None;
         }
         // On the affine set: B z = 0 (B's rows are unit vectors) to the walk's rounding.
         let mut bz = vec![0.0; b.frame.normal.rows()];
         b.frame.normal.apply(&self.z, &mut bz);
-        let zn = self.z.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         if bz.iter().any(|v| v.abs() > RESTORE_TOL * zn) {
             return None;
         }
@@ -702,12 +702,15 @@ impl Chain {
         };
         self.trajectories += 1;
         self.reflections += count as u64;
-        self.work = Some(w);
         if accepted {
+            // Back onto V: the reflections' rounding would otherwise accumulate in z over
+            // trajectories (one projection, O(nnz L); the identity on V).
+            f.project(&mut z, &mut w);
             self.z = z;
         } else {
             self.rejected += 1;
         }
+        self.work = Some(w);
         usize::from(!accepted)
     }
 

@@ -2,10 +2,11 @@
 //! network admits at friction μ.
 //!
 //! The admissible set {A₁f_n + A₂f_t = w, (A₃/r) f_t = 0, |f_t| ≤ μ f_n} is a convex polytope
-//! of dimension 2k − rank of the equalities ([`polytope`]); it is sampled by coordinate
-//! hit-and-run with rounding ([`chrr`], the default; or the experimental [`local`] walk, whose
-//! individual forces can fail to mix: `rhat_fn_max` says) in several chains from dispersed
-//! starts, run in
+//! of dimension 2k − rank of the equalities ([`polytope`]); it is sampled by the billiard walk
+//! in the Dikin metric ([`billiard`], the default: sparse, no null basis), by coordinate
+//! hit-and-run with rounding ([`chrr`]: a dense null basis) or by the experimental [`local`]
+//! walk (whose individual forces can fail to mix: `rhat_fn_max` says) in several chains from
+//! dispersed starts, run in
 //! batches until every observable reaches the target effective sample size or the sample cap
 //! ([`diagnostics`]: split-R̂, ESS). The observables per kept sample: the mean |α| of odd
 //! loops, the mean |α| and |β| of even loops (the face loops, the free surface left out), the
