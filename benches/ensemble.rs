@@ -1,7 +1,8 @@
 //! The force-network ensemble (`cargo bench --bench ensemble`): the setup (null basis, interior
 //! point, boundedness, rounding) and sweeps of coordinate hit-and-run per second, on the box
 //! fixture of 200 grains (d = 186 at μ = 1) and the LAMMPS torus of 500 (d = 308 at μ = 0.1).
-//! The local walk's sweeps too. Divan reports sweeps per second for one chain; the README turns
+//! The local walk's sweeps too, and the billiard walk's setup (sparse set, centre, the
+//! projector's cached columns) and trajectories. Divan reports sweeps per second for one chain; the README turns
 //! them, with the measured autocorrelation times, into effective samples per minute.
 
 #[global_allocator]
@@ -9,7 +10,7 @@ static ALLOC: hyperstat::alloc::HugePages = hyperstat::alloc::HugePages;
 
 use divan::counter::ItemsCount;
 use divan::Bencher;
-use hyperstat::ensemble::{chrr, local, polytope, prepare};
+use hyperstat::ensemble::{billiard, chrr, local, polytope, prepare};
 use hyperstat::scene::{self, Format, ReadOptions};
 
 fn main() {
@@ -73,6 +74,59 @@ fn local_sweeps(bencher: Bencher, case: (&str, f64)) {
     bencher.counter(ItemsCount::new(20usize)).bench_local(|| {
         for _ in 0..20 {
             c.sweep(&p, &dirs);
+        }
+    });
+}
+
+fn sparse(case: (&str, f64)) -> polytope::Polytope {
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    match polytope::build_with(
+        &pr.network,
+        &sys,
+        case.1,
+        None,
+        None,
+        polytope::Null::Sparse,
+    )
+    .unwrap()
+    {
+        polytope::Built::Ready(p) => *p,
+        _ => panic!("not sampleable"),
+    }
+}
+
+/// The billiard walk's setup: the sparse set (interior point, boundedness), the Newton steps
+/// to the centre, the projector's columns.
+#[divan::bench(sample_count = 3, sample_size = 1, args = CASES)]
+fn billiard_setup(bencher: Bencher, case: (&str, f64)) {
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    bencher.bench_local(|| {
+        let polytope::Built::Ready(p) = polytope::build_with(
+            &pr.network,
+            &sys,
+            case.1,
+            None,
+            None,
+            polytope::Null::Sparse,
+        )
+        .unwrap() else {
+            panic!("not sampleable")
+        };
+        billiard::Billiard::new(&p, billiard::BilliardParams::default(), 60, 1).unwrap()
+    });
+}
+
+/// 20 trajectories of one chain of the billiard walk (the default length, 3 √d).
+#[divan::bench(sample_count = 5, sample_size = 1, args = CASES)]
+fn billiard_trajectories(bencher: Bencher, case: (&str, f64)) {
+    let p = sparse(case);
+    let b = billiard::Billiard::new(&p, billiard::BilliardParams::default(), 60, 1).unwrap();
+    let mut c = billiard::Chain::start(&b, 1, 0);
+    bencher.counter(ItemsCount::new(20usize)).bench_local(|| {
+        for _ in 0..20 {
+            c.sweep(&b);
         }
     });
 }
