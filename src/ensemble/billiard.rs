@@ -55,7 +55,8 @@ pub struct BilliardParams {
     pub length: f64,
     /// Reflections allowed in one trajectory, times d; beyond, the trajectory is rejected.
     pub max_reflections: f64,
-    /// Memory (MB) the projector's columns may take (n² values): within it they are computed
+    /// Memory (MB) the projector's columns may take (n² values; never more than half the
+    /// machine's physical memory, whatever this says): within it they are computed
     /// once (n sparse solves) and a reflection costs O(n); beyond, every reflection solves.
     pub cache_mb: f64,
 }
@@ -383,7 +384,10 @@ impl Billiard {
         let (frame, newton_steps) = centre(poly, max_newton)?;
         let dim = poly.n - poly.rank;
         let n = frame.n();
-        let fits = (n as f64) * (n as f64) * 8.0 <= params.cache_mb * 1e6;
+        let bytes = (n as f64) * (n as f64) * 8.0;
+        // Within the budget, and within half the machine's memory whatever the budget (a
+        // budget larger than the machine would only move the failure to the allocation).
+        let fits = bytes <= params.cache_mb * 1e6 && bytes <= 0.5 * physical_memory();
         let columns = fits.then(|| {
             let (k, bs) = (frame.k, frame.bs);
             let mut cols = vec![0.0f64; n * n];
@@ -544,6 +548,23 @@ fn reflect<const BS: usize, const F: usize>(
     }
     m.s[hit] = 0.0;
     first_reached(m.s, m.r, m.times)
+}
+
+/// The machine's physical memory in bytes (`sysconf`; ∞ when unknown, so the budget alone
+/// decides).
+fn physical_memory() -> f64 {
+    // SAFETY: sysconf reads two constants; it has no memory effects.
+    let (pages, size) = unsafe {
+        (
+            libc::sysconf(libc::_SC_PHYS_PAGES),
+            libc::sysconf(libc::_SC_PAGESIZE),
+        )
+    };
+    if pages > 0 && size > 0 {
+        pages as f64 * size as f64
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// One chain: its point z and random stream; counters.
