@@ -78,19 +78,13 @@ fn local_sweeps(bencher: Bencher, case: (&str, f64)) {
     });
 }
 
-fn sparse(case: (&str, f64)) -> polytope::Polytope {
-    let pr = load(case.0);
-    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
-    match polytope::build_with(
-        &pr.network,
-        &sys,
-        case.1,
-        None,
-        None,
-        polytope::Null::Sparse,
-    )
-    .unwrap()
-    {
+/// The set without the dense basis (the billiard walk's).
+fn sparse(
+    pr: &hyperstat::ensemble::Prepared,
+    sys: &hyperstat::stability::StabilitySystem,
+    mu: f64,
+) -> polytope::Polytope {
+    match polytope::build_with(&pr.network, sys, mu, None, None, polytope::Null::Sparse).unwrap() {
         polytope::Built::Ready(p) => *p,
         _ => panic!("not sampleable"),
     }
@@ -103,17 +97,7 @@ fn billiard_setup(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);
     let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
     bencher.bench_local(|| {
-        let polytope::Built::Ready(p) = polytope::build_with(
-            &pr.network,
-            &sys,
-            case.1,
-            None,
-            None,
-            polytope::Null::Sparse,
-        )
-        .unwrap() else {
-            panic!("not sampleable")
-        };
+        let p = sparse(&pr, &sys, case.1);
         billiard::Billiard::new(&p, billiard::BilliardParams::default(), 60, 1).unwrap()
     });
 }
@@ -121,7 +105,9 @@ fn billiard_setup(bencher: Bencher, case: (&str, f64)) {
 /// 20 trajectories of one chain of the billiard walk (the default length, 3 √d).
 #[divan::bench(sample_count = 5, sample_size = 1, args = CASES)]
 fn billiard_trajectories(bencher: Bencher, case: (&str, f64)) {
-    let p = sparse(case);
+    let pr = load(case.0);
+    let sys = hyperstat::stability::assemble_at(&pr.packing, &pr.network, None);
+    let p = sparse(&pr, &sys, case.1);
     let b = billiard::Billiard::new(&p, billiard::BilliardParams::default(), 60, 1).unwrap();
     let mut c = billiard::Chain::start(&b, 1, 0);
     bencher.counter(ItemsCount::new(20usize)).bench_local(|| {

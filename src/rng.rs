@@ -50,6 +50,12 @@ impl Rng {
         lo + (hi - lo) * self.uniform()
     }
 
+    /// A standard normal draw (Box–Muller, the cosine branch; two uniforms a draw).
+    pub fn normal(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform().max(1e-300), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
     /// Uniform integer in 0..n (n > 0), by rejection (no modulo bias).
     pub fn below(&mut self, n: u64) -> u64 {
         assert!(n > 0);

@@ -580,17 +580,12 @@ pub struct Chain {
     work: Option<Work>,
 }
 
-fn normal(rng: &mut Rng) -> f64 {
-    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 impl Chain {
     /// A unit direction uniform on the sphere of V.
     fn direction(&mut self, b: &Billiard, w: &mut Work) -> Vec<f64> {
         let n = b.frame.n();
         loop {
-            let mut v: Vec<f64> = (0..n).map(|_| normal(&mut self.rng)).collect();
+            let mut v: Vec<f64> = (0..n).map(|_| self.rng.normal()).collect();
             b.frame.project(&mut v, w);
             let len = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if len > 0.0 && len.is_finite() {
@@ -603,12 +598,7 @@ impl Chain {
     /// A chain started from a dispersed point: from the centre along a random direction, a
     /// uniform fraction (up to 0.9) of the way to the boundary.
     pub fn start(b: &Billiard, seed: u64, chain: u64) -> Chain {
-        let rng = Rng::new(
-            seed ^ chain
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                .wrapping_add(chain)
-                ^ 0xB111_A4D0,
-        );
+        let rng = Rng::new(super::chain_seed(seed, chain, 0xB111_A4D0));
         let mut c = Chain {
             z: vec![0.0; b.frame.n()],
             rng,
@@ -910,22 +900,10 @@ mod tests {
     /// projection (P P v = P v).
     #[test]
     fn projected_directions_are_self_stresses_of_the_whole_system() {
-        let load = |name: &str| {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
-            let (packing, _) =
-                crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
-            super::super::prepare(packing, &Default::default()).unwrap()
-        };
+        use super::super::testing::{fixture as load, fixture_set};
         let build = |pr: &super::super::Prepared, mu: f64, total: Option<f64>| {
-            let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
-            let with = |null| {
-                ready(
-                    super::super::polytope::build_with(&pr.network, &sys, mu, None, total, null)
-                        .unwrap(),
-                )
-            };
-            let (sparse, dense) = (with(Null::Sparse), with(Null::Dense));
-            assert_eq!(sparse.rank, dense.rank);
+            let sparse = fixture_set(pr, mu, total, Null::Sparse);
+            assert_eq!(sparse.rank, fixture_set(pr, mu, total, Null::Dense).rank);
             sparse
         };
         let torus = load("fixtures/periodic/torus-500.json");
@@ -942,7 +920,7 @@ mod tests {
                 norm[i] += v.abs();
             }
             for _ in 0..5 {
-                let mut v: Vec<f64> = (0..p.n).map(|_| normal(&mut rng)).collect();
+                let mut v: Vec<f64> = (0..p.n).map(|_| rng.normal()).collect();
                 b.frame.project(&mut v, &mut w);
                 let mut again = v.clone();
                 b.frame.project(&mut again, &mut w);
@@ -974,16 +952,9 @@ mod tests {
     /// torus' chains give the same bits, and so do 1 and 2 threads for the cache.
     #[test]
     fn the_cache_gives_the_same_bits_as_the_solves() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/periodic/torus-500.json");
-        let (packing, _) =
-            crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
-        let pr = super::super::prepare(packing, &Default::default()).unwrap();
-        let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
-        let p = ready(
-            super::super::polytope::build_with(&pr.network, &sys, 0.5, None, None, Null::Sparse)
-                .unwrap(),
-        );
+        use super::super::testing::{fixture, fixture_set};
+        let pr = fixture("fixtures/periodic/torus-500.json");
+        let p = fixture_set(&pr, 0.5, None, Null::Sparse);
         let run = |cache_mb: f64, threads: usize| {
             let params = BilliardParams {
                 cache_mb,

@@ -156,18 +156,8 @@ impl Chain {
     /// uniform fraction (up to 0.9) of the way to the boundary.
     pub fn start(r: &Rounded, seed: u64, chain: u64) -> Chain {
         let d = r.m.ncols();
-        let mut rng = Rng::new(
-            seed ^ chain
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                .wrapping_add(chain),
-        );
-        let dir: Vec<f64> = (0..d)
-            .map(|_| {
-                // Box–Muller.
-                let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
-                (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-            })
-            .collect();
+        let mut rng = Rng::new(super::chain_seed(seed, chain, 0));
+        let dir: Vec<f64> = (0..d).map(|_| rng.normal()).collect();
         let mut ds = vec![0.0; r.s0.len()];
         for (j, v) in dir.iter().enumerate() {
             for (i, x) in ds.iter_mut().enumerate() {

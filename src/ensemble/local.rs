@@ -369,12 +369,6 @@ pub struct Chain {
     order: Vec<u32>,
 }
 
-fn gaussian(rng: &mut Rng) -> f64 {
-    // Box–Muller.
-    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 /// The chord {t : s + t a ≥ 0 on every listed row}: (lo, hi).
 #[inline(always)]
 fn chord(rows: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
@@ -393,12 +387,8 @@ impl Chain {
     /// A chain started from a dispersed point: from x₀ along a random direction of the null
     /// space, a uniform fraction (up to 0.9) of the way to the boundary.
     pub fn start(p: &Polytope, seed: u64, chain: u64) -> Chain {
-        let rng = Rng::new(
-            seed ^ chain
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                .wrapping_add(chain)
-                ^ 0x4C4F_4341_4C00_0000, // "LOCAL": other streams than the coordinate walk's
-        );
+        // "LOCAL": other streams than the coordinate walk's.
+        let rng = Rng::new(super::chain_seed(seed, chain, 0x4C4F_4341_4C00_0000));
         let mut c = Chain {
             x: p.x0.clone(),
             rng,
@@ -439,7 +429,7 @@ impl Chain {
     /// A uniformly random unit direction N g / |g| of the null space and its slack derivatives.
     fn random_direction(&mut self, p: &Polytope) -> (Vec<f64>, Vec<f64>) {
         let d = p.dim();
-        let g: Vec<f64> = (0..d).map(|_| gaussian(&mut self.rng)).collect();
+        let g: Vec<f64> = (0..d).map(|_| self.rng.normal()).collect();
         let norm = g
             .iter()
             .map(|v| v * v)
@@ -663,18 +653,9 @@ mod tests {
     /// vectors must be made to satisfy). The pool is not empty and no direction was rejected.
     #[test]
     fn pool_directions_are_self_stresses_of_the_whole_system() {
-        let load = |name: &str| {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
-            let (packing, _) =
-                crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
-            super::super::prepare(packing, &Default::default()).unwrap()
-        };
+        use super::super::testing::{fixture as load, fixture_set};
         let build = |pr: &super::super::Prepared, mu: f64, total: Option<f64>| {
-            let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
-            match super::super::polytope::build(&pr.network, &sys, mu, None, total).unwrap() {
-                Built::Ready(p) => *p,
-                _ => panic!("not built"),
-            }
+            fixture_set(pr, mu, total, super::super::polytope::Null::Dense)
         };
         let torus = load("fixtures/periodic/torus-500.json");
         let boxed = load("fixtures/dense-200.json");

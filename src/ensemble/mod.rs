@@ -35,6 +35,41 @@ use crate::stability::moments::alpha_beta;
 use diagnostics::Convergence;
 use serde::Serialize;
 
+/// The seed of chain `chain`'s random stream: the run's seed mixed with the chain, then with
+/// the walk's `salt` (each walk its own streams).
+pub(crate) fn chain_seed(seed: u64, chain: u64, salt: u64) -> u64 {
+    seed ^ chain
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(chain)
+        ^ salt
+}
+
+/// Fixtures for the walks' tests: a packing of `fixtures/` prepared, its set built.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::{polytope, Prepared};
+
+    pub fn fixture(name: &str) -> Prepared {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        let (packing, _) =
+            crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+        super::prepare(packing, &Default::default()).unwrap()
+    }
+
+    pub fn fixture_set(
+        pr: &Prepared,
+        mu: f64,
+        total: Option<f64>,
+        null: polytope::Null,
+    ) -> polytope::Polytope {
+        let sys = crate::stability::assemble_at(&pr.packing, &pr.network, None);
+        match polytope::build_with(&pr.network, &sys, mu, None, total, null).unwrap() {
+            polytope::Built::Ready(p) => *p,
+            _ => panic!("not built"),
+        }
+    }
+}
+
 /// Largest relative equality residual of a kept sample.
 pub const EQ_TOL: f64 = 1e-10;
 /// Largest cone violation of a kept sample, as a fraction of its largest normal force.

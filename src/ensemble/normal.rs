@@ -242,7 +242,7 @@ impl NormalFactor {
     }
 
     /// w.p ← P a for a sparse a, given as (column, value) pairs.
-    pub fn project_sparse(&self, a: impl Iterator<Item = (usize, f64)> + Clone, w: &mut Work) {
+    pub fn project_sparse(&self, a: impl Iterator<Item = (usize, f64)>, w: &mut Work) {
         w.p.fill(0.0);
         w.rhs.fill(0.0);
         for (j, v) in a {

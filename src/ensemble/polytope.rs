@@ -501,8 +501,9 @@ pub fn from_parts_sparse(
     assemble(k, mu, mu_roll, eq, rhs, scale, Null::Sparse)
 }
 
-/// A projection of points on the affine set {E x = e}.
-type Projection = Box<dyn Fn(&[f64]) -> Vec<f64>>;
+/// A projection of points on the affine set {E x = e} (given the null basis, which the dense
+/// method's projection reads and the sparse one ignores).
+type Projection = Box<dyn Fn(&[f64], &Mat<f64>) -> Vec<f64>>;
 
 /// The particular part, rank and null space of one method.
 struct Affine {
@@ -522,11 +523,17 @@ fn dense_affine(n: usize, eq: &[(usize, usize, f64)], rhs: &[f64]) -> Affine {
     let q = null_space(et);
     let (rank, gap) = (q.rank, q.gap);
     let d = n - rank;
-    let basis = q.basis.clone();
-    let pe: Vec<f64> = q.perm.iter().map(|&i| rhs[i]).collect();
-    let project = Box::new(move |x0: &[f64]| -> Vec<f64> {
+    let NullSpace {
+        basis,
+        r,
+        perm,
+        householder,
+        coeff,
+        ..
+    } = q;
+    let pe: Vec<f64> = perm.iter().map(|&i| rhs[i]).collect();
+    let project = Box::new(move |x0: &[f64], basis: &Mat<f64>| -> Vec<f64> {
         // x = N Nᵀ x₀ + Q₁ u, R₁ᵀ u = Pᵀ e.
-        let r = &q.r;
         let mut u = vec![0.0; rank];
         for i in 0..rank {
             let mut s = pe[i];
@@ -537,14 +544,14 @@ fn dense_affine(n: usize, eq: &[(usize, usize, f64)], rhs: &[f64]) -> Affine {
         }
         let mut proj = vec![0.0; n];
         for j in 0..d {
-            let c: f64 = (0..n).map(|i| q.basis[(i, j)] * x0[i]).sum();
+            let c: f64 = (0..n).map(|i| basis[(i, j)] * x0[i]).sum();
             for (i, p) in proj.iter_mut().enumerate() {
-                *p += c * q.basis[(i, j)];
+                *p += c * basis[(i, j)];
             }
         }
         let q1u = apply_q(
-            q.householder.as_ref(),
-            q.coeff.as_ref(),
+            householder.as_ref(),
+            coeff.as_ref(),
             Mat::<f64>::from_fn(n, 1, |i, _| if i < rank { u[i] } else { 0.0 }),
         );
         for (i, p) in proj.iter_mut().enumerate() {
@@ -575,7 +582,7 @@ fn sparse_affine(n: usize, eq: &[(usize, usize, f64)], rhs: &[f64]) -> Option<Af
     );
     let eq = eq.to_vec();
     let rhs = rhs.to_vec();
-    let project = Box::new(move |x0: &[f64]| -> Vec<f64> {
+    let project = Box::new(move |x0: &[f64], _: &Mat<f64>| -> Vec<f64> {
         // x ← x − Bᵀ (B Bᵀ)⁺ D_r (E x − e), twice (iterative refinement).
         let mut x = x0.to_vec();
         let mut w = f.work();
@@ -652,7 +659,7 @@ fn assemble(
             status: format!("{status:?}"),
         };
     }
-    let x0 = (aff.project)(&sol[..n]);
+    let x0 = (aff.project)(&sol[..n], &aff.basis);
     let mut poly = Polytope {
         k,
         n,
