@@ -52,9 +52,10 @@ pub struct Args {
     /// trajectory over it is rejected (the chain stays; `acceptance` counts them).
     #[arg(long, default_value_t = 20.0)]
     pub max_reflections: f64,
-    /// Memory (MB) the billiard walk may give its projector's n² columns (8 n² bytes; n the
-    /// unknowns, 2k or 3k; never more than half the machine's memory): within it a
-    /// reflection costs O(n), beyond it two sparse solves (the same samples either way).
+    /// Memory (MB) the billiard walk may give the facets' Gram matrix (8 nf² bytes; nf the
+    /// facets, 2k or 4k with moments; never more than half the machine's memory): within it
+    /// a reflection is one pass over the facets, beyond it one sparse solve more (the same
+    /// samples either way).
     #[arg(long, default_value_t = 4096.0)]
     pub billiard_cache_mb: f64,
     /// Patch radius of the local walk: contacts within that many steps (through shared grains)

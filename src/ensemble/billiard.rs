@@ -30,18 +30,21 @@
 //! reversible (run back from the end with −v it retraces the path; its length density is
 //! the same), so the uniform law on the set is stationary.
 //!
-//! **Cost.** The normal of a facet of contact c is Σ_q a_q P e_(q k + c), a combination of
-//! the projector's bs columns of that contact. Within `cache_mb` (8 n² bytes: 340 MB at 1681
-//! grains) every column is computed once (n sparse solves, on the run's threads) and a
-//! reflection costs O(n): the normal, z, v, every facet's slack and rate, and the next facet
-//! reached, in vectorized passes over planes of k (facet e of contact c at e k + c). Beyond
-//! it, every reflection solves for its bs columns (O(bs (nnz L + nnz B))): the same
-//! arithmetic, so the same samples. A trajectory's start costs one projection (O(nnz L)).
-//! The trajectory length τ = `length` √d: in the rounded frame the set's width is O(1) and
-//! a coordinate's speed along a random unit direction O(1/√d).
+//! **Cost.** A reflection changes every facet's rate by a multiple of one column of the
+//! facets' Gram matrix in V, G[i][h] = aᵢ · P a_h (nf × nf, nf the facets: 2k, 4k with
+//! moments). Within `cache_mb` (8 nf² bytes: 356 MB at 1681 grains) G is computed once (nf
+//! sparse projections, on the run's threads) and a reflection is one pass over the facets
+//! ([`super::scan`]): move the slacks, reflect the rates with G's column, find the next
+//! facet. z and v are not moved: the end point is z + ℓ v₀ − P Σᵢ coefᵢ (ℓ − τᵢ) a_(hᵢ)
+//! (see [`Chain::sweep`]), one projection a trajectory. Beyond the cache, every reflection
+//! solves for its column (O(nnz L + nf)): the same arithmetic, so the same samples. A
+//! trajectory's start costs one projection (O(nnz L)) and its end one more. The trajectory
+//! length τ = `length` √d: in the rounded frame the set's width is O(1) and a coordinate's
+//! speed along a random unit direction O(1/√d).
 
 use super::normal::{NormalFactor, Work};
 use super::polytope::Polytope;
+use super::scan::step_and_scan;
 use crate::rng::Rng;
 
 /// Largest |B z| / max(1, |z|∞), and largest negative slack over max(1, |z|∞), of a chain
@@ -55,9 +58,10 @@ pub struct BilliardParams {
     pub length: f64,
     /// Reflections allowed in one trajectory, times d; beyond, the trajectory is rejected.
     pub max_reflections: f64,
-    /// Memory (MB) the projector's columns may take (n² values; never more than half the
-    /// machine's physical memory, whatever this says): within it they are computed
-    /// once (n sparse solves) and a reflection costs O(n); beyond, every reflection solves.
+    /// Memory (MB) the facets' Gram matrix may take (nf² values, nf the facets; never more
+    /// than half the machine's physical memory, whatever this says): within it, it is
+    /// computed once (nf sparse solves) and a reflection costs O(nf); beyond, every
+    /// reflection solves.
     pub cache_mb: f64,
 }
 
@@ -252,9 +256,35 @@ impl Frame {
         self.normal.project(v, w);
     }
 
-    /// w.p ← P e_j, the projector's column j.
-    fn column(&self, j: usize, w: &mut Work) {
-        self.normal.project_sparse(std::iter::once((j, 1.0)), w);
+    /// The facets' rates along v in plane order (facet e of contact c at e k + c):
+    /// out[e k + c] = Σ_q a_(e,c),q v[q k + c].
+    fn plane_rates(&self, v: &[f64], out: &mut [f64]) {
+        let (k, bs) = (self.k, self.bs);
+        for e in 0..self.per_contact {
+            let o = &mut out[e * k..(e + 1) * k];
+            o.fill(0.0);
+            for q in 0..bs {
+                let a = &self.pa[(e * bs + q) * k..(e * bs + q + 1) * k];
+                for ((oc, ac), vc) in o.iter_mut().zip(a).zip(&v[q * k..(q + 1) * k]) {
+                    *oc += ac * vc;
+                }
+            }
+        }
+    }
+
+    /// Facet h's coefficients in z (plane order): (z index, value), bs of them.
+    fn facet_entries(&self, h: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let (k, c) = (self.k, h % self.k);
+        (0..self.bs).map(move |q| (q * k + c, self.ah[h][q]))
+    }
+
+    /// out ← column h of the facets' Gram matrix in V: the rates of every facet along
+    /// P a_h (one sparse projection, O(nnz L), and one pass over the facets).
+    fn gram_column(&self, h: usize, w: &mut Work, out: &mut [f64]) {
+        self.normal.project_sparse(self.facet_entries(h), w);
+        let p = std::mem::take(&mut w.p);
+        self.plane_rates(&p, out);
+        w.p = p;
     }
 
     /// The rate of every facet's slack along v: aᵢ · v.
@@ -367,14 +397,14 @@ pub struct Billiard {
     /// Mean trajectory length τ (z units) and the reflection cap.
     pub tau: f64,
     pub max_reflections: usize,
-    /// The projector's columns P e_j, contact by contact (the bs columns of contact c at
-    /// (c bs + q) n), when they fit the cache.
-    columns: Option<Vec<f64>>,
+    /// The facets' Gram matrix in V, G[i][h] = aᵢ · P a_h (facets in plane order; column h
+    /// at h·nf), when it fits the cache.
+    gram: Option<Vec<f64>>,
 }
 
 impl Billiard {
-    /// The walk at the analytic centre of `poly`; the projector's columns computed on
-    /// `threads` threads when they fit `params.cache_mb` (the same bits for any count).
+    /// The walk at the analytic centre of `poly`; the facets' Gram matrix computed on
+    /// `threads` threads when it fits `params.cache_mb` (the same bits for any count).
     pub fn new(
         poly: &Polytope,
         params: BilliardParams,
@@ -383,29 +413,26 @@ impl Billiard {
     ) -> Result<Billiard, FrameError> {
         let (frame, newton_steps) = centre(poly, max_newton)?;
         let dim = poly.n - poly.rank;
-        let n = frame.n();
-        let bytes = (n as f64) * (n as f64) * 8.0;
+        let nf = frame.ps0.len();
+        let bytes = (nf as f64) * (nf as f64) * 8.0;
         // Within the budget, and within half the machine's memory whatever the budget (a
         // budget larger than the machine would only move the failure to the allocation).
         let fits = bytes <= params.cache_mb * 1e6 && bytes <= 0.5 * physical_memory();
-        let columns = fits.then(|| {
-            let (k, bs) = (frame.k, frame.bs);
-            let mut cols = vec![0.0f64; n * n];
-            let per = k.div_ceil(threads.max(1)).max(1);
+        let gram = fits.then(|| {
+            let mut g = vec![0.0f64; nf * nf];
+            let per = nf.div_ceil(threads.max(1)).max(1);
             std::thread::scope(|sc| {
-                for (chunk, block) in cols.chunks_mut(per * bs * n).enumerate() {
+                for (chunk, block) in g.chunks_mut(per * nf).enumerate() {
                     let f = &frame;
                     sc.spawn(move || {
                         let mut w = f.work();
-                        for (i, col) in block.chunks_mut(n).enumerate() {
-                            let (c, q) = (chunk * per + i / bs, i % bs);
-                            f.column(q * k + c, &mut w);
-                            col.copy_from_slice(&w.p);
+                        for (i, col) in block.chunks_mut(nf).enumerate() {
+                            f.gram_column(chunk * per + i, &mut w, col);
                         }
                     });
                 }
             });
-            cols
+            g
         });
         Ok(Billiard {
             frame,
@@ -413,141 +440,60 @@ impl Billiard {
             newton_steps,
             tau: params.length * (dim.max(1) as f64).sqrt(),
             max_reflections: (params.max_reflections * dim.max(1) as f64).ceil() as usize,
-            columns,
+            gram,
         })
     }
 
-    /// Whether the projector's columns are cached.
+    /// Whether the facets' Gram matrix is cached.
     pub fn cached(&self) -> bool {
-        self.columns.is_some()
+        self.gram.is_some()
     }
 
-    /// The bs projector columns P e_(q k + c) of contact c, one after the other: from the
-    /// cache, or solved into `buf` (the same arithmetic, so the same bits).
-    fn columns_of<'a>(&'a self, c: usize, w: &mut Work, buf: &'a mut Vec<f64>) -> &'a [f64] {
-        let f = &self.frame;
-        let (n, k, bs) = (f.n(), f.k, f.bs);
-        match &self.columns {
-            Some(cols) => &cols[c * bs * n..(c + 1) * bs * n],
+    /// Column h of the facets' Gram matrix in V (facets in plane order): from the cache, or
+    /// solved into `buf` (the same arithmetic, so the same bits).
+    fn gram_of<'a>(&'a self, h: usize, w: &mut Work, buf: &'a mut Vec<f64>) -> &'a [f64] {
+        let nf = self.frame.ps0.len();
+        match &self.gram {
+            Some(g) => &g[h * nf..(h + 1) * nf],
             None => {
-                buf.resize(bs * n, 0.0);
-                for q in 0..bs {
-                    f.column(q * k + c, w);
-                    buf[q * n..(q + 1) * n].copy_from_slice(&w.p);
-                }
+                buf.resize(nf, 0.0);
+                self.frame.gram_column(h, w, buf);
                 buf
             }
         }
     }
 }
 
-/// The state a trajectory moves: z, v, and the slacks and rates of the facets contact by
-/// contact.
+/// The state a trajectory moves: the facets' slacks and rates in plane order.
 struct Motion<'a> {
-    z: &'a mut [f64],
-    v: &'a mut [f64],
     s: &'a mut [f64],
     r: &'a mut [f64],
-    /// Scratch: the facets' times, the reflection normal p.
-    times: &'a mut [f64],
-    p: &'a mut [f64],
 }
 
-/// The first facet reached: (time, facet) over the planes' slacks (≥ 0) and rates: the
-/// times s/(−r) of the facets with r < 0 (others ∞) into `times` (a vectorized pass: the
-/// division is done for every facet and selected), their minimum in four lanes, then the
-/// first facet with that time.
-fn first_reached(s: &[f64], r: &[f64], times: &mut [f64]) -> (f64, usize) {
-    for ((t, &si), &ri) in times.iter_mut().zip(s).zip(r) {
-        let q = si / -ri;
-        *t = if ri < 0.0 { q } else { f64::INFINITY };
+/// Slacks and rates from z and v, and the first facet reached along v: (time, facet)
+/// (`zeros`: nf zeros, so the pass moves nothing).
+fn fresh(f: &Frame, z: &[f64], v: &[f64], m: &mut Motion, zeros: &[f64]) -> (f64, usize) {
+    f.plane_rates(z, m.s);
+    for (si, s0) in m.s.iter_mut().zip(&f.ps0) {
+        *si += s0;
     }
-    let mut lanes = [f64::INFINITY; 4];
-    let chunks = times.chunks_exact(4);
-    let tail = chunks.remainder();
-    for ch in chunks {
-        for l in 0..4 {
-            lanes[l] = if ch[l] < lanes[l] { ch[l] } else { lanes[l] };
-        }
-    }
-    let best = lanes
-        .iter()
-        .chain(tail)
-        .fold(f64::INFINITY, |m, &t| if t < m { t } else { m });
-    if !best.is_finite() {
-        return (best, usize::MAX);
-    }
-    let hit = times
-        .iter()
-        .position(|&t| t == best)
-        .expect("the minimum is one of them");
-    (best, hit)
+    f.plane_rates(v, m.r);
+    step_and_scan(m.s, m.r, zeros, 0.0, 0.0)
 }
 
-/// Slacks and rates from z and v, and the first facet reached along v: (time, facet).
-fn fresh<const BS: usize, const F: usize>(f: &Frame, m: &mut Motion) -> (f64, usize) {
-    let k = f.k;
-    for e in 0..F {
-        let (s, r) = (&mut m.s[e * k..(e + 1) * k], &mut m.r[e * k..(e + 1) * k]);
-        s.copy_from_slice(&f.ps0[e * k..(e + 1) * k]);
-        r.fill(0.0);
-        for q in 0..BS {
-            let a = &f.pa[(e * BS + q) * k..(e * BS + q + 1) * k];
-            let (zq, vq) = (&m.z[q * k..(q + 1) * k], &m.v[q * k..(q + 1) * k]);
-            for c in 0..k {
-                s[c] += a[c] * zq[c];
-                r[c] += a[c] * vq[c];
-            }
-        }
-        for v in s.iter_mut() {
-            *v = v.max(0.0);
-        }
-    }
-    first_reached(m.s, m.r, m.times)
-}
-
-/// One reflection: z and the slacks move by t along v (the facet `hit` reached: its slack
-/// set to 0), then v and the rates are reflected in p = Σ_q a_q P e_(q k + c) (`cols`: the
-/// hit contact's bs columns; coef = 2 (v·p)/(p·p)), plane by plane (vectorized); returns the
-/// next facet reached: (time, facet).
-fn reflect<const BS: usize, const F: usize>(
-    f: &Frame,
-    m: &mut Motion,
-    cols: &[f64],
-    ah: &[f64; 3],
-    coef: f64,
-    t: f64,
-    hit: usize,
-) -> (f64, usize) {
-    let (k, n) = (f.k, f.n());
-    // p on each plane q2 of z: Σ_q ah_q cols[q][q2 k + c]; kept in a scratch of n.
-    let p = &mut *m.p;
-    p.fill(0.0);
-    for q in 0..BS {
-        let col = &cols[q * n..(q + 1) * n];
-        for (pj, cj) in p.iter_mut().zip(col) {
-            *pj += ah[q] * cj;
-        }
-    }
-    for ((zj, vj), pj) in m.z.iter_mut().zip(m.v.iter_mut()).zip(p.iter()) {
-        *zj += t * *vj;
-        *vj -= coef * pj;
-    }
-    for e in 0..F {
-        let (s, r) = (&mut m.s[e * k..(e + 1) * k], &mut m.r[e * k..(e + 1) * k]);
-        for (si, ri) in s.iter_mut().zip(r.iter()) {
-            *si = (*si + t * ri).max(0.0);
-        }
-        for q in 0..BS {
-            let a = &f.pa[(e * BS + q) * k..(e * BS + q + 1) * k];
-            let pq = &p[q * k..(q + 1) * k];
-            for c in 0..k {
-                r[c] -= coef * (a[c] * pq[c]);
-            }
-        }
-    }
+/// One reflection, in one pass over the facets ([`super::scan`]): the slacks move by t
+/// along the rates (the facet `hit` reached: its slack set to 0), the rates are reflected
+/// with `gram`, the column of `hit` in the facets' Gram matrix (r ← r − coef G e_hit,
+/// coef = 2 r_hit / G_hit,hit), and the next facet reached is found: (time, facet), or
+/// (NaN, usize::MAX) when the reflected facet still approaches (a reflection lost to
+/// rounding).
+fn reflect(m: &mut Motion, gram: &[f64], coef: f64, t: f64, hit: usize) -> (f64, usize) {
+    let next = step_and_scan(m.s, m.r, gram, t, coef);
     m.s[hit] = 0.0;
-    first_reached(m.s, m.r, m.times)
+    if m.r[hit] < 0.0 {
+        return (f64::NAN, usize::MAX);
+    }
+    next
 }
 
 /// The machine's physical memory in bytes (`sysconf`; ∞ when unknown, so the budget alone
@@ -576,6 +522,10 @@ pub struct Chain {
     pub trajectories: u64,
     pub rejected: u64,
     pub reflections: u64,
+    /// Trajectories rejected because their end point, computed afresh, was outside the
+    /// cone (rounding; counted in `rejected` too).
+    #[serde(default)]
+    pub outside: u64,
     #[serde(skip)]
     work: Option<Work>,
 }
@@ -605,6 +555,7 @@ impl Chain {
             trajectories: 0,
             rejected: 0,
             reflections: 0,
+            outside: 0,
             work: None,
         };
         let mut w = b.frame.work();
@@ -652,77 +603,81 @@ impl Chain {
     }
 
     /// One trajectory (module docs). Returns 1 when it was rejected, else 0.
+    ///
+    /// z and v are not moved reflection by reflection: with v₀ the start direction, ℓ the
+    /// length and coefᵢ, τᵢ the i-th reflection's coefficient and time, v after it is
+    /// v₀ − Σ_(j ≤ i) coefⱼ P a_(hⱼ), so the end point is
+    /// z + ℓ v₀ − P Σᵢ coefᵢ (ℓ − τᵢ) a_(hᵢ): one projection of a vector with bs entries per
+    /// reflection (z and v₀ are in V, so the whole sum is projected). A reflection costs one
+    /// pass over the facets' slacks, rates and Gram column. The end point's slacks are
+    /// computed afresh; a trajectory whose end is outside the cone (rounding) is rejected
+    /// and counted in `outside`.
     pub fn sweep(&mut self, b: &Billiard) -> usize {
-        match (b.frame.bs, b.frame.per_contact) {
-            (2, 2) => self.trajectory::<2, 2>(b),
-            (3, 4) => self.trajectory::<3, 4>(b),
-            other => unreachable!("a contact has 2 unknowns and 2 facets, or 3 and 4: {other:?}"),
-        }
-    }
-
-    fn trajectory<const BS: usize, const F: usize>(&mut self, b: &Billiard) -> usize {
         let f = &b.frame;
         let mut w = self.work.take().unwrap_or_else(|| f.work());
-        let mut v = self.direction(b, &mut w);
-        let mut left = -b.tau * self.rng.uniform().max(1e-300).ln();
+        let v = self.direction(b, &mut w);
+        let length = -b.tau * self.rng.uniform().max(1e-300).ln();
+        let mut left = length;
         let nf = f.ps0.len();
-        let (mut s, mut r, mut times) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
-        let mut p = vec![0.0; f.n()];
-        let mut z = self.z.clone();
-        let mut buf = Vec::new();
+        let (mut s, mut r, zeros) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
         let mut m = Motion {
-            z: &mut z,
-            v: &mut v,
             s: &mut s,
             r: &mut r,
-            times: &mut times,
-            p: &mut p,
         };
-        let (mut t, mut hit) = fresh::<BS, F>(f, &mut m);
-        let mut count = 0usize;
+        let (mut t, mut hit) = fresh(f, &self.z, &v, &mut m, &zeros);
+        let mut buf = Vec::new();
+        // (facet, coef, time) of each reflection.
+        let mut path: Vec<(usize, f64, f64)> = Vec::new();
+        let mut elapsed = 0.0;
         let accepted = loop {
             if t >= left {
-                for (zj, vj) in m.z.iter_mut().zip(m.v.iter()) {
-                    *zj += left * vj;
-                }
                 break true;
             }
-            if count >= b.max_reflections || hit == usize::MAX {
+            if path.len() >= b.max_reflections || hit == usize::MAX {
                 break false;
             }
-            // The normal p = P a_hit at its own contact gives p·p = a_hit·p.
-            let c = hit % f.k;
-            let ah = f.ah[hit];
-            let cols = b.columns_of(c, &mut w, &mut buf);
-            let n = f.n();
-            let mut pp = 0.0;
-            for q2 in 0..BS {
-                let mut acc = 0.0;
-                for q in 0..BS {
-                    acc += ah[q] * cols[q * n + q2 * f.k + c];
-                }
-                pp += ah[q2] * acc;
-            }
+            let gram = b.gram_of(hit, &mut w, &mut buf);
+            let pp = gram[hit];
             if pp.is_nan() || pp <= 0.0 {
                 break false;
             }
             let coef = 2.0 * m.r[hit] / pp;
             left -= t;
-            (t, hit) = reflect::<BS, F>(f, &mut m, cols, &ah, coef, t, hit);
-            count += 1;
+            elapsed += t;
+            path.push((hit, coef, elapsed));
+            (t, hit) = reflect(&mut m, gram, coef, t, hit);
         };
         self.trajectories += 1;
-        self.reflections += count as u64;
+        self.reflections += path.len() as u64;
+        let mut end = None;
         if accepted {
-            // Back onto V: the reflections' rounding would otherwise accumulate in z over
-            // trajectories (one projection, O(nnz L); the identity on V).
-            f.project(&mut z, &mut w);
-            self.z = z;
-        } else {
-            self.rejected += 1;
+            let mut u: Vec<f64> = self.z.iter().zip(&v).map(|(z, v)| z + length * v).collect();
+            for &(h, coef, tau) in &path {
+                let wgt = coef * (length - tau);
+                for (j, a) in f.facet_entries(h) {
+                    u[j] -= wgt * a;
+                }
+            }
+            f.project(&mut u, &mut w);
+            let mut sl = vec![0.0; nf];
+            f.slacks(&u, &mut sl);
+            if sl.iter().all(|v| *v >= 0.0) {
+                end = Some(u);
+            } else {
+                self.outside += 1;
+            }
         }
         self.work = Some(w);
-        usize::from(!accepted)
+        match end {
+            Some(u) => {
+                self.z = u;
+                0
+            }
+            None => {
+                self.rejected += 1;
+                1
+            }
+        }
     }
 
     /// The network of the current point (in F₀ units).
@@ -948,7 +903,7 @@ mod tests {
         }
     }
 
-    /// With the projector's columns cached and without (every reflection solving), the
+    /// With the facets' Gram matrix cached and without (every reflection solving), the
     /// torus' chains give the same bits, and so do 1 and 2 threads for the cache.
     #[test]
     fn the_cache_gives_the_same_bits_as_the_solves() {

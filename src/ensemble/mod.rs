@@ -26,6 +26,7 @@ pub mod local;
 pub mod normal;
 pub mod output;
 pub mod polytope;
+pub mod scan;
 
 use crate::contact::{self, ContactNetwork, ContactParams};
 use crate::error::{require, Result};
@@ -95,7 +96,7 @@ pub enum Walk {
     /// forces do not mix (`rhat_fn_max` 5.1 after 1000 sweeps) although its observables do.
     Local,
     /// The billiard walk in the Dikin metric ([`billiard`]): sparse (no null basis), a
-    /// reflection O(n) with the projector's columns cached. The default.
+    /// reflection one pass over the facets with their Gram matrix cached. The default.
     #[default]
     Billiard,
 }
@@ -276,12 +277,17 @@ pub struct BilliardSummary {
     /// Nonzeros of the LDLᵀ factor of B Bᵀ, and equality rows removed as dependent.
     pub factor_nnz: usize,
     pub dropped_rows: usize,
-    /// Whether the projector's n² columns were cached (within `params.billiard.cache_mb`).
+    /// Whether the facets' Gram matrix (nf² values, nf the facets) was cached (within
+    /// `params.billiard.cache_mb`).
     pub cached: bool,
-    /// Trajectories run, rejected (over the cap), and reflections per trajectory on average.
+    /// Trajectories run, rejected (over the cap, or ending outside the cone), and
+    /// reflections per trajectory on average.
     pub trajectories: u64,
     pub rejected: u64,
     pub reflections_mean: f64,
+    /// Rejected trajectories whose end point, computed afresh, was outside the cone (a
+    /// trajectory's rounding; part of `rejected`).
+    pub outside: u64,
 }
 
 /// What the ensemble run gave.
@@ -690,6 +696,7 @@ pub fn sample(
                         trajectories: 0,
                         rejected: 0,
                         reflections_mean: 0.0,
+                        outside: 0,
                     });
                     Walker::Billiard(Box::new(b))
                 }
@@ -1006,14 +1013,16 @@ impl Summary {
     /// within the reflection cap).
     fn billiard_update(&mut self, chains: &[AnyChain]) {
         if let Some(b) = self.billiard.as_mut() {
-            let (mut t, mut r, mut f) = (0u64, 0u64, 0u64);
+            let (mut t, mut r, mut f, mut o) = (0u64, 0u64, 0u64, 0u64);
             for c in chains {
                 if let AnyChain::Billiard(c) = c {
                     t += c.trajectories;
                     r += c.rejected;
                     f += c.reflections;
+                    o += c.outside;
                 }
             }
+            b.outside = o;
             b.trajectories = t;
             b.rejected = r;
             b.reflections_mean = f as f64 / t.max(1) as f64;
