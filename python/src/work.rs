@@ -619,7 +619,8 @@ pub fn ensemble<'py>(
     let pk = packing.inner.clone();
     let res = py.detach(|| -> hyperstat::Result<_> {
         let pr = ens::prepare(pk, &p.contacts)?;
-        let mut last = None;
+        // Samples per chain in the CSVs (the first batch writes them whole, the next append).
+        let mut written = 0;
         // A callback error or Ctrl-C is kept and stops the run after the batch.
         let msg = |m: &str| {
             if let Some(cb) = &progress {
@@ -631,9 +632,9 @@ pub fn ensemble<'py>(
             &p,
             &msg,
             &mut |s, x, cp| {
-                last = Some(cp.clone());
                 if let Some(dir) = &out {
-                    ens::output::write(dir, &pr, s, Some(x), Some(cp), false)?;
+                    ens::output::write(dir, &pr, s, Some(x), Some(cp), written)?;
+                    written = cp.kept;
                 }
                 let stop = slot.lock().map(|g| g.is_some()).unwrap_or(false) || interrupted(&slot);
                 if stop {
@@ -646,8 +647,8 @@ pub fn ensemble<'py>(
             None,
         )?;
         if let Some(dir) = &out {
-            // The last batch wrote the CSVs and the checkpoint: the summary and the figures.
-            ens::output::write(dir, &pr, &s, x.as_ref(), None, last.is_some())?;
+            // The batches wrote the CSVs and the checkpoint: the summary and the figures.
+            ens::output::write(dir, &pr, &s, x.as_ref(), None, written)?;
         }
         let names = ens::output::contact_names(&pr);
         Ok((s, x, names))

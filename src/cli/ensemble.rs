@@ -110,7 +110,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     p.ess = a.ess;
     p.seed = a.seed;
     p.threads = a.threads;
-    // Five batches at most: the files are rewritten after each (a kill keeps the last).
+    // Five batches at most: the files are written after each (a kill keeps the last).
     p.batch = (a.samples / 5).max(100).min(a.samples);
     p.contacts = contact_params(&a.input);
     p.validate()?;
@@ -120,20 +120,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    let mut last: Option<ensemble::Checkpoint> = None;
+    // Samples per chain in the CSVs: the first batch writes them whole (on a resume too: rows
+    // a kill left after the checkpoint's go), the next ones append.
+    let mut written = 0;
     let (s, samples) = ensemble::sample(
         &pr,
         &p,
         &|m| note!("{m}"),
         &mut |s, x, cp| {
-            last = Some(cp.clone());
-            ensemble::output::write(&a.out, &pr, s, Some(x), Some(cp), false)
+            ensemble::output::write(&a.out, &pr, s, Some(x), Some(cp), written)?;
+            written = cp.kept;
+            Ok(())
         },
         resume,
     )?;
-    // The last batch wrote the samples' CSVs and the checkpoint: the end rewrites the summary
-    // and the figures (they carry the final Gibbs fit), not the CSVs again.
-    ensemble::output::write(&a.out, &pr, &s, samples.as_ref(), None, last.is_some())?;
+    // The batches wrote the samples' CSVs and the checkpoint: the end rewrites the summary
+    // and the figures (they carry the final Gibbs fit), and the CSVs only if no batch ran.
+    ensemble::output::write(&a.out, &pr, &s, samples.as_ref(), None, written)?;
     match s.status.as_str() {
         "sampled" => {
             outln!(

@@ -1,5 +1,6 @@
 //! The ensemble's files: `forces.csv`, `observables.csv`, `loop_sums.csv`, `summary.json` and
-//! two figures, written atomically into the output folder.
+//! two figures, in the output folder: the CSVs written whole, then appended batch by batch;
+//! the rest written atomically.
 
 use super::{observed_loops, Prepared, Samples, Summary, OBSERVABLES};
 use crate::draw::chart::{chart, Series, PALETTE};
@@ -26,27 +27,54 @@ pub fn contact_names(pr: &Prepared) -> Vec<String> {
 }
 
 /// A CSV of numbers: the header through the csv crate (names are quoted as needed), the rows
-/// (`chain`, `sample`, then numbers in Rust's shortest round-trip form) written directly — the
-/// csv crate's per-field records cost ten times more on millions of numbers.
-fn write_numeric(path: &Path, head: &[String], rows: &[Vec<Vec<f64>>]) -> Result<()> {
+/// (`chain`, `sample`, then numbers in their shortest round-trip form, by `ryu`: three times
+/// faster than `format!` on the millions of numbers of a large run) written directly — the
+/// csv crate's per-field records cost ten times more. Rows go sample
+/// by sample, chain by chain within a sample (an order that does not depend on where the
+/// batches ended, so a run appended batch by batch, or resumed, writes the same bytes as one
+/// written at once). With `from` = 0 the file is written whole (header first, atomically);
+/// else the rows of samples `from..` are appended to it.
+fn write_numeric(path: &Path, head: &[String], rows: &[Vec<Vec<f64>>], from: usize) -> Result<()> {
     let err = |e: String| Error::Write {
         file: path.display().to_string(),
         source: std::io::Error::other(e),
     };
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(head).map_err(|e| err(e.to_string()))?;
-    let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
-    let mut out = String::from_utf8(bytes).map_err(|e| err(e.to_string()))?;
-    for (c, chain) in rows.iter().enumerate() {
-        for (k, row) in chain.iter().enumerate() {
+    let mut out = if from == 0 {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(head).map_err(|e| err(e.to_string()))?;
+        let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
+        String::from_utf8(bytes).map_err(|e| err(e.to_string()))?
+    } else {
+        String::new()
+    };
+    let kept = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let mut num = ryu::Buffer::new();
+    for k in from..kept {
+        for (c, chain) in rows.iter().enumerate() {
+            let Some(row) = chain.get(k) else { continue };
             let _ = write!(out, "{c},{k}");
             for v in row {
-                let _ = write!(out, ",{v:e}");
+                out.push(',');
+                out.push_str(num.format(*v));
             }
             out.push('\n');
         }
     }
-    write_atomic(path, &out)
+    if from == 0 {
+        return write_atomic(path, &out);
+    }
+    if out.is_empty() {
+        return Ok(());
+    }
+    use std::io::Write as _;
+    std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(out.as_bytes()))
+        .map_err(|source| Error::Write {
+            file: path.display().to_string(),
+            source,
+        })
 }
 
 /// A normalised histogram of `xs / mean`: (bin centre, density) on [0, 6) in 30 bins.
@@ -84,7 +112,13 @@ fn read_numeric(
     };
     let text = crate::scene::read_text(path)?;
     let mut out = vec![Vec::with_capacity(kept); chains];
-    for (n, line) in text.lines().enumerate().skip(1) {
+    // A last line without its newline is an append cut by a kill: its samples come after the
+    // checkpoint's, so it is left out.
+    let whole = match text.rfind('\n') {
+        Some(i) => &text[..=i],
+        None => "",
+    };
+    for (n, line) in whole.lines().enumerate().skip(1) {
         let mut it = line.split(',');
         let mut int = |what: &str| -> Result<usize> {
             it.next()
@@ -147,16 +181,17 @@ pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samp
     Ok((cp, samples))
 }
 
-/// Write every file of a run into `dir` (created if needed). With `csv_current` the three
-/// CSVs already hold `samples` (the last batch wrote them: the end of a run rewrites only the
-/// summary and the figures, which carry the final fits).
+/// Write every file of a run into `dir` (created if needed). `written`: the samples per chain
+/// the three CSVs already hold (0: they are written whole; else the later samples are
+/// appended, and at the end of a run, when they hold all, only the summary and the figures,
+/// which carry the final fits, are rewritten).
 pub fn write(
     dir: &Path,
     pr: &Prepared,
     summary: &Summary,
     samples: Option<&Samples>,
     checkpoint: Option<&super::Checkpoint>,
-    csv_current: bool,
+    written: usize,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         file: dir.display().to_string(),
@@ -179,15 +214,11 @@ pub fn write(
         // The rolling moment on the lower body (N m, counter-clockwise positive).
         head.extend(names.iter().map(|n| format!("m:{n}")));
     }
-    if !csv_current {
-        write_numeric(&dir.join("forces.csv"), &head, &s.forces)?;
-    }
+    write_numeric(&dir.join("forces.csv"), &head, &s.forces, written)?;
     // observables.csv
     let mut head = vec!["chain".to_string(), "sample".to_string()];
     head.extend(OBSERVABLES.iter().map(|s| s.to_string()));
-    if !csv_current {
-        write_numeric(&dir.join("observables.csv"), &head, &s.observables)?;
-    }
+    write_numeric(&dir.join("observables.csv"), &head, &s.observables, written)?;
     // loop_sums.csv: α of every loop (G its length), then β of every even loop.
     let loops = observed_loops(pr);
     let mut head = vec!["chain".to_string(), "sample".to_string()];
@@ -204,9 +235,7 @@ pub fn write(
             .filter(|(_, l)| l.len() % 2 == 0)
             .map(|(i, l)| format!("beta:{i}:G{}", l.len())),
     );
-    if !csv_current {
-        write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha)?;
-    }
+    write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha, written)?;
     // The checkpoint last: it never claims rows the files do not hold.
     if let Some(cp) = checkpoint {
         let js = serde_json::to_string(cp).map_err(|e| Error::Write {

@@ -356,3 +356,59 @@ fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
         let _ = std::fs::remove_dir_all(&db);
     }
 }
+
+/// The CSVs are appended batch by batch (300 samples: batches of 100). A run stopped after
+/// 200 whose files then got rows past its checkpoint and a cut last line (a kill during an
+/// append) resumes to the same files as a straight run of 300; so does one whose files hold
+/// exactly its checkpoint's rows.
+#[test]
+fn an_appended_run_cut_by_a_kill_resumes_to_the_same_files() {
+    let f = root().join("fixtures/dense-200.json").display().to_string();
+    let (da, db, dc) = (tmp("ka"), tmp("kb"), tmp("kc"));
+    let (oa, ob, oc) = (
+        da.display().to_string(),
+        db.display().to_string(),
+        dc.display().to_string(),
+    );
+    let base = [&f[..], "--mu", "1", "--chains", "2", "--burn", "5"];
+    let go = |extra: &[&str]| {
+        let out = run(&[&base[..], extra].concat());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    go(&["--samples", "300", "--out", &oa]);
+    go(&["--samples", "200", "--out", &ob]);
+    go(&["--samples", "200", "--out", &oc]);
+    for name in ["forces.csv", "observables.csv", "loop_sums.csv"] {
+        let text = std::fs::read_to_string(db.join(name)).unwrap();
+        let last = text.lines().last().unwrap().to_string();
+        // Two whole rows of samples the checkpoint does not claim, then one cut within its
+        // sample number ("1,2" of "1,200,…": read whole, it would be sample 2 again).
+        let extra = last.replacen("199", "200", 1);
+        let cut = &extra[..3];
+        std::fs::write(db.join(name), format!("{text}{extra}\n{extra}\n{cut}")).unwrap();
+    }
+    go(&["--samples", "300", "--out", &ob, "--resume"]);
+    go(&["--samples", "300", "--out", &oc, "--resume"]);
+    for name in [
+        "forces.csv",
+        "observables.csv",
+        "loop_sums.csv",
+        "checkpoint.json",
+    ] {
+        let a = std::fs::read(da.join(name)).unwrap();
+        assert!(a == std::fs::read(db.join(name)).unwrap(), "{name} (cut)");
+        assert!(a == std::fs::read(dc.join(name)).unwrap(), "{name}");
+    }
+    let rows = std::fs::read_to_string(da.join("observables.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 2 * 300);
+    for d in [da, db, dc] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
