@@ -613,7 +613,7 @@ pub fn ensemble<'py>(
     p.ess = ess;
     p.seed = seed;
     p.threads = threads;
-    p.batch = (samples / 5).max(100).min(samples);
+    p.batch = ens::EnsembleParams::batch_for(samples);
     p.validate().map_err(input_err)?;
     let slot: Mutex<Option<PyErr>> = Mutex::new(None);
     let pk = packing.inner.clone();

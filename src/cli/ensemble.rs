@@ -110,8 +110,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     p.ess = a.ess;
     p.seed = a.seed;
     p.threads = a.threads;
-    // Five batches at most: the files are written after each (a kill keeps the last).
-    p.batch = (a.samples / 5).max(100).min(a.samples);
+    // The files are appended after each batch (a kill keeps the last).
+    p.batch = ensemble::EnsembleParams::batch_for(a.samples);
     p.contacts = contact_params(&a.input);
     p.validate()?;
     let pr = ensemble::prepare(packing, &p.contacts)?;

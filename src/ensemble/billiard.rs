@@ -278,6 +278,23 @@ impl Frame {
         (0..self.bs).map(move |q| (q * k + c, self.ah[h][q]))
     }
 
+    /// out ← columns h..h + 4 of the facets' Gram matrix in V, one after the other: the
+    /// bits of [`Frame::gram_column`], with one pass over the factor for the four.
+    fn gram_columns4(&self, h: usize, out: &mut [f64]) {
+        let nf = self.ps0.len();
+        let entries: Vec<Vec<(usize, f64)>> = (h..h + 4)
+            .map(|i| self.facet_entries(i).collect())
+            .collect();
+        let mut p = vec![0.0; 4 * self.n()];
+        self.normal.project_sparse_block::<4>(
+            [&entries[0], &entries[1], &entries[2], &entries[3]],
+            &mut p,
+        );
+        for (c, col) in out.chunks_exact_mut(nf).enumerate() {
+            self.plane_rates(&p[c * self.n()..(c + 1) * self.n()], col);
+        }
+    }
+
     /// out ← column h of the facets' Gram matrix in V: the rates of every facet along
     /// P a_h (one sparse projection, O(nnz L), and one pass over the facets).
     fn gram_column(&self, h: usize, w: &mut Work, out: &mut [f64]) {
@@ -363,11 +380,14 @@ pub fn centre(poly: &Polytope, max_newton: usize) -> Result<(Frame, usize), Fram
         if !delta.is_finite() || delta < 1e-3 {
             return Ok((f, steps));
         }
-        // Backtracking (Armijo) on φ along the Newton step, from the full step; the
-        // directional derivative is −δ².
+        // Backtracking (Armijo) on φ along the Newton step, from the minimum of φ on the
+        // step's line (far from the centre the full step leaves the set, and halving it
+        // from 1 took 18 of the 25 steps at 1681 grains); the directional derivative is −δ².
         let phi = |s: &[f64]| -> f64 { -s.iter().map(|v| v.ln()).sum::<f64>() };
         let phi0 = phi(&f.s0);
-        let mut t = 1.0;
+        let mut rate = vec![0.0; f.s0.len()];
+        f.rates(&dz, &mut rate);
+        let mut t = line_minimum(&f.s0, &rate);
         let next = loop {
             let step: Vec<f64> = dz.iter().map(|v| v * t).collect();
             let xn = f.x(&step);
@@ -385,6 +405,53 @@ pub fn centre(poly: &Polytope, max_newton: usize) -> Result<(Frame, usize), Fram
             None => return Ok((f, steps)),
         }
         steps += 1;
+    }
+}
+
+/// The minimum of φ(t) = −Σ log(sᵢ + t rᵢ) over t > 0 (sᵢ > 0, φ'(0) < 0: a descent
+/// line), by Newton's method on φ' kept inside a bracket that bisects when a step leaves
+/// it; 1 when the bracket does not close (φ' with no root within 10⁶). Each iteration
+/// O(m); 60 at most.
+fn line_minimum(s: &[f64], r: &[f64]) -> f64 {
+    let t_max = s
+        .iter()
+        .zip(r)
+        .filter(|(_, r)| **r < 0.0)
+        .map(|(s, r)| s / -r)
+        .fold(f64::INFINITY, f64::min);
+    let (mut lo, mut hi) = (0.0, t_max.min(1e6));
+    let mut t = 1.0f64.min(0.5 * hi);
+    for _ in 0..60 {
+        let (mut d1, mut d2) = (0.0, 0.0);
+        for (si, ri) in s.iter().zip(r) {
+            let q = ri / (si + t * ri);
+            d1 -= q;
+            d2 += q * q;
+        }
+        if !d1.is_finite() || !d2.is_finite() || d2 <= 0.0 {
+            break;
+        }
+        if d1 < 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let next = t - d1 / d2;
+        let next = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - t).abs() <= 1e-12 * t {
+            t = next;
+            break;
+        }
+        t = next;
+    }
+    if t > 0.0 && t.is_finite() && t < t_max {
+        t
+    } else {
+        1.0
     }
 }
 
@@ -426,8 +493,14 @@ impl Billiard {
                     let f = &frame;
                     sc.spawn(move || {
                         let mut w = f.work();
-                        for (i, col) in block.chunks_mut(nf).enumerate() {
-                            f.gram_column(chunk * per + i, &mut w, col);
+                        let first = chunk * per;
+                        let done = (block.len() / nf) / 4 * 4;
+                        let mut four = block.chunks_exact_mut(4 * nf);
+                        for (b, cols) in (&mut four).enumerate() {
+                            f.gram_columns4(first + 4 * b, cols);
+                        }
+                        for (i, col) in four.into_remainder().chunks_mut(nf).enumerate() {
+                            f.gram_column(first + done + i, &mut w, col);
                         }
                     });
                 }

@@ -153,6 +153,14 @@ pub struct EnsembleParams {
 }
 
 impl EnsembleParams {
+    /// The batch the command line and Python use for a run of `samples` per chain: 100
+    /// (fewer when the run is shorter), or a twentieth of the run when that is more — so an
+    /// `--ess` target is checked every 100 samples up to 2000, and a long run is checked
+    /// (and its files appended) at most 20 times.
+    pub fn batch_for(samples: usize) -> usize {
+        (samples / 20).max(100).min(samples.max(1))
+    }
+
     pub fn new(mu: f64) -> EnsembleParams {
         EnsembleParams {
             mu,

@@ -214,6 +214,53 @@ impl NormalFactor {
         }
     }
 
+    /// `LANES` right-hand sides at once, interleaved (rhs[i·LANES + c] the i-th entry of the
+    /// c-th): rhs ← (B Bᵀ)⁺ rhs, L read once for all of them (it streams from memory at
+    /// 1681 grains: 2.3 MB). Each lane gets the bits [`NormalFactor::solve`] gives it: where
+    /// `solve` skips a zero entry x_j, this subtracts l·x_j = ±0, which leaves every value
+    /// but −0 as it is; and no entry is ever −0 (they start from sums onto +0, a difference
+    /// is −0 only of −0 and +0, and D⁻¹ > 0).
+    pub fn solve_block<const LANES: usize>(&self, rhs: &mut [f64], tmp: &mut [f64]) {
+        let m = self.dinv.len();
+        for i in 0..m {
+            let (src, dst) = (self.perm[i] * LANES, i * LANES);
+            tmp[dst..dst + LANES].copy_from_slice(&rhs[src..src + LANES]);
+        }
+        for j in 0..m {
+            let mut x = [0.0f64; LANES];
+            x.copy_from_slice(&tmp[j * LANES..(j + 1) * LANES]);
+            if x.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            for e in self.l_ptr[j]..self.l_ptr[j + 1] {
+                let (l, r) = (self.l_val[e], self.l_row[e] * LANES);
+                for c in 0..LANES {
+                    tmp[r + c] -= l * x[c];
+                }
+            }
+        }
+        for (j, d) in self.dinv.iter().enumerate() {
+            for x in &mut tmp[j * LANES..(j + 1) * LANES] {
+                *x *= d;
+            }
+        }
+        for j in (0..m).rev() {
+            let mut s = [0.0f64; LANES];
+            s.copy_from_slice(&tmp[j * LANES..(j + 1) * LANES]);
+            for e in self.l_ptr[j]..self.l_ptr[j + 1] {
+                let (l, r) = (self.l_val[e], self.l_row[e] * LANES);
+                for c in 0..LANES {
+                    s[c] -= l * tmp[r + c];
+                }
+            }
+            tmp[j * LANES..(j + 1) * LANES].copy_from_slice(&s);
+        }
+        for i in 0..m {
+            let (src, dst) = (i * LANES, self.perm[i] * LANES);
+            rhs[dst..dst + LANES].copy_from_slice(&tmp[src..src + LANES]);
+        }
+    }
+
     /// B v (scaled rows).
     pub fn apply(&self, v: &[f64], out: &mut [f64]) {
         for (r, o) in out.iter_mut().enumerate() {
@@ -241,6 +288,38 @@ impl NormalFactor {
         self.sub_transpose(&w.rhs, v);
     }
 
+    /// P a for `LANES` sparse vectors a at once, into `out` (n values each, one after the
+    /// other): the bits [`NormalFactor::project_sparse`] gives each; one pass over L.
+    pub fn project_sparse_block<const LANES: usize>(
+        &self,
+        a: [&[(usize, f64)]; LANES],
+        out: &mut [f64],
+    ) {
+        let m = self.dinv.len();
+        let mut rhs = vec![0.0; m * LANES];
+        let mut tmp = vec![0.0; m * LANES];
+        for (c, entries) in a.iter().enumerate() {
+            for &(j, v) in entries.iter() {
+                for e in self.col_ptr[j]..self.col_ptr[j + 1] {
+                    rhs[self.col_row[e] * LANES + c] += self.col_val[e] * v;
+                }
+            }
+        }
+        self.solve_block::<LANES>(&mut rhs, &mut tmp);
+        let mut y = vec![0.0; m];
+        for (c, entries) in a.iter().enumerate() {
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = rhs[i * LANES + c];
+            }
+            let p = &mut out[c * self.n..(c + 1) * self.n];
+            p.fill(0.0);
+            for &(j, v) in entries.iter() {
+                p[j] += v;
+            }
+            self.sub_transpose(&y, p);
+        }
+    }
+
     /// w.p ← P a for a sparse a, given as (column, value) pairs.
     pub fn project_sparse(&self, a: impl Iterator<Item = (usize, f64)>, w: &mut Work) {
         w.p.fill(0.0);
@@ -257,5 +336,63 @@ impl NormalFactor {
         self.sub_transpose(&y, &mut p);
         w.rhs = y;
         w.p = p;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// Four sparse vectors projected at once give, lane by lane, the bits of one at a time:
+    /// on 40 random rows over 90 unknowns (one row the sum of two others, so removed), with
+    /// an empty lane and entries of ±0.
+    #[test]
+    fn a_block_of_projections_gives_the_bits_of_one_at_a_time() {
+        let mut rng = Rng::new(21);
+        let (m, n) = (40usize, 90usize);
+        let mut trip = Vec::new();
+        for r in 0..m - 1 {
+            for _ in 0..4 {
+                let j = (rng.uniform() * n as f64) as usize % n;
+                trip.push((r, j, rng.normal()));
+            }
+        }
+        let dependent: Vec<(usize, usize, f64)> = trip
+            .iter()
+            .filter(|t| t.0 < 2)
+            .map(|&(_, j, v)| (m - 1, j, v))
+            .collect();
+        trip.extend(dependent);
+        let f = NormalFactor::new(m, n, trip).expect("a factor");
+        assert_eq!(f.dropped, 1);
+        let mut w = f.work();
+        for trial in 0..10 {
+            let lanes: Vec<Vec<(usize, f64)>> = (0..4)
+                .map(|c| {
+                    if c == trial % 4 {
+                        return Vec::new();
+                    }
+                    (0..3)
+                        .map(|q| {
+                            let j = (rng.uniform() * n as f64) as usize % n;
+                            let v = if q == 2 { -0.0 } else { rng.normal() };
+                            (j, v)
+                        })
+                        .collect()
+                })
+                .collect();
+            let mut out = vec![0.0; 4 * n];
+            f.project_sparse_block::<4>([&lanes[0], &lanes[1], &lanes[2], &lanes[3]], &mut out);
+            for (c, lane) in lanes.iter().enumerate() {
+                f.project_sparse(lane.iter().copied(), &mut w);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&out[c * n..(c + 1) * n]),
+                    bits(&w.p),
+                    "trial {trial} lane {c}"
+                );
+            }
+        }
     }
 }
