@@ -2,7 +2,7 @@
 //! point, boundedness, rounding) and sweeps of coordinate hit-and-run per second, on the box
 //! fixture of 200 grains (d = 186 at μ = 1) and the LAMMPS torus of 500 (d = 308 at μ = 0.1).
 //! The local walk's sweeps too, and the billiard walk's setup (sparse set, centre, the
-//! projector's cached columns) and trajectories. Divan reports sweeps per second for one chain; the README turns
+//! facets' cached Gram matrix), trajectories, and its pass over the facets alone. Divan reports sweeps per second for one chain; the README turns
 //! them, with the measured autocorrelation times, into effective samples per minute.
 
 #[global_allocator]
@@ -91,7 +91,7 @@ fn sparse(
 }
 
 /// The billiard walk's setup: the sparse set (interior point, boundedness), the Newton steps
-/// to the centre, the projector's columns.
+/// to the centre, the facets' Gram matrix.
 #[divan::bench(sample_count = 3, sample_size = 1, args = CASES)]
 fn billiard_setup(bencher: Bencher, case: (&str, f64)) {
     let pr = load(case.0);
@@ -114,5 +114,20 @@ fn billiard_trajectories(bencher: Bencher, case: (&str, f64)) {
         for _ in 0..20 {
             c.sweep(&b);
         }
+    });
+}
+
+/// One reflection's pass over nf facets ([`hyperstat::ensemble::scan`]), its data in cache:
+/// 800 facets (the 200-grain box) and 6672 (the 1681-grain box). Divan counts facets.
+#[divan::bench(sample_count = 20, args = [800usize, 6672])]
+fn billiard_facet_pass(bencher: Bencher, nf: usize) {
+    let mut rng = hyperstat::rng::Rng::new(3);
+    let mut s: Vec<f64> = (0..nf).map(|_| rng.uniform()).collect();
+    let mut r: Vec<f64> = (0..nf).map(|_| rng.normal()).collect();
+    let g: Vec<f64> = (0..nf).map(|_| 1e-3 * rng.normal()).collect();
+    bencher.counter(ItemsCount::new(nf)).bench_local(|| {
+        divan::black_box(hyperstat::ensemble::scan::step_and_scan(
+            &mut s, &mut r, &g, 1e-3, 1e-3,
+        ))
     });
 }
