@@ -817,6 +817,61 @@ mod tests {
         assert!(c < 16.27, "χ² = {c}, {cells:?}");
     }
 
+    /// One loop of G grains, each touching the next (contact i between grains i and i + 1),
+    /// its normal forces fixed (N = 1, 2, 1.5, 3, …) and every grain's torque balanced:
+    /// f_t,(i−1) + f_t,i = 0 (A₃/r, the unsigned incidence). For G = 4 (even) the tangential
+    /// forces are c·(1, −1, 1, −1), the loop's null vector, and the set is c ∈ [−μ N_min,
+    /// μ N_min] = [−0.5, 0.5] at μ = 0.5: uniform, so mean 0, variance 1/12 (four standard
+    /// errors) and a 10-bin χ² below 27.88 (9 degrees of freedom, 10⁻³; fixed seed). For
+    /// G = 3 and 5 (odd) the torque rows have full rank: the set is the point f_t = 0, of
+    /// dimension 0.
+    #[test]
+    fn an_even_loop_is_uniform_along_its_null_vector_and_an_odd_loop_is_a_point() {
+        let loop_set = |g: usize| {
+            let normal = [1.0, 2.0, 1.5, 3.0, 2.5];
+            let mut eq = Vec::new();
+            let mut rhs = Vec::new();
+            for c in 0..g {
+                eq.push((c, c, 1.0));
+                rhs.push(normal[c]);
+            }
+            for i in 0..g {
+                eq.push((g + i, g + (i + g - 1) % g, 1.0));
+                eq.push((g + i, g + i, 1.0));
+                rhs.push(0.0);
+            }
+            from_parts_sparse(g, 0.5, None, eq, rhs, 1.0)
+        };
+        for g in [3, 5] {
+            let p = ready(loop_set(g));
+            assert_eq!(p.n - p.rank, 0, "G = {g}");
+        }
+        let p = ready(loop_set(4));
+        assert_eq!(p.n - p.rank, 1);
+        let x = draws(&p, 4, 1500, 1, 13);
+        let n = x.len() as f64;
+        let c: Vec<f64> = x.iter().map(|v| v[4]).collect();
+        let mut h = [0usize; 10];
+        for (v, ci) in x.iter().zip(&c) {
+            for q in 0..4 {
+                let alt = if q % 2 == 0 { *ci } else { -*ci };
+                assert!((v[4 + q] - alt).abs() < 1e-12, "{v:?}");
+            }
+            assert!(ci.abs() <= 0.5 + 1e-12);
+            h[(((ci + 0.5) * 10.0) as usize).min(9)] += 1;
+        }
+        let mean = c.iter().sum::<f64>() / n;
+        let var = c.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        assert!(mean.abs() < 4.0 * (1.0 / 12.0 / n).sqrt(), "{mean}");
+        assert!(
+            (var - 1.0 / 12.0).abs() < 4.0 * (1.0 / 180.0 / n).sqrt(),
+            "{var}"
+        );
+        let e = n / 10.0;
+        let chi2: f64 = h.iter().map(|&o| (o as f64 - e).powi(2) / e).sum();
+        assert!(chi2 < 27.88, "χ² = {chi2}, {h:?}");
+    }
+
     /// The same triangle with its first equality row written twice (once scaled by 3): the
     /// factor removes one row as dependent, the rank is the QR's, and the draws pass the same
     /// test.
