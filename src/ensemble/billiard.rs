@@ -831,9 +831,9 @@ mod tests {
             let normal = [1.0, 2.0, 1.5, 3.0, 2.5];
             let mut eq = Vec::new();
             let mut rhs = Vec::new();
-            for c in 0..g {
+            for (c, &nc) in normal.iter().enumerate().take(g) {
                 eq.push((c, c, 1.0));
-                rhs.push(normal[c]);
+                rhs.push(nc);
             }
             for i in 0..g {
                 eq.push((g + i, g + (i + g - 1) % g, 1.0));
