@@ -185,41 +185,17 @@ impl NormalFactor {
         }
     }
 
-    /// rhs ← (B Bᵀ)⁺ rhs (removed rows give 0).
+    /// rhs ← (B Bᵀ)⁺ rhs (removed rows give 0): [`NormalFactor::solve_block`] with one lane.
     pub fn solve(&self, rhs: &mut [f64], tmp: &mut [f64]) {
-        let m = self.dinv.len();
-        for i in 0..m {
-            tmp[i] = rhs[self.perm[i]];
-        }
-        for j in 0..m {
-            let xj = tmp[j];
-            if xj != 0.0 {
-                for e in self.l_ptr[j]..self.l_ptr[j + 1] {
-                    tmp[self.l_row[e]] -= self.l_val[e] * xj;
-                }
-            }
-        }
-        for (x, d) in tmp.iter_mut().zip(&self.dinv) {
-            *x *= d;
-        }
-        for j in (0..m).rev() {
-            let mut s = tmp[j];
-            for e in self.l_ptr[j]..self.l_ptr[j + 1] {
-                s -= self.l_val[e] * tmp[self.l_row[e]];
-            }
-            tmp[j] = s;
-        }
-        for i in 0..m {
-            rhs[self.perm[i]] = tmp[i];
-        }
+        self.solve_block::<1>(rhs, tmp);
     }
 
     /// `LANES` right-hand sides at once, interleaved (rhs[i·LANES + c] the i-th entry of the
     /// c-th): rhs ← (B Bᵀ)⁺ rhs, L read once for all of them (it streams from memory at
-    /// 1681 grains: 2.3 MB). Each lane gets the bits [`NormalFactor::solve`] gives it: where
-    /// `solve` skips a zero entry x_j, this subtracts l·x_j = ±0, which leaves every value
-    /// but −0 as it is; and no entry is ever −0 (they start from sums onto +0, a difference
-    /// is −0 only of −0 and +0, and D⁻¹ > 0).
+    /// 1681 grains: 2.3 MB). Each lane gets the bits it gets alone: a column j is skipped
+    /// when every lane's x_j is 0; where only some are, those subtract l·x_j = ±0, which
+    /// leaves every value but −0 as it is; and no entry is ever −0 (they start from sums
+    /// onto +0, a difference is −0 only of −0 and +0, and D⁻¹ > 0).
     pub fn solve_block<const LANES: usize>(&self, rhs: &mut [f64], tmp: &mut [f64]) {
         let m = self.dinv.len();
         for i in 0..m {

@@ -9,6 +9,16 @@ fn run(args: &[&str]) -> std::process::Output {
     hyperstat(&a)
 }
 
+/// `run`, which must succeed (its stderr shown if not).
+fn run_ok(args: &[&str]) {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn tmp(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("hyperstat-ens-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -296,14 +306,7 @@ fn a_resumed_ensemble_run_writes_the_same_files_as_a_straight_run() {
             "--walk",
             walk,
         ];
-        let go = |extra: &[&str]| {
-            let out = run(&[&base[..], extra].concat());
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-        };
+        let go = |extra: &[&str]| run_ok(&[&base[..], extra].concat());
         go(&["--samples", "40", "--out", &oa]);
         go(&["--samples", "20", "--out", &ob]);
         go(&["--samples", "40", "--out", &ob, "--resume"]);
@@ -371,14 +374,7 @@ fn an_appended_run_cut_by_a_kill_resumes_to_the_same_files() {
         dc.display().to_string(),
     );
     let base = [&f[..], "--mu", "1", "--chains", "2", "--burn", "5"];
-    let go = |extra: &[&str]| {
-        let out = run(&[&base[..], extra].concat());
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let go = |extra: &[&str]| run_ok(&[&base[..], extra].concat());
     go(&["--samples", "300", "--out", &oa]);
     go(&["--samples", "200", "--out", &ob]);
     go(&["--samples", "200", "--out", &oc]);
