@@ -48,3 +48,22 @@ fn exact_frictional(bencher: Bencher, n: usize) {
     let rp = params(Method::Exact, None);
     bencher.bench(|| analyze(p, &network, &rp));
 }
+
+/// The frictional game near isostaticity: the same packings with every other contact (by a
+/// fixed hash of its index) made sliding, so the bars come to about 3 per grain — the regime of
+/// a packing at large μ (⟨Z⟩ ≈ 3), where free pebbles are scarce and searches reach furthest.
+#[divan::bench(args = [1_000, 10_000, 100_000, 1_000_000], sample_count = 3, sample_size = 1)]
+fn pebble_frictional_marginal(bencher: Bencher, n: usize) {
+    use hyperstat::rigidity::model::Framework;
+    use hyperstat::rigidity::{analyze_framework, BondKind};
+    let (p, network) = common::network(n);
+    let rp = params(Method::Pebble, None);
+    let mut fw = Framework::from_network(p, &network, &rp.model);
+    for (k, b) in fw.bonds.iter_mut().enumerate() {
+        if (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63 == 1 {
+            b.kind = BondKind::Sliding;
+        }
+    }
+    eprintln!("(bars per grain {:.3})", fw.bars() as f64 / fw.g() as f64);
+    bencher.bench(|| analyze_framework(&fw, &rp, true));
+}

@@ -47,7 +47,7 @@ pub struct Claim {
 }
 
 /// The rules, stated (they go under the table).
-pub const RULES: &str = "Verdict rules: 1 holds when the spread over μ ≤ 10⁻³ is below 0.02 and the plateau falls from test 1 to 3; the fall holds when ⟨Z⟩ drops by more than 0.3 from μ = 0.025 to 1; 2 holds when ⟨Z⟩ falls towards 3 with kⁿ and the rattler fraction above kⁿ = 10⁸ exceeds the one below, partly when only the first holds; 3 holds when the exponent is within two standard errors (at least 0.02) of 0.30; 4 when every exponent is within 0.2 of 1; 5 when R² is within three Monte Carlo standard deviations of a true Gibbs sample's, partly when R² > 0.8. \"partly\": some of the claim; \"no data\": stages missing or unsettled.";
+pub const RULES: &str = "Verdict rules: 1 holds when the spread over μ ≤ 10⁻³ is below 0.02 and the plateau falls from test 1 to 3; the fall holds when ⟨Z⟩ drops by more than 0.3 from μ = 0.025 to 1; 2 holds when ⟨Z⟩ falls towards 3 with kⁿ and the rattler fraction above kⁿ = 10⁸ exceeds the one below, partly when only the first holds; 3 holds when the exponent is within two standard errors (at least 0.02) of 0.30; 4 when every exponent is within 0.2 of 1; 5 when R² is within three Monte Carlo standard deviations of a true Gibbs sample's, partly when R² > 0.8; 8 (hyperstat's) when every settled stage's largest exact rigid cluster holds more than half the grains in the model its contacts call for (frictional while at most half of them slide, frictionless beyond), partly when most do. \"partly\": some of the claim; \"no data\": stages missing or unsettled.";
 
 /// Claim 1a: a plateau of ⟨Z⟩ for μ ≤ 10⁻³ that falls with stiffness. `plateaus[t]` are the
 /// (min, max) of ⟨Z⟩ over μ ≤ 10⁻³ for tests 1, 2, 3.
@@ -207,6 +207,54 @@ pub fn gibbs(fit: Option<&GibbsFit>) -> Claim {
     }
 }
 
+/// Claim 8 (hyperstat's, not the seed's): every settled stage is rigid — its largest exact rigid
+/// cluster holds more than half the grains — in the model its contacts call for: the frictional
+/// one (sliding from the forces) while at most half of the contacts slide, the frictionless one
+/// beyond (a grain whose contacts all slide spins freely; its centre may still be held).
+/// `stages` are (μ, rigidity) of the settled stages.
+pub fn rigid_at_every_mu(stages: &[(f64, super::StageRigidity)]) -> Claim {
+    let claim = "the settled packing is rigid at every μ: its largest rigid cluster spans more than half the grains (frictional model while contacts stick, frictionless when most slide)";
+    let judged: Vec<(f64, bool, f64)> = stages
+        .iter()
+        .filter_map(|(mu, r)| {
+            let slide = r.sliding_fraction?;
+            let f = if slide <= 0.5 {
+                r.largest_exact?
+            } else {
+                r.largest_frictionless_exact?
+            };
+            Some((*mu, slide <= 0.5, f))
+        })
+        .collect();
+    if judged.is_empty() {
+        return Claim {
+            figure: "8",
+            claim,
+            measured: "no stage with rigidity".into(),
+            verdict: Verdict::NoData,
+        };
+    }
+    let rigid = judged.iter().filter(|j| j.2 > 0.5).count();
+    let frictional = judged.iter().filter(|j| j.1).count();
+    let worst = judged
+        .iter()
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .expect("a stage");
+    Claim {
+        figure: "8",
+        claim,
+        measured: format!(
+            "{rigid} of {} stages rigid ({frictional} judged by the frictional model, {} by the frictionless); smallest largest-cluster fraction {:.3} at μ = {:e} ({} model)",
+            judged.len(),
+            judged.len() - frictional,
+            worst.2,
+            worst.0,
+            if worst.1 { "frictional" } else { "frictionless" }
+        ),
+        verdict: Verdict::of(rigid == judged.len(), 2 * rigid > judged.len()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,5 +354,32 @@ mod tests {
             Verdict::Holds
         );
         assert_eq!(gibbs(None).verdict, Verdict::NoData);
+    }
+
+    /// Claim 8 judges each stage by the model its contacts call for: a stage with most contacts
+    /// sliding is judged by the frictionless model (rigid here even though the frictional one
+    /// is not); one floppy stage of three makes it partly, two of three does not; none, no data.
+    #[test]
+    fn rigid_at_every_mu_holds_partly_fails_and_has_no_data() {
+        use super::super::StageRigidity;
+        let st = |slide: f64, fr: f64, fl: f64| StageRigidity {
+            sliding_fraction: Some(slide),
+            largest_exact: Some(fr),
+            largest_frictionless_exact: Some(fl),
+            ..Default::default()
+        };
+        let v = |s: &[StageRigidity]| {
+            rigid_at_every_mu(&s.iter().map(|r| (1.0, r.clone())).collect::<Vec<_>>()).verdict
+        };
+        assert_eq!(v(&[st(0.1, 0.9, 0.2), st(0.9, 0.01, 0.95)]), Verdict::Holds);
+        assert_eq!(
+            v(&[st(0.1, 0.9, 0.2), st(0.2, 0.8, 0.2), st(0.1, 0.3, 0.9)]),
+            Verdict::Partly
+        );
+        assert_eq!(
+            v(&[st(0.1, 0.9, 0.2), st(0.9, 0.9, 0.2), st(0.1, 0.3, 0.9)]),
+            Verdict::DoesNot
+        );
+        assert_eq!(v(&[StageRigidity::default()]), Verdict::NoData);
     }
 }

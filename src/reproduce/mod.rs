@@ -1,5 +1,6 @@
 //! The seed's protocol: the μ ladders of tests 1–3, the stiffness presets at μ = 10, the seven
-//! figures, their data and a claims table judged by stated rules ([`claims`]).
+//! figures, their data and a claims table judged by stated rules ([`claims`]); and an eighth
+//! figure and claim of hyperstat's own, the rigid clusters of every stage against μ.
 //!
 //! Each sweep reads and writes only its own folder under the output folder and resumes from its
 //! checkpoint, so a killed reproduction continues where it stopped. The figures are computed
@@ -82,6 +83,64 @@ pub struct Stage {
     pub even_b: Vec<f64>,
     /// Loop-length histogram.
     pub lengths: BTreeMap<usize, usize>,
+    /// Rigidity of the stage ([`StageRigidity`]).
+    pub rigidity: StageRigidity,
+}
+
+/// Rigidity of one stage in two models: frictional at the stage's μ (a contact at the Coulomb
+/// limit of the DEM's forces slides: 1 bar, else a pin: 2 bars; rolling moments are not
+/// constraints here), and frictionless (the centres' bar–joint framework, rotations left out).
+/// Each by the pebble game and exactly; `None` where a method did not compute.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct StageRigidity {
+    /// Contacts at the Coulomb limit (the frictional model's sliding ones) over all contacts.
+    pub sliding_fraction: Option<f64>,
+    /// Largest rigid cluster over g, and non-trivial floppy modes: frictional model.
+    pub largest_pebble: Option<f64>,
+    pub largest_exact: Option<f64>,
+    pub floppy_pebble: Option<i64>,
+    pub floppy_exact: Option<i64>,
+    /// The same, frictionless model.
+    pub largest_frictionless_pebble: Option<f64>,
+    pub largest_frictionless_exact: Option<f64>,
+    pub floppy_frictionless_exact: Option<i64>,
+}
+
+impl StageRigidity {
+    /// Both models, both methods, on a stage's network (`mu` the stage's).
+    pub fn of(p: &crate::scene::Packing, net: &crate::contact::ContactNetwork, mu: f64) -> Self {
+        use crate::rigidity::{analyze, Method, MethodResult, ModelParams, RigidityParams, Status};
+        let run = |mu: f64| {
+            analyze(
+                p,
+                net,
+                &RigidityParams {
+                    model: ModelParams {
+                        mu: Some(mu),
+                        ..Default::default()
+                    },
+                    method: Method::Both,
+                    seed: 1,
+                },
+            )
+        };
+        let ok = |m: &Option<MethodResult>| m.clone().filter(|m| m.status == Status::Computed);
+        let fr = run(mu);
+        let fl = run(0.0);
+        let (fp, fe) = (ok(&fr.pebble), ok(&fr.exact));
+        let (lp, le) = (ok(&fl.pebble), ok(&fl.exact));
+        StageRigidity {
+            sliding_fraction: (fr.model.contacts > 0)
+                .then(|| fr.model.sliding as f64 / fr.model.contacts as f64),
+            largest_pebble: fp.as_ref().map(|m| m.largest.fraction_grains),
+            largest_exact: fe.as_ref().map(|m| m.largest.fraction_grains),
+            floppy_pebble: fp.as_ref().map(|m| m.floppy_modes),
+            floppy_exact: fe.as_ref().map(|m| m.floppy_modes),
+            largest_frictionless_pebble: lp.as_ref().map(|m| m.largest.fraction_grains),
+            largest_frictionless_exact: le.as_ref().map(|m| m.largest.fraction_grains),
+            floppy_frictionless_exact: le.as_ref().map(|m| m.floppy_modes),
+        }
+    }
 }
 
 /// Analyse one stage file of a sweep.
@@ -119,7 +178,9 @@ pub fn read_stage(dir: &Path, rec: &StageRecord, test: u32) -> Result<Stage> {
             }
         }
     }
+    let rigidity = StageRigidity::of(&a.packing, &a.network, rec.mu);
     Ok(Stage {
+        rigidity,
         test,
         mu: rec.mu,
         settled: rec.settled,
@@ -544,8 +605,8 @@ pub fn table1_markdown(rows: &[Table1Row], model: Option<&TimeModel>) -> String 
     md
 }
 
-/// The seven figures: file stem and title.
-pub const FIGURES: [(&str, &str); 8] = [
+/// The figures: file stem and title (the seed's seven with 2b, and hyperstat's eighth).
+pub const FIGURES: [(&str, &str); 9] = [
     ("fig1_z_vs_mu", "1. ⟨Z⟩ against μ"),
     ("fig2_z_vs_kn", "2. ⟨Z⟩ against kⁿ at μ = 10"),
     (
@@ -557,6 +618,10 @@ pub const FIGURES: [(&str, &str); 8] = [
     ("fig5_odd_loop_sums_mu1e-5", "5. Odd-loop sums at μ = 10⁻⁵"),
     ("fig6_r2_vs_mu", "6. R² against μ"),
     ("fig7_loop_lengths", "7. Loop lengths against μ"),
+    (
+        "fig8_rigid_cluster_vs_mu",
+        "8. Largest rigid cluster against μ (hyperstat's, not the seed's)",
+    ),
 ];
 
 #[derive(Serialize)]
@@ -609,6 +674,21 @@ struct Fig6Row {
 }
 
 #[derive(Serialize)]
+struct Fig8Row {
+    test: u32,
+    mu: f64,
+    z_mean: f64,
+    sliding_fraction: Option<f64>,
+    largest_rigid_fraction_pebble: Option<f64>,
+    largest_rigid_fraction_exact: Option<f64>,
+    floppy_pebble: Option<i64>,
+    floppy_exact: Option<i64>,
+    largest_rigid_fraction_frictionless_pebble: Option<f64>,
+    largest_rigid_fraction_frictionless_exact: Option<f64>,
+    floppy_frictionless_exact: Option<i64>,
+}
+
+#[derive(Serialize)]
 struct Fig7Row {
     mu: f64,
     #[serde(rename = "G")]
@@ -618,7 +698,7 @@ struct Fig7Row {
 
 const NAMES: [&str; 3] = ["⟨|α|⟩ odd", "⟨|α|⟩ even", "⟨|β|⟩ even"];
 
-/// Write the seven figures and their data; return the claims. Unsettled stages are left out.
+/// Write the figures and their data; return the claims. Unsettled stages are left out.
 pub fn figures(
     out: &Path,
     all_stages: &[Stage],
@@ -980,6 +1060,80 @@ pub fn figures(
             true,
         ),
     )?;
+    // 8. The largest rigid cluster against μ, both models (tests 1–3 and 7).
+    let mut rows8 = Vec::new();
+    for s in stages.iter().copied().chain(t7.iter().copied()) {
+        let r = &s.rigidity;
+        rows8.push(Fig8Row {
+            test: s.test,
+            mu: s.mu,
+            z_mean: s.z,
+            sliding_fraction: r.sliding_fraction,
+            largest_rigid_fraction_pebble: r.largest_pebble,
+            largest_rigid_fraction_exact: r.largest_exact,
+            floppy_pebble: r.floppy_pebble,
+            floppy_exact: r.floppy_exact,
+            largest_rigid_fraction_frictionless_pebble: r.largest_frictionless_pebble,
+            largest_rigid_fraction_frictionless_exact: r.largest_frictionless_exact,
+            floppy_frictionless_exact: r.floppy_frictionless_exact,
+        });
+    }
+    write_csv(
+        &out.join("fig8_rigid_cluster_vs_mu.csv"),
+        &[
+            "test",
+            "mu",
+            "z_mean",
+            "sliding_fraction",
+            "largest_rigid_fraction_pebble",
+            "largest_rigid_fraction_exact",
+            "floppy_pebble",
+            "floppy_exact",
+            "largest_rigid_fraction_frictionless_pebble",
+            "largest_rigid_fraction_frictionless_exact",
+            "floppy_frictionless_exact",
+        ],
+        &rows8,
+    )?;
+    let pts = |f: &dyn Fn(&StageRigidity) -> Option<f64>| -> Vec<(f64, f64)> {
+        t1.iter()
+            .filter_map(|s| f(&s.rigidity).map(|y| (s.mu, y)))
+            .collect()
+    };
+    let s8 = vec![
+        Series {
+            name: "frictional model, exact".into(),
+            colour: PALETTE[0],
+            points: pts(&|r| r.largest_exact),
+        },
+        Series {
+            name: "frictional model, pebble game".into(),
+            colour: PALETTE[1],
+            points: pts(&|r| r.largest_pebble),
+        },
+        Series {
+            name: "frictionless model, exact".into(),
+            colour: PALETTE[2],
+            points: pts(&|r| r.largest_frictionless_exact),
+        },
+        Series {
+            name: "sliding contacts / k".into(),
+            colour: PALETTE[3],
+            points: pts(&|r| r.sliding_fraction),
+        },
+    ];
+    write_text(
+        &out.join("fig8_rigid_cluster_vs_mu.svg"),
+        &chart(
+            "Largest rigid cluster / g against μ (test 1)",
+            "μ",
+            "fraction",
+            &s8,
+            true,
+            false,
+            true,
+        ),
+    )?;
     // Claims.
     let plateau = |test: u32| -> (f64, f64) {
         let z: Vec<f64> = of_test(test)
@@ -1011,6 +1165,13 @@ pub fn figures(
         claims::zmax_exponent(fits3.first().and_then(|f| f.as_ref())),
         claims::loop_sums_proportional(&fits4, &NAMES),
         claims::gibbs(fit5.as_ref()),
+        claims::rigid_at_every_mu(
+            &stages
+                .iter()
+                .chain(t7.iter())
+                .map(|s| (s.mu, s.rigidity.clone()))
+                .collect::<Vec<_>>(),
+        ),
     ])
 }
 

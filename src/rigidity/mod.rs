@@ -141,6 +141,9 @@ pub struct MethodResult {
     pub largest: Largest,
     /// Over-constrained contacts (some self-stress loads them).
     pub overconstrained: usize,
+    /// Whether `overconstrained` is an upper bound (the pebble game, when a redundant bar fell
+    /// in an isostatic rigid region it had contracted) rather than exact.
+    pub overconstrained_is_bound: bool,
     /// Cluster sizes in grains: (size, count), increasing size.
     pub histogram: Vec<(usize, usize)>,
     /// The clusters, largest first (ids are indices here).
@@ -172,6 +175,7 @@ impl MethodResult {
             clusters: 0,
             largest: Largest::default(),
             overconstrained: 0,
+            overconstrained_is_bound: false,
             histogram: vec![],
             cluster_list: vec![],
             certificate: None,
@@ -285,6 +289,7 @@ struct PebbleOut {
     floppy: i64,
     rejected_in: Vec<usize>,
     ground: Vec<bool>,
+    stress_bound: bool,
 }
 
 fn run_pebble(fw: &Framework) -> PebbleOut {
@@ -370,6 +375,7 @@ fn run_pebble(fw: &Framework) -> PebbleOut {
         floppy,
         rejected_in,
         ground,
+        stress_bound: game.stress_is_bound,
     }
 }
 
@@ -437,6 +443,7 @@ fn summarize(
     redundant_in: impl Fn(&[usize], u32) -> usize,
     certificate: Option<&'static str>,
     ms: f64,
+    stress_bound: bool,
 ) -> MethodResult {
     let bars = fw.bars();
     let (g, k) = (fw.g(), fw.bonds.len());
@@ -474,6 +481,7 @@ fn summarize(
         clusters: cluster_list.len(),
         largest,
         overconstrained: stressed.iter().filter(|&&s| s).count(),
+        overconstrained_is_bound: stress_bound,
         histogram: histogram.into_iter().collect(),
         cluster_list,
         certificate,
@@ -531,6 +539,7 @@ pub fn analyze_framework(fw: &Framework, params: &RigidityParams, plane: bool) -
                 |_, key| po.rejected_in[key as usize],
                 None,
                 peb_ms,
+                po.stress_bound,
             )
         }
     });
@@ -549,6 +558,7 @@ pub fn analyze_framework(fw: &Framework, params: &RigidityParams, plane: bool) -
             |bonds, _| exact::redundant_in(fw, bonds),
             Some(ex.certificate.name()),
             ms,
+            false,
         )
     });
     let compare = match (&pebble, &exact, &peb) {
@@ -557,7 +567,10 @@ pub fn analyze_framework(fw: &Framework, params: &RigidityParams, plane: bool) -
             for k in 0..fw.bonds.len() {
                 let pc = pm.contact_cluster[k] >= 0;
                 let ec = em.contact_cluster[k] >= 0;
-                if pm.contact_stressed[k] != em.contact_stressed[k] || pc != ec {
+                // A bound on the stressed contacts is not evidence of special geometry.
+                let stress_differs = !pm.overconstrained_is_bound
+                    && pm.contact_stressed[k] != em.contact_stressed[k];
+                if stress_differs || pc != ec {
                     special.push(k);
                 }
             }
@@ -675,11 +688,12 @@ impl std::fmt::Display for Rigidity {
             }
             writeln!(
                 s,
-                "  {name:<11} floppy modes {}, independent {}, redundant {}, over-constrained contacts {}; {} rigid clusters, largest {} grains ({:.1}%) and {} contacts ({:.1}%){}; {:.1} ms{}",
+                "  {name:<11} floppy modes {}, independent {}, redundant {}, over-constrained contacts {}{}; {} rigid clusters, largest {} grains ({:.1}%) and {} contacts ({:.1}%){}; {:.1} ms{}",
                 r.floppy_modes,
                 r.independent,
                 r.redundant,
                 r.overconstrained,
+                if r.overconstrained_is_bound { " (at most)" } else { "" },
                 r.clusters,
                 r.largest.grains,
                 100.0 * r.largest.fraction_grains,

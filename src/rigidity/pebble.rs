@@ -2,8 +2,8 @@
 //! edges.
 //!
 //! Every vertex starts with k pebbles. An edge (u, v) is accepted (independent) when l + 1
-//! pebbles can be gathered on u and v — by depth-first searches along the directed edges for a
-//! free pebble elsewhere, reversing the path found — and it is then covered by one of them
+//! pebbles can be gathered on u and v — by breadth-first searches along the directed edges for
+//! a free pebble elsewhere, reversing the path found — and it is then covered by one of them
 //! (oriented away from that vertex); otherwise it is rejected (redundant). The accepted edges
 //! form a maximal (k, l)-sparse subgraph (|E'| ≤ k n' − l on every subset): for body–bar
 //! frameworks in the plane (k = l = 3) the independent bars of a generic framework (Tay 1984),
@@ -15,20 +15,43 @@
 //! edges with the rejected one are the edge's fundamental circuit; their union over all
 //! rejected edges is the set of edges in some circuit: the over-constrained (stressed) edges.
 //!
+//! **Contraction (k = l, the frictional body–bar game).** A tight set S has k|S| − k edges, so
+//! contracting it to one vertex holding its pebbles (free plus out-edges = k) keeps every count
+//! k n' − k: the game on the contracted graph accepts exactly the same edges. Tight sets are
+//! contracted as they appear: after an accepted edge whose ends hold exactly l pebbles, when
+//! their reach holds no other (Lee–Streinu's detection, run at insertion), and after a failed
+//! search (its region). An edge with both ends in one region is rejected at once. The searches
+//! then run on the contracted graph and never cross a rigid cluster: Jacobs & Hendrickson's
+//! cluster condensation.
+//!
+//! Stress under contraction: a failed search's region whose parts are over-constrained regions
+//! (every edge stressed) or single vertices is exactly the union of the new edge's smallest
+//! tight set and the regions it meets — that union is tight and closed, with no edge between
+//! the parts' differences — so its edges are all stressed, exactly; a finer union–find keeps
+//! these over-constrained sets, and a rejected edge inside one has its circuit there. A rejected
+//! edge that meets an isostatic contracted region (whose smallest tight subset containing the
+//! edge the contracted graph no longer shows) saturates that region: all its edges are marked
+//! stressed, an upper bound, and [`PebbleGame::stress_is_bound`] says so. The exact method's
+//! stressed contacts are exact in every case.
+//!
+//! **Shortcut (l > k, the frictionless bar–joint game).** Tight sets are not contracted there
+//! (a (2, 3)-tight set is a rigid body of 3 freedoms, not a vertex of 2), but the failed
+//! searches' regions are kept: a region's edges are all stressed, regions meeting in two or more
+//! vertices merge (their union is tight with no edge between the differences), regions meeting
+//! in one vertex (a hinge) do not, and an edge with both ends in one region is rejected without
+//! a search, exactly.
+//!
 //! Components (maximal tight subgraphs: the rigid clusters) are found after the game by
-//! Lee–Streinu's detection: gather l pebbles on an accepted edge's ends; if their reach holds no
-//! other free pebble it is tight, and it grows by every vertex with an edge into it whose own
-//! reach finds no free pebble. For l ≤ k components share no vertex; for l > k they share at
-//! most one (a hinge).
+//! Lee–Streinu's detection on the contracted graph: gather l pebbles on an accepted edge's
+//! ends; if their reach holds no other free pebble it is tight, and it grows by every vertex
+//! with an edge into it whose own reach finds no free pebble; a contracted region that no such
+//! set holds is a component by itself. For l ≤ k components share no vertex; for l > k they
+//! share at most one (a hinge).
 //!
-//! For l ≤ k (the frictional body–bar game) tight sets that share a vertex form a tight set, so
-//! the regions of failed searches are merged in a union–find and an edge with both ends in one
-//! of them is rejected at once (Jacobs & Hendrickson's shortcut: without it every redundant
-//! bar of a large rigid cluster searched the cluster, quadratic time). Its stressed edges are
-//! those inside that region, marked at the end.
-//!
-//! Time: O(n m) in the worst case; near-linear on contact networks when edges are inserted in
-//! a spatial order (measured in `benches/rigidity.rs`). Memory O(n + m).
+//! Time: O(n m) in the worst case. Measured (`benches/rigidity.rs`, edges inserted in a
+//! spatial order): the contracted (3, 3) game near-linear to 10⁶ grains; the uncontracted
+//! (2, 3) game about n^1.8 (free pebbles are scarce in a near-isostatic frictionless network
+//! and the searches cross its rigid clusters). Memory O(n + m).
 
 /// Marks "none" in the id arrays.
 pub const NONE: u32 = u32::MAX;
@@ -38,11 +61,15 @@ pub const NONE: u32 = u32::MAX;
 pub struct PebbleGame {
     k: u8,
     l: u8,
+    /// Contract failed searches' regions (k = l).
+    contract: bool,
+    /// Free pebbles of each vertex (of a region: all on its representative).
     free: Vec<u8>,
-    /// Per vertex, its out-edges (at most k).
+    /// Per representative, its out-edges (at most k: free + out = k on every vertex and on
+    /// every contracted region).
     out: Vec<[u32; 3]>,
     out_len: Vec<u8>,
-    /// Per edge, its ends (tail covers it).
+    /// Per edge, its ends as grains (the tail's representative covers it).
     tail: Vec<u32>,
     head: Vec<u32>,
     /// Per edge: accepted (independent), in a fundamental circuit (stressed).
@@ -54,15 +81,36 @@ pub struct PebbleGame {
     parent: Vec<u32>,
     visited: Vec<u32>,
     stack: Vec<u32>,
-    /// For l ≤ k: the union of the tight sets found by failed searches (union–find parents).
-    /// Tight sets that share a vertex make a tight set when l ≤ k, so an edge with both ends
-    /// in one set is redundant without a search.
-    rigid: Vec<u32>,
-    /// Rejected edges decided by that shortcut; their stressed edges are marked at the end.
-    shortcut: Vec<u32>,
-    /// For l ≤ k: the accepted edges at each vertex (to see when a vertex has k independent
-    /// edges into one tight set, which makes their union tight).
-    inc: Vec<Vec<u32>>,
+    /// Union–find of the contracted regions (parents; a vertex alone is its own), and sizes.
+    region: Vec<u32>,
+    size: Vec<u32>,
+    /// Per representative: every edge inside its region is stressed (an over-constrained
+    /// region), or not known to be (an isostatic tight region).
+    is_over: Vec<bool>,
+    /// Union–find of the over-constrained sets (each tight, all its edges stressed), finer than
+    /// `region`: a rejected edge inside one has its circuit there.
+    over: Vec<u32>,
+    /// Per representative, what saturating it would still have to do, as linked lists (heads,
+    /// tails, next pointers): the vertices whose over-constrained set is not yet its own (one
+    /// vertex stands for a saturated part) and the inside edges not yet stressed. Emptied by a
+    /// saturation, so each entry is handled once: O(n + m) over the game.
+    member_head: Vec<u32>,
+    member_tail: Vec<u32>,
+    member_next: Vec<u32>,
+    inside_head: Vec<u32>,
+    inside_tail: Vec<u32>,
+    inside_next: Vec<u32>,
+    /// Whether some stressed edges are an upper bound (a rejected edge met an isostatic region
+    /// whose smallest tight subset the contracted graph no longer shows).
+    pub stress_is_bound: bool,
+    /// For l > k (not contracted): the over-constrained regions (failed searches' regions,
+    /// merged when they share two vertices) each vertex lies in, as ids of a union–find
+    /// (`hinge_parent`); an edge with both ends in one region is rejected without a search.
+    regions_of: Vec<Vec<u32>>,
+    hinge_parent: Vec<u32>,
+    /// Scratch: per region id, the stamp it was last counted at and its count.
+    region_stamp: Vec<u32>,
+    region_count: Vec<u32>,
 }
 
 impl PebbleGame {
@@ -72,6 +120,7 @@ impl PebbleGame {
         PebbleGame {
             k,
             l,
+            contract: k == l,
             free: vec![k; n],
             out: vec![[NONE; 3]; n],
             out_len: vec![0; n],
@@ -84,50 +133,34 @@ impl PebbleGame {
             parent: vec![NONE; n],
             visited: Vec::new(),
             stack: Vec::new(),
-            rigid: (0..n as u32).collect(),
-            shortcut: Vec::new(),
-            inc: if l <= k {
-                vec![Vec::new(); n]
-            } else {
+            region: (0..n as u32).collect(),
+            size: vec![1; n],
+            is_over: vec![false; n],
+            over: (0..n as u32).collect(),
+            member_head: (0..n as u32).collect(),
+            member_tail: (0..n as u32).collect(),
+            member_next: vec![NONE; n],
+            inside_head: vec![NONE; n],
+            inside_tail: vec![NONE; n],
+            inside_next: Vec::new(),
+            stress_is_bound: false,
+            regions_of: if k == l {
                 Vec::new()
+            } else {
+                vec![Vec::new(); n]
             },
+            hinge_parent: Vec::new(),
+            region_stamp: Vec::new(),
+            region_count: Vec::new(),
         }
     }
 
-    /// After accepting edge e (l ≤ k): a vertex with k accepted edges into one tight set joins
-    /// it (k|S| − l + k = k(|S| + 1) − l: tight), with its own tight set. O(degree).
-    fn attach(&mut self, e: u32) {
-        let (a, b) = (self.tail[e as usize], self.head[e as usize]);
-        self.inc[a as usize].push(e);
-        self.inc[b as usize].push(e);
-        for (x, y) in [(a, b), (b, a)] {
-            let r = self.find(y);
-            if self.find(x) == r {
-                continue;
-            }
-            let mut count = 0;
-            for i in 0..self.inc[x as usize].len() {
-                let f = self.inc[x as usize][i] as usize;
-                let o = if self.tail[f] == x {
-                    self.head[f]
-                } else {
-                    self.tail[f]
-                };
-                if self.find(o) == r {
-                    count += 1;
-                }
-            }
-            if count >= self.k as usize {
-                let rx = self.find(x);
-                self.rigid[rx as usize] = r;
-            }
-        }
-    }
-
+    /// The representative of v's region (path halving).
+    #[inline]
     fn find(&mut self, mut v: u32) -> u32 {
-        while self.rigid[v as usize] != v {
-            let p = self.rigid[v as usize];
-            self.rigid[v as usize] = self.rigid[p as usize];
+        while self.region[v as usize] != v {
+            let p = self.region[v as usize];
+            self.region[v as usize] = self.region[p as usize];
             v = p;
         }
         v
@@ -170,6 +203,7 @@ impl PebbleGame {
 
     fn push_out(&mut self, v: u32, e: u32) {
         let n = self.out_len[v as usize] as usize;
+        debug_assert!(n < self.k as usize, "at most k out-edges");
         self.out[v as usize][n] = e;
         self.out_len[v as usize] += 1;
     }
@@ -183,10 +217,10 @@ impl PebbleGame {
         self.out_len[v as usize] -= 1;
     }
 
-    /// Search from `s` for a free pebble at a vertex not yet marked this stamp; on success move
-    /// it to `s` by reversing the path and return true. Breadth first: the nearest free pebble
-    /// is found, so a search explores the ball out to it, not a path across the cluster (depth
-    /// first, the time at 10⁴ grains grew tenfold).
+    /// Search from representative `s` for a free pebble at a representative not yet marked
+    /// this stamp; on success move it to `s` by reversing the path and return true. Breadth
+    /// first: the nearest free pebble is found, so a search explores the ball out to it, not a
+    /// path across the cluster (depth first, the time at 10⁴ grains grew tenfold).
     fn search(&mut self, s: u32) -> bool {
         self.stack.clear();
         self.stack.push(s);
@@ -196,7 +230,7 @@ impl PebbleGame {
             head += 1;
             for i in 0..self.out_len[w as usize] as usize {
                 let e = self.out[w as usize][i];
-                let x = self.head[e as usize];
+                let x = self.find(self.head[e as usize]);
                 if !self.mark(x) {
                     continue;
                 }
@@ -216,19 +250,18 @@ impl PebbleGame {
         let mut y = x;
         while y != s {
             let e = self.parent[y as usize];
-            let w = self.tail[e as usize];
+            let w = self.find(self.tail[e as usize]);
             self.remove_out(w, e);
             self.push_out(y, e);
-            self.tail[e as usize] = y;
-            self.head[e as usize] = w;
+            std::mem::swap(&mut self.tail[e as usize], &mut self.head[e as usize]);
             y = w;
         }
         self.free[x as usize] -= 1;
         self.free[s as usize] += 1;
     }
 
-    /// Gather pebbles on u and v until they hold `want` (≤ l + 1); false (and the marked set is
-    /// their whole reach) when no more can be had.
+    /// Gather pebbles on representatives u and v until they hold `want` (≤ l + 1); false (and
+    /// the marked set is their whole reach) when no more can be had.
     fn gather(&mut self, u: u32, v: u32, want: u8) -> bool {
         let k = self.k;
         loop {
@@ -248,82 +281,280 @@ impl PebbleGame {
         }
     }
 
+    fn find_over(&mut self, mut v: u32) -> u32 {
+        while self.over[v as usize] != v {
+            let p = self.over[v as usize];
+            self.over[v as usize] = self.over[p as usize];
+            v = p;
+        }
+        v
+    }
+
+    fn union_over(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find_over(a), self.find_over(b));
+        if a != b {
+            self.over[a as usize] = b;
+        }
+    }
+
+    /// Declare every edge inside representative `r`'s region stressed (an upper bound: used
+    /// when a rejected edge's circuit lies in an isostatic region, somewhere the contracted
+    /// graph cannot see). O(its pending lists), each entry once.
+    fn saturate(&mut self, r: u32) {
+        if self.is_over[r as usize] {
+            return;
+        }
+        if self.size[r as usize] == 1 {
+            self.is_over[r as usize] = true;
+            return;
+        }
+        self.stress_is_bound = true;
+        let mut e = self.inside_head[r as usize];
+        while e != NONE {
+            self.stressed[e as usize] = true;
+            e = self.inside_next[e as usize];
+        }
+        let mut v = self.member_head[r as usize];
+        while v != NONE {
+            self.union_over(v, r);
+            v = self.member_next[v as usize];
+        }
+        self.is_over[r as usize] = true;
+        self.settle_lists(r);
+    }
+
+    /// An over-constrained representative's lists: itself, and no pending edge.
+    fn settle_lists(&mut self, r: u32) {
+        self.member_head[r as usize] = r;
+        self.member_tail[r as usize] = r;
+        self.member_next[r as usize] = NONE;
+        self.inside_head[r as usize] = NONE;
+        self.inside_tail[r as usize] = NONE;
+    }
+
+    /// Contract the representatives in `reps` (a tight, closed region) to one: pebbles,
+    /// out-edges, vertices and inside edges to the largest. `overconstrained`: the region of a
+    /// failed search — the edges that fall inside are stressed, and so is every edge of the
+    /// region (exactly when its parts were over-constrained regions or single vertices; an
+    /// isostatic part is saturated first, an upper bound).
+    fn contract_region(&mut self, reps: &[u32], overconstrained: bool) {
+        if overconstrained {
+            for &x in reps {
+                self.saturate(x);
+            }
+        }
+        let r = *reps
+            .iter()
+            .max_by_key(|&&x| (self.size[x as usize], std::cmp::Reverse(x)))
+            .expect("a region");
+        let mut edges = Vec::new();
+        for &x in reps {
+            let n = self.out_len[x as usize] as usize;
+            edges.extend_from_slice(&self.out[x as usize][..n]);
+            self.out[x as usize] = [NONE; 3];
+            self.out_len[x as usize] = 0;
+            if x != r {
+                self.region[x as usize] = r;
+                self.size[r as usize] += self.size[x as usize];
+                self.free[r as usize] += self.free[x as usize];
+                self.free[x as usize] = 0;
+                // Concatenate the vertex and inside-edge lists.
+                let (rt, xh) = (self.member_tail[r as usize], self.member_head[x as usize]);
+                self.member_next[rt as usize] = xh;
+                self.member_tail[r as usize] = self.member_tail[x as usize];
+                if self.inside_head[x as usize] != NONE {
+                    if self.inside_head[r as usize] == NONE {
+                        self.inside_head[r as usize] = self.inside_head[x as usize];
+                    } else {
+                        let t = self.inside_tail[r as usize];
+                        self.inside_next[t as usize] = self.inside_head[x as usize];
+                    }
+                    self.inside_tail[r as usize] = self.inside_tail[x as usize];
+                }
+            }
+            if overconstrained {
+                self.union_over(x, r);
+            }
+        }
+        for e in edges {
+            if self.find(self.head[e as usize]) == r {
+                if overconstrained {
+                    self.stressed[e as usize] = true;
+                }
+                self.inside_next[e as usize] = NONE;
+                if self.inside_head[r as usize] == NONE {
+                    self.inside_head[r as usize] = e;
+                } else {
+                    let t = self.inside_tail[r as usize];
+                    self.inside_next[t as usize] = e;
+                }
+                self.inside_tail[r as usize] = e;
+            } else {
+                self.push_out(r, e);
+            }
+        }
+        self.is_over[r as usize] = overconstrained;
+        if overconstrained {
+            self.settle_lists(r);
+        }
+        debug_assert_eq!(
+            self.free[r as usize] + self.out_len[r as usize],
+            self.k,
+            "a contracted region holds k pebbles or out-edges"
+        );
+    }
+
+    /// After accepting an edge between representatives u and v (k = l): if they hold exactly l
+    /// pebbles and their reach no other, the reach is tight: contract it (Lee–Streinu's
+    /// component detection, at the edge's insertion). O(reach).
+    fn detect(&mut self, u: u32, v: u32) {
+        if self.free[u as usize] + self.free[v as usize] != self.l {
+            return;
+        }
+        self.new_stamp();
+        self.mark(u);
+        self.mark(v);
+        self.stack.clear();
+        self.stack.extend([u, v]);
+        let mut q = 0;
+        while q < self.stack.len() {
+            let w = self.stack[q];
+            q += 1;
+            for i in 0..self.out_len[w as usize] as usize {
+                let e = self.out[w as usize][i];
+                let x = self.find(self.head[e as usize]);
+                if self.mark(x) {
+                    if self.free[x as usize] > 0 {
+                        return;
+                    }
+                    self.stack.push(x);
+                }
+            }
+        }
+        let region = std::mem::take(&mut self.visited);
+        self.contract_region(&region, false);
+        self.visited = region;
+    }
+
+    fn find_region(&mut self, mut r: u32) -> u32 {
+        while self.hinge_parent[r as usize] != r {
+            let p = self.hinge_parent[r as usize];
+            self.hinge_parent[r as usize] = self.hinge_parent[p as usize];
+            r = p;
+        }
+        r
+    }
+
+    /// The regions of v, each once, as union–find roots (the list is rewritten so).
+    fn regions(&mut self, v: u32) -> Vec<u32> {
+        let mut list = std::mem::take(&mut self.regions_of[v as usize]);
+        for r in list.iter_mut() {
+            *r = self.find_region(*r);
+        }
+        list.sort_unstable();
+        list.dedup();
+        self.regions_of[v as usize] = list.clone();
+        list
+    }
+
+    /// Whether u and v lie in one over-constrained region (l > k).
+    fn share_region(&mut self, u: u32, v: u32) -> bool {
+        if self.regions_of[u as usize].is_empty() || self.regions_of[v as usize].is_empty() {
+            return false;
+        }
+        let a = self.regions(u);
+        let b = self.regions(v);
+        a.iter().any(|r| b.binary_search(r).is_ok())
+    }
+
+    /// Record a failed search's region (l > k): a new region, merged with every region that
+    /// shares two or more of its vertices (for l > k tight sets meeting in two vertices make a
+    /// tight set, with no edge between their differences: all its edges stay stressed).
+    fn add_region(&mut self, set: &[u32]) {
+        let id = self.hinge_parent.len() as u32;
+        self.hinge_parent.push(id);
+        self.region_stamp.push(0);
+        self.region_count.push(0);
+        let stamp = id + 1;
+        let mut merge = Vec::new();
+        for &x in set {
+            for r in self.regions(x) {
+                let ri = r as usize;
+                if self.region_stamp[ri] != stamp {
+                    self.region_stamp[ri] = stamp;
+                    self.region_count[ri] = 0;
+                }
+                self.region_count[ri] += 1;
+                if self.region_count[ri] == 2 {
+                    merge.push(r);
+                }
+            }
+        }
+        for r in merge {
+            self.hinge_parent[r as usize] = id;
+        }
+        for &x in set {
+            self.regions_of[x as usize].push(id);
+            self.regions(x);
+        }
+    }
+
     /// Insert edge (u, v), u ≠ v. Returns whether it was accepted (independent). A rejected
     /// edge marks its fundamental circuit as stressed.
     pub fn insert(&mut self, u: u32, v: u32) -> bool {
         assert_ne!(u, v, "no loops");
         let e = self.tail.len() as u32;
-        if self.l <= self.k && self.find(u) == self.find(v) {
-            // Both ends in one tight set: redundant (its circuit lies in that set).
+        let (ru, rv) = (self.find(u), self.find(v));
+        if ru == rv || (!self.contract && self.share_region(u, v)) {
+            // Both ends in one contracted (or over-constrained) region: redundant. Its circuit
+            // lies in the region: already stressed when the ends share an over-constrained set;
+            // otherwise the region is saturated (an upper bound).
+            if self.contract && self.find_over(u) != self.find_over(v) {
+                self.saturate(ru);
+            }
+            self.inside_next.push(NONE);
             self.tail.push(u);
             self.head.push(v);
             self.accepted.push(false);
             self.stressed.push(true);
-            self.shortcut.push(e);
             return false;
         }
-        let ok = self.gather(u, v, self.l + 1);
+        let ok = self.gather(ru, rv, self.l + 1);
+        self.inside_next.push(NONE);
+        self.accepted.push(ok);
+        self.stressed.push(!ok);
         if ok {
-            let t = if self.free[u as usize] > 0 { u } else { v };
-            self.tail.push(t);
-            self.head.push(if t == u { v } else { u });
+            let (t, a, b) = if self.free[ru as usize] > 0 {
+                (ru, u, v)
+            } else {
+                (rv, v, u)
+            };
+            self.tail.push(a);
+            self.head.push(b);
             self.free[t as usize] -= 1;
             self.push_out(t, e);
-            if self.l <= self.k {
-                // The edge's ends are recorded below (accepted); attach needs them now.
-                self.accepted.push(true);
-                self.stressed.push(false);
-                self.attach(e);
-                return true;
+            if self.contract {
+                self.detect(ru, rv);
             }
         } else {
             self.tail.push(u);
             self.head.push(v);
-            // The failed search's region: its vertices' out-edges stay in it.
-            for i in 0..self.visited.len() {
-                let x = self.visited[i] as usize;
-                for j in 0..self.out_len[x] as usize {
-                    let f = self.out[x][j] as usize;
-                    self.stressed[f] = true;
+            let region = std::mem::take(&mut self.visited);
+            if self.contract {
+                self.contract_region(&region, true);
+            } else {
+                // The failed search's region: its vertices' out-edges stay in it.
+                for &x in &region {
+                    for j in 0..self.out_len[x as usize] as usize {
+                        let f = self.out[x as usize][j] as usize;
+                        self.stressed[f] = true;
+                    }
                 }
+                self.add_region(&region);
             }
-            if self.l <= self.k {
-                let r = self.find(u);
-                for i in 0..self.visited.len() {
-                    let x = self.visited[i];
-                    let rx = self.find(x);
-                    self.rigid[rx as usize] = r;
-                }
-            }
+            self.visited = region;
         }
-        self.accepted.push(ok);
-        self.stressed.push(!ok);
         ok
-    }
-
-    /// Mark the stressed edges of the rejections decided by the shortcut: the accepted edges
-    /// with both ends in the tight set that held the rejected edge's ends (an upper bound on
-    /// its fundamental circuit, as a failed search's region is). Called by
-    /// [`Self::components`]; O(m α).
-    fn finish_stress(&mut self) {
-        if self.shortcut.is_empty() {
-            return;
-        }
-        let mut hot = vec![false; self.n()];
-        for i in 0..self.shortcut.len() {
-            let e = self.shortcut[i] as usize;
-            let r = self.find(self.tail[e]);
-            hot[r as usize] = true;
-        }
-        for f in 0..self.tail.len() {
-            if self.accepted[f] {
-                let (a, b) = (self.find(self.tail[f]), self.find(self.head[f]));
-                if a == b && hot[a as usize] {
-                    self.stressed[f] = true;
-                }
-            }
-        }
-        self.shortcut.clear();
     }
 
     /// The ends of edge e.
@@ -332,20 +563,23 @@ impl PebbleGame {
     }
 
     /// The rigid components: per edge its component (or [`NONE`]: in no tight subgraph), and
-    /// the components' vertex sets, in order of discovery (edges in insertion order). Rejected
-    /// edges join the component holding both their ends.
+    /// the components' vertex sets (edges in insertion order, then the contracted regions that
+    /// no larger set holds). Rejected edges join the component holding both their ends.
     #[allow(clippy::needless_range_loop)] // edges are ids into several arrays
     pub fn components(&mut self) -> (Vec<u32>, Vec<Vec<u32>>) {
-        self.finish_stress();
         let n = self.n();
         let m = self.tail.len();
         let disjoint = self.l <= self.k;
-        // Undirected adjacency of the accepted edges.
+        let rep: Vec<u32> = (0..n as u32).map(|v| self.find(v)).collect();
+        // Undirected adjacency of the accepted edges between representatives.
+        let cross = |g: &PebbleGame, e: usize| {
+            g.accepted[e] && rep[g.tail[e] as usize] != rep[g.head[e] as usize]
+        };
         let mut start = vec![0u32; n + 1];
         for e in 0..m {
-            if self.accepted[e] {
-                start[self.tail[e] as usize + 1] += 1;
-                start[self.head[e] as usize + 1] += 1;
+            if cross(self, e) {
+                start[rep[self.tail[e] as usize] as usize + 1] += 1;
+                start[rep[self.head[e] as usize] as usize + 1] += 1;
             }
         }
         for v in 0..n {
@@ -354,24 +588,25 @@ impl PebbleGame {
         let mut fill = start.clone();
         let mut adj = vec![0u32; start[n] as usize];
         for e in 0..m {
-            if self.accepted[e] {
+            if cross(self, e) {
                 for v in [self.tail[e], self.head[e]] {
-                    adj[fill[v as usize] as usize] = e as u32;
-                    fill[v as usize] += 1;
+                    let r = rep[v as usize] as usize;
+                    adj[fill[r] as usize] = e as u32;
+                    fill[r] += 1;
                 }
             }
         }
         let mut vcomp = vec![NONE; n];
         let mut ecomp = vec![NONE; m];
         let mut comps: Vec<Vec<u32>> = Vec::new();
-        // Per component: membership and "reaches a free pebble" marks.
+        // Per component: membership and "reaches a free pebble" marks (of representatives).
         let mut member = vec![NONE; n];
         let mut excluded = vec![NONE; n];
         for e in 0..m {
-            if !self.accepted[e] || ecomp[e] != NONE {
+            if !cross(self, e) || ecomp[e] != NONE {
                 continue;
             }
-            let (u, v) = (self.tail[e], self.head[e]);
+            let (u, v) = (rep[self.tail[e] as usize], rep[self.head[e] as usize]);
             if disjoint && (vcomp[u as usize] != NONE || vcomp[v as usize] != NONE) {
                 continue;
             }
@@ -387,12 +622,17 @@ impl PebbleGame {
             self.mark(v);
             self.stack.clear();
             self.stack.extend([u, v]);
+            // Stops at the first other free pebble (then no tight set holds both): a full
+            // reach of every floppy edge made this pass quadratic near isostaticity.
             let mut other_free = false;
-            while let Some(w) = self.stack.pop() {
+            'reach: while let Some(w) = self.stack.pop() {
                 for i in 0..self.out_len[w as usize] as usize {
-                    let x = self.head[self.out[w as usize][i] as usize];
+                    let x = rep[self.head[self.out[w as usize][i] as usize] as usize];
                     if self.mark(x) {
-                        other_free |= self.free[x as usize] > 0;
+                        if self.free[x as usize] > 0 {
+                            other_free = true;
+                            break 'reach;
+                        }
                         self.stack.push(x);
                     }
                 }
@@ -405,16 +645,16 @@ impl PebbleGame {
             for &x in &set {
                 member[x as usize] = c;
             }
-            // Grow by the vertices pointing into the set whose reach has no free pebble.
+            // Grow by the representatives pointing into the set whose reach has no free pebble.
             let mut q = 0;
             while q < set.len() {
                 let x = set[q];
                 q += 1;
                 for &f in &adj[start[x as usize] as usize..start[x as usize + 1] as usize] {
-                    if self.head[f as usize] != x {
+                    if rep[self.head[f as usize] as usize] != x {
                         continue;
                     }
-                    let w = self.tail[f as usize];
+                    let w = rep[self.tail[f as usize] as usize];
                     if member[w as usize] == c || excluded[w as usize] == c {
                         continue;
                     }
@@ -426,7 +666,7 @@ impl PebbleGame {
                     let mut found = self.free[w as usize] > 0;
                     'dfs: while let Some(y) = self.stack.pop() {
                         for i in 0..self.out_len[y as usize] as usize {
-                            let z = self.head[self.out[y as usize][i] as usize];
+                            let z = rep[self.head[self.out[y as usize][i] as usize] as usize];
                             if member[z as usize] == c {
                                 continue;
                             }
@@ -449,13 +689,16 @@ impl PebbleGame {
                     }
                 }
             }
-            // Its edges: the accepted ones with both ends in it.
+            // Its edges: the accepted cross edges with both ends in it.
             for &x in &set {
                 if disjoint {
                     vcomp[x as usize] = c;
                 }
                 for &f in &adj[start[x as usize] as usize..start[x as usize + 1] as usize] {
-                    let (a, b) = (self.tail[f as usize], self.head[f as usize]);
+                    let (a, b) = (
+                        rep[self.tail[f as usize] as usize],
+                        rep[self.head[f as usize] as usize],
+                    );
                     if member[a as usize] == c && member[b as usize] == c {
                         ecomp[f as usize] = c;
                     }
@@ -463,23 +706,58 @@ impl PebbleGame {
             }
             comps.push(set);
         }
-        // Rejected edges: the component holding both ends.
+        // Contracted regions in no larger component are components by themselves.
+        for r in 0..n {
+            if rep[r] == r as u32 && self.size[r] > 1 && vcomp[r] == NONE {
+                vcomp[r] = comps.len() as u32;
+                comps.push(vec![r as u32]);
+            }
+        }
+        // Expand representatives to their vertices.
+        if self.contract {
+            let mut members: Vec<Vec<u32>> = vec![Vec::new(); n];
+            for v in 0..n {
+                if rep[v] != v as u32 {
+                    members[rep[v] as usize].push(v as u32);
+                }
+            }
+            for set in &mut comps {
+                let reps = std::mem::take(set);
+                for r in reps {
+                    set.push(r);
+                    set.extend_from_slice(&members[r as usize]);
+                }
+            }
+        }
+        // Edges inside a region: its component. Rejected edges: the component holding both
+        // ends.
         let mut memberships: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for (c, set) in comps.iter().enumerate() {
-            for &x in set {
-                memberships[x as usize].push(c as u32);
+        if !disjoint {
+            for (c, set) in comps.iter().enumerate() {
+                for &x in set {
+                    memberships[x as usize].push(c as u32);
+                }
             }
         }
         for e in 0..m {
-            if self.accepted[e] {
+            let (u, v) = (self.tail[e] as usize, self.head[e] as usize);
+            if self.accepted[e] && (ecomp[e] != NONE || rep[u] != rep[v]) {
                 continue;
             }
-            let (u, v) = (self.tail[e] as usize, self.head[e] as usize);
-            ecomp[e] = memberships[u]
-                .iter()
-                .copied()
-                .find(|c| memberships[v].contains(c))
-                .unwrap_or(NONE);
+            ecomp[e] = if disjoint {
+                let (a, b) = (vcomp[rep[u] as usize], vcomp[rep[v] as usize]);
+                if a == b {
+                    a
+                } else {
+                    NONE
+                }
+            } else {
+                memberships[u]
+                    .iter()
+                    .copied()
+                    .find(|c| memberships[v].contains(c))
+                    .unwrap_or(NONE)
+            };
         }
         (ecomp, comps)
     }
@@ -545,7 +823,12 @@ mod tests {
         assert_eq!(g.free_pebbles(), 4);
         let (ec, comps) = g.components();
         assert_eq!(comps.len(), 2);
+        // Each pair was contracted when its third bar made it tight; the regions are the
+        // components, in order of their vertices.
         assert_eq!(ec, vec![0, 0, 0, 0, 1, 1, 1, NONE, NONE]);
+        // The fourth bar of {0, 1} fell inside an isostatic region: its circuit (all four bars)
+        // is found by saturating the region, which here is exactly the circuit.
+        assert!(g.stress_is_bound);
         assert_eq!(g.stressed.iter().filter(|&&s| s).count(), 4);
     }
 }

@@ -334,6 +334,7 @@ pub(crate) fn lattice(
 #[test]
 fn pebble_count_equals_exact_rank_on_generic_networks() {
     let mut cases = 0;
+    let mut bounds = 0;
     for (seed, &(n, keep, floor, friction)) in [
         (100, 0.9, true, Friction::Frictional),
         (100, 0.6, false, Friction::Frictional),
@@ -357,9 +358,25 @@ fn pebble_count_equals_exact_rank_on_generic_networks() {
         assert!(c.clusters_agree, "n={n} keep={keep}: {c:?}");
         assert_eq!(c.special_count, 0, "n={n} keep={keep}");
         assert_eq!(p.histogram, e.histogram);
+        // The game's over-constrained contacts hold the exact ones (equal them unless flagged
+        // a bound).
+        for (k, (&ps, &es)) in p
+            .contact_stressed
+            .iter()
+            .zip(&e.contact_stressed)
+            .enumerate()
+        {
+            assert!(
+                ps || !es,
+                "n={n}: contact {k} stressed exactly, not by the game"
+            );
+            assert!(p.overconstrained_is_bound || ps == es, "n={n}: contact {k}");
+        }
+        bounds += usize::from(p.overconstrained_is_bound);
         cases += 1;
     }
     assert_eq!(cases, 8);
+    eprintln!("{bounds} of {cases} networks with the stressed contacts as a bound");
 }
 
 /// The analysis is deterministic: the same framework gives the same labels, twice.

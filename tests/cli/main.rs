@@ -729,7 +729,7 @@ const SUMMARY_COLUMNS: &[&str] = &[
     "step_limit",
 ];
 
-/// The quick reproduction writes the seven figures, their data and the claims table.
+/// The quick reproduction writes the eight figures (and 2b), their data and the claims table.
 #[test]
 fn reproduce_quick_writes_figures_and_claims() {
     let dir = std::env::temp_dir().join(format!("hyperstat-repro-{}", std::process::id()));
@@ -774,6 +774,22 @@ fn reproduce_quick_writes_figures_and_claims() {
             ],
         ),
         ("fig7_loop_lengths", &["mu", "G", "count"]),
+        (
+            "fig8_rigid_cluster_vs_mu",
+            &[
+                "test",
+                "mu",
+                "z_mean",
+                "sliding_fraction",
+                "largest_rigid_fraction_pebble",
+                "largest_rigid_fraction_exact",
+                "floppy_pebble",
+                "floppy_exact",
+                "largest_rigid_fraction_frictionless_pebble",
+                "largest_rigid_fraction_frictionless_exact",
+                "floppy_frictionless_exact",
+            ],
+        ),
     ] {
         assert!(dir.join(format!("{f}.svg")).exists(), "{f}.svg");
         assert!(
@@ -827,7 +843,7 @@ fn reproduce_quick_writes_figures_and_claims() {
             l.ends_with("| holds |") || l.ends_with("| partly |") || l.ends_with("| does not |")
         })
         .count();
-    assert_eq!(verdicts, 6, "{md}");
+    assert_eq!(verdicts, 7, "{md}");
     // ⟨Z⟩ rises as μ falls (the seed's central result, in any mode).
     let csv = std::fs::read_to_string(dir.join("fig1_z_vs_mu.csv")).unwrap();
     let t1: Vec<(f64, f64)> = csv
