@@ -95,11 +95,18 @@ pub fn trajectory(data: &[u8]) {
         ..Default::default()
     };
     let mut rows = 0usize;
-    let _ = crate::series::run(small, crate::series::FrameSpec::ALL, &params, 2, &mut |r| {
-        let _ = crate::series::SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
-        rows += 1;
-        Ok(())
-    });
+    let _ = crate::series::run(
+        small,
+        crate::series::FrameSpec::ALL,
+        crate::scene::Format::Lammps,
+        &params,
+        2,
+        &mut |r| {
+            let _ = crate::series::SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
+            rows += 1;
+            Ok(())
+        },
+    );
 }
 
 /// Read bytes in every format and analyse whatever parses (small inputs only: the analysis of

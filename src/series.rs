@@ -1,7 +1,9 @@
-//! Trajectories: every chosen snapshot of a multi-frame LAMMPS dump analysed, in order, with a
-//! bounded number of frames in memory, optionally on several threads.
+//! Trajectories: every chosen snapshot of a multi-frame LAMMPS dump, or every frame of a lab
+//! series, analysed, in order, with a bounded number of frames in memory, optionally on several
+//! threads.
 //!
-//! The frames are streamed by [`crate::scene::lammps::Trajectory`] (one frame parsed at a time);
+//! The frames are streamed by [`crate::scene::lammps::Trajectory`] or [`lab_frames`] (one frame
+//! parsed at a time);
 //! the chosen ones go through a bounded channel to `jobs` workers that run [`analyze`]; the
 //! results come back out of order and are handed to the caller in frame order. At most
 //! `2 · jobs + 1` frames (read, queued or being analysed) and the reports waiting for an earlier
@@ -135,6 +137,9 @@ pub struct SeriesRow {
     pub largest_rigid_fraction_pebble: Option<f64>,
     pub floppy_exact: Option<i64>,
     pub largest_rigid_fraction_exact: Option<f64>,
+    /// The frame's name in its source (a lab series: the file set or the `frame` value; empty
+    /// for a LAMMPS dump, whose frames are numbered by `frame` and `timestep`).
+    pub source: Option<String>,
 }
 
 impl SeriesRow {
@@ -172,6 +177,7 @@ impl SeriesRow {
             largest_rigid_fraction_pebble: None,
             floppy_exact: None,
             largest_rigid_fraction_exact: None,
+            source: None,
         };
         let rep = match r {
             Ok(rep) => rep,
@@ -237,16 +243,19 @@ impl SeriesRow {
 pub struct FrameResult {
     pub frame: usize,
     pub timestep: Option<i64>,
+    /// The frame's `meta.frame_label` (a lab series' file set or frame value).
+    pub label: Option<String>,
     pub grains_in_file: usize,
     pub report: Result<Report>,
 }
 
-/// Analyse the chosen frames of `frames` with `jobs` workers; `emit` gets each result in frame
+/// Analyse the chosen frames of `frames` (read as `format`) with `jobs` workers; `emit` gets each result in frame
 /// order (it may stop the run by returning an error, which [`run`] returns). `keep_going(frame)`
 /// is asked before each frame is read (an interrupt). Returns the number of frames read.
 pub fn run<I>(
     frames: I,
     spec: FrameSpec,
+    format: Format,
     params: &AnalyzeParams,
     jobs: usize,
     emit: &mut dyn FnMut(FrameResult) -> Result<()>,
@@ -272,12 +281,18 @@ where
                 };
                 let Ok((frame, p)) = next else { break };
                 let timestep = p.meta.get("timestep").and_then(|t| t.as_i64());
+                let label = p
+                    .meta
+                    .get("frame_label")
+                    .and_then(|t| t.as_str())
+                    .map(str::to_string);
                 let grains_in_file = p.len();
-                let report = analyze(p, Some(Format::Lammps), params).map(|a| a.report);
+                let report = analyze(p, Some(format), params).map(|a| a.report);
                 if done_tx
                     .send(FrameResult {
                         frame,
                         timestep,
+                        label,
                         grains_in_file,
                         report,
                     })
@@ -357,6 +372,30 @@ where
             Some(e) => Err(e),
             None => Ok(read),
         }
+    })
+}
+
+/// The packings of a lab series ([`crate::scene::pegs::series`]), read one at a time as the
+/// iterator is advanced; each carries its name in `meta.frame_label`.
+pub fn lab_frames(
+    frames: Vec<crate::scene::pegs::LabFrame>,
+    opts: &crate::scene::ReadOptions,
+) -> impl Iterator<Item = Result<Packing>> + '_ {
+    frames.into_iter().map(move |f| {
+        let o = crate::scene::ReadOptions {
+            pegs: crate::scene::pegs::PegsOptions {
+                contacts: Some(f.contacts.clone()),
+                frame: f.frame,
+                ..opts.pegs.clone()
+            },
+            ..opts.clone()
+        };
+        let (mut p, _) = crate::scene::load(&f.particles, Some(Format::Pegs), &o)?;
+        if !p.meta.is_object() {
+            p.meta = serde_json::json!({});
+        }
+        p.meta["frame_label"] = serde_json::Value::String(f.label);
+        Ok(p)
     })
 }
 

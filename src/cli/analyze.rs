@@ -64,14 +64,21 @@ pub struct Args {
     /// Print nothing but the JSON (when --json is given).
     #[arg(long, short)]
     pub quiet: bool,
-    /// Analyse the frames of a multi-frame LAMMPS dump: `all`, one frame `N`, or `A:B[:S]`
-    /// (from 0, B exclusive, every S-th); streamed. `--json` then writes one report per line.
+    /// Analyse the frames of a multi-frame LAMMPS dump or of a lab series (a folder of PeGS
+    /// `*_ParticleData.dlm` sets, or tables with a `frame` column): `all`, one frame `N`, or
+    /// `A:B[:S]` (from 0, B exclusive, every S-th); streamed. `--json` then writes one report
+    /// per line.
     #[arg(long, value_name = "SPEC")]
     pub frames: Option<String>,
     /// With --frames: the time series as CSV (frame, timestep, g, k, ⟨Z⟩, rattlers, λ, loop
     /// counts by length, verdicts), a row written as each frame is done.
     #[arg(long, value_name = "PATH")]
     pub series: Option<PathBuf>,
+    /// With --frames --rigidity: the largest rigid cluster's share of the grains against ⟨Z⟩,
+    /// one point a frame for each method that ran (SVG; drawn from the whole --series file
+    /// when resuming).
+    #[arg(long, value_name = "PATH")]
+    pub series_svg: Option<PathBuf>,
     /// With --frames: frames analysed side by side (the output is the same for any count).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub jobs: usize,
@@ -236,7 +243,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         format!("must be 1 to {}, got 0", hyperstat::params::MAX_THREADS)
     })?;
     params.validate()?;
-    if a.frames.is_some() || a.series.is_some() || a.resume || a.jobs != 1 {
+    if a.frames.is_some() || a.series.is_some() || a.series_svg.is_some() || a.resume || a.jobs != 1
+    {
         return super::frames::run(&a, &opts, &params);
     }
     let (packing, format) = load(a.file.as_ref(), a.input.format, &opts)?;

@@ -1,4 +1,5 @@
-//! `hyperstat analyze DUMP --frames SPEC [--series CSV] [--json JSONL] [--jobs N] [--resume]`.
+//! `hyperstat analyze DUMP|LAB --frames SPEC [--series CSV] [--series-svg SVG] [--json JSONL]
+//! [--jobs N] [--resume]`.
 
 use super::analyze::Args;
 use hyperstat::analyze::AnalyzeParams;
@@ -33,6 +34,30 @@ fn done_frames(path: &std::path::Path) -> anyhow::Result<Option<usize>> {
     Ok(last)
 }
 
+use hyperstat::draw::rigidity::RigidPoint;
+
+/// (⟨Z⟩, largest rigid fraction by the pebble game, exactly) of every row of a series file.
+fn rigid_points_of(path: &std::path::Path) -> anyhow::Result<Vec<RigidPoint>> {
+    #[derive(serde::Deserialize)]
+    struct Row {
+        z_mean: Option<f64>,
+        largest_rigid_fraction_pebble: Option<f64>,
+        largest_rigid_fraction_exact: Option<f64>,
+    }
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read the series: {e}", path.display()))?;
+    r.deserialize::<Row>()
+        .map(|row| {
+            let row = row.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            Ok((
+                row.z_mean,
+                row.largest_rigid_fraction_pebble,
+                row.largest_rigid_fraction_exact,
+            ))
+        })
+        .collect()
+}
+
 /// An output file, appended to when resuming, else truncated.
 fn open_output(p: &std::path::Path, append: bool) -> anyhow::Result<std::fs::File> {
     Ok(std::fs::OpenOptions::new()
@@ -50,11 +75,18 @@ fn open_output(p: &std::path::Path, append: bool) -> anyhow::Result<std::fs::Fil
 /// Run `analyze --frames`.
 pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Result<ExitCode> {
     let Some(file) = &a.file else {
-        anyhow::bail!("--frames needs a LAMMPS dump (the embedded scene has one frame)");
+        anyhow::bail!(
+            "--frames needs a LAMMPS dump or a lab series (the embedded scene has one frame)"
+        );
     };
     let Some(text) = &a.frames else {
-        anyhow::bail!("--series, --jobs and --resume go with --frames (a multi-frame LAMMPS dump)");
+        anyhow::bail!(
+            "--series, --series-svg, --jobs and --resume go with --frames (a multi-frame LAMMPS dump or a lab series)"
+        );
     };
+    if a.series_svg.is_some() && params.rigidity.is_none() {
+        anyhow::bail!("--series-svg draws the largest rigid cluster against ⟨Z⟩: add --rigidity");
+    }
     let spec = FrameSpec::parse(text)?;
     hyperstat::error::require((1..=256).contains(&a.jobs), "jobs", || {
         format!("1 to 256 workers, got {}", a.jobs)
@@ -62,18 +94,39 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
     if a.resume && a.series.is_none() {
         anyhow::bail!("--resume continues a --series file; give --series PATH");
     }
-    if a.input
-        .format
-        .is_some_and(|f| f != hyperstat::scene::Format::Lammps)
-    {
-        anyhow::bail!("--frames reads LAMMPS dumps (--format lammps)");
-    }
+    use hyperstat::scene::Format;
     if a.write_forces.is_some() || a.svg.is_some() {
         anyhow::bail!("--write-forces and --svg are for one packing, not --frames");
     }
     let name = hyperstat::error::source_of(file);
-    let content = hyperstat::scene::read_text_stream(file)?;
-    let frames = Trajectory::new(&name, content, opts)?;
+    // A lab series (PeGS layout), else a LAMMPS dump.
+    let lab = match a.input.format {
+        None | Some(Format::Pegs) => {
+            hyperstat::scene::pegs::series(file, opts.pegs.contacts.as_deref())?
+        }
+        Some(_) => None,
+    };
+    let (frames, format): (Box<dyn Iterator<Item = _> + Send>, Format) = match lab {
+        Some(list) => {
+            if opts.pegs.frame.is_some() {
+                anyhow::bail!("--frame reads one frame; --frames chooses among the series");
+            }
+            note!("{name}: a lab series of {} frame(s)", list.len());
+            (Box::new(series::lab_frames(list, opts)), Format::Pegs)
+        }
+        None if a.input.format.is_some_and(|f| f != Format::Lammps) => {
+            anyhow::bail!(
+                "--frames reads LAMMPS dumps (--format lammps) and lab series (--format pegs)"
+            )
+        }
+        None => {
+            let content = hyperstat::scene::read_text_stream(file)?;
+            (
+                Box::new(Trajectory::new(&name, content, opts)?),
+                Format::Lammps,
+            )
+        }
+    };
     let resume_after = match (&a.series, a.resume) {
         (Some(p), true) => done_frames(p)?,
         _ => None,
@@ -111,8 +164,13 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
     let (mut done, mut ok) = (0usize, 0usize);
     let mut last_note = std::time::Instant::now();
     let series_path = a.series.clone();
-    let read = series::run(frames, spec, params, a.jobs, &mut |r| {
-        let row = SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
+    let mut points: Vec<SeriesRow> = Vec::new();
+    let read = series::run(frames, spec, format, params, a.jobs, &mut |r| {
+        let mut row = SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
+        row.source = r.label.clone();
+        if a.series_svg.is_some() {
+            points.push(row.clone());
+        }
         done += 1;
         ok += usize::from(r.report.is_ok());
         let wfail = |e: String| hyperstat::Error::Write {
@@ -131,9 +189,13 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         }
         if last_note.elapsed().as_secs_f64() > 1.0 || !a.quiet {
             note!(
-                "frame {} (timestep {}): {}",
+                "frame {} ({}): {}",
                 row.frame,
-                row.timestep.map_or("?".into(), |t| t.to_string()),
+                match (&row.source, row.timestep) {
+                    (Some(s), _) => s.clone(),
+                    (None, Some(t)) => format!("timestep {t}"),
+                    (None, None) => "timestep ?".into(),
+                },
                 match (&r.report, row.z_mean) {
                     (Ok(_), Some(z)) => format!(
                         "g {} k {} ⟨Z⟩ {z:.4} λ {}",
@@ -150,6 +212,29 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
     })?;
     if let Some(w) = &mut jsonl {
         w.flush()?;
+    }
+    drop(series);
+    if let Some(svg) = &a.series_svg {
+        // Resuming: the frames of the earlier run are in the series file, not in memory.
+        let rows = match (&a.series, resume_after) {
+            (Some(p), Some(_)) => rigid_points_of(p)?,
+            _ => points
+                .iter()
+                .map(|r| {
+                    (
+                        r.z_mean,
+                        r.largest_rigid_fraction_pebble,
+                        r.largest_rigid_fraction_exact,
+                    )
+                })
+                .collect(),
+        };
+        let chart = hyperstat::draw::rigidity::fraction_against_z(&name, &rows);
+        std::fs::write(svg, chart).map_err(|source| hyperstat::Error::Write {
+            file: svg.display().to_string(),
+            source,
+        })?;
+        note!("largest rigid cluster against ⟨Z⟩ in {}", svg.display());
     }
     let msg = format!(
         "{name}: {read} frames read, {done} analysed ({ok} with a contact network) in {:.2} s on {} job(s){}",

@@ -112,3 +112,40 @@ pub fn clusters_svg(p: &Packing, net: &ContactNetwork, r: &Rigidity, title: &str
     let _ = writeln!(out, "</svg>");
     out
 }
+
+/// A frame's (⟨Z⟩, largest rigid fraction by the pebble game, exactly).
+pub type RigidPoint = (Option<f64>, Option<f64>, Option<f64>);
+
+/// The largest rigid cluster's share of the grains against ⟨Z⟩ over a series of frames: one
+/// point a frame for each method, from `(⟨Z⟩, pebble, exact)` rows (a frame without a value is
+/// left out). Linear axes; O(rows).
+pub fn fraction_against_z(title: &str, rows: &[RigidPoint]) -> String {
+    use super::chart::{chart, Series, PALETTE};
+    let pick = |f: &dyn Fn(&RigidPoint) -> Option<f64>| {
+        rows.iter()
+            .filter_map(|r| Some((r.0?, f(r)?)))
+            .collect::<Vec<_>>()
+    };
+    let mut series = Vec::new();
+    for (name, colour, points) in [
+        ("pebble game", PALETTE[0], pick(&|r| r.1)),
+        ("exact", PALETTE[1], pick(&|r| r.2)),
+    ] {
+        if !points.is_empty() {
+            series.push(Series {
+                name: name.into(),
+                colour,
+                points,
+            });
+        }
+    }
+    chart(
+        &format!("largest rigid cluster against ⟨Z⟩: {title}"),
+        "⟨Z⟩ = 2k/g",
+        "largest rigid cluster / g",
+        &series,
+        false,
+        false,
+        false,
+    )
+}

@@ -91,6 +91,93 @@ pub fn locate(path: &Path) -> Option<(PathBuf, PathBuf)> {
     None
 }
 
+/// One frame of a lab series: where its tables are, the `frame` value to read from them (none
+/// for a table of one frame), and its name in reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LabFrame {
+    pub particles: PathBuf,
+    pub contacts: PathBuf,
+    pub frame: Option<i64>,
+    pub label: String,
+}
+
+/// The frames of a lab series, in order: every `*_ParticleData.dlm` set of a folder (one frame
+/// each, by file name), or every distinct `frame` value of a particle table (a folder's
+/// `particle_positions.txt`, a particle file with its contact table beside it, or `path` with
+/// `contacts` given), ascending. `None` when `path` is not in this layout.
+pub fn series(path: &Path, contacts: Option<&Path>) -> Result<Option<Vec<LabFrame>>> {
+    let table_frames = |parts: PathBuf, contacts: PathBuf| -> Result<Vec<LabFrame>> {
+        let file = crate::error::source_of(&parts);
+        let t = table(&file, &super::read_text(&parts)?)?;
+        let cols = particle_columns(&file, &t)?;
+        let mut f = frames_of(&file, &t, cols[0])?;
+        f.sort_unstable();
+        f.dedup();
+        let stem = parts
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("frame")
+            .to_string();
+        if f.is_empty() {
+            return Ok(vec![LabFrame {
+                particles: parts,
+                contacts,
+                frame: None,
+                label: stem,
+            }]);
+        }
+        Ok(f.into_iter()
+            .map(|k| LabFrame {
+                particles: parts.clone(),
+                contacts: contacts.clone(),
+                frame: Some(k),
+                label: format!("frame {k}"),
+            })
+            .collect())
+    };
+    if let Some(c) = contacts {
+        return table_frames(path.to_path_buf(), c.to_path_buf()).map(Some);
+    }
+    if path.is_dir() && !path.join("particle_positions.txt").is_file() {
+        let mut sets: Vec<PathBuf> = std::fs::read_dir(path)
+            .map_err(|source| Error::Io {
+                file: crate::error::source_of(path),
+                source,
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.ends_with("_ParticleData.dlm"))
+            })
+            .collect();
+        sets.sort();
+        let frames: Vec<LabFrame> = sets
+            .into_iter()
+            .filter_map(|p| {
+                let (parts, contacts) = locate(&p)?;
+                let label = parts
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .and_then(|n| n.strip_suffix("ParticleData.dlm"))
+                    .map(|n| n.trim_end_matches('_').to_string())
+                    .unwrap_or_default();
+                Some(LabFrame {
+                    particles: parts,
+                    contacts,
+                    frame: None,
+                    label,
+                })
+            })
+            .collect();
+        return Ok((!frames.is_empty()).then_some(frames));
+    }
+    match locate(path) {
+        Some((parts, contacts)) => table_frames(parts, contacts).map(Some),
+        None => Ok(None),
+    }
+}
+
 /// Whether a path names this layout by its file names (a lab folder, `particle_positions*`,
 /// `*_ParticleData.dlm`).
 pub fn looks_like(path: &Path) -> bool {
@@ -255,13 +342,8 @@ fn list_frames(f: &[i64]) -> String {
     }
 }
 
-/// The grains of the particle table (`file`) for the chosen frame, and their edge codes.
-fn particles(
-    file: &str,
-    content: &str,
-    opts: &PegsOptions,
-) -> Result<(Vec<Disk>, Vec<i64>, Option<i64>)> {
-    let t = table(file, content)?;
+/// The particle table's columns (frame, id, x, y, r, edge), by header or by count.
+fn particle_columns(file: &str, t: &Table) -> Result<Vec<Option<usize>>> {
     const NAMES: &[(&str, &[&str])] = &[
         ("frame", &["frame", "frame_number", "step"]),
         ("id", &["id", "particleid", "particle_id", "pid"]),
@@ -276,7 +358,7 @@ fn particles(
             .iter()
             .all(|(_, r)| r[k].fract() == 0.0 && r[k].abs() <= 16.0)
     };
-    let cols = columns(file, &t, NAMES, &|w| match w {
+    columns(file, t, NAMES, &|w| match w {
         6 => Some(vec![Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)]),
         5 => Some(vec![
             None,
@@ -289,7 +371,17 @@ fn particles(
         4 => Some(vec![None, Some(0), Some(1), Some(2), Some(3), None]),
         3 => Some(vec![None, None, Some(0), Some(1), Some(2), None]),
         _ => None,
-    })?;
+    })
+}
+
+/// The grains of the particle table (`file`) for the chosen frame, and their edge codes.
+fn particles(
+    file: &str,
+    content: &str,
+    opts: &PegsOptions,
+) -> Result<(Vec<Disk>, Vec<i64>, Option<i64>)> {
+    let t = table(file, content)?;
+    let cols = particle_columns(file, &t)?;
     require(file, &cols, &[(2, "x"), (3, "y"), (4, "r")])?;
     let frames = frames_of(file, &t, cols[0])?;
     let frame = choose_frame(file, &frames, opts.frame)?;
@@ -933,5 +1025,47 @@ mod tests {
         let e = particles("p.txt", "1,2\n3,4\n", &PegsOptions::default()).unwrap_err();
         assert!(e.to_string().contains("p.txt"), "{e}");
         assert!(e.to_string().contains("header"), "{e}");
+    }
+
+    /// A series lists a folder's `*_ParticleData.dlm` sets by name (their matrices beside
+    /// them) and a table's distinct `frame` values in ascending order; a folder of neither is
+    /// not a series.
+    #[test]
+    fn a_series_lists_file_sets_by_name_and_table_frames_ascending() {
+        let dir = std::env::temp_dir().join(format!("hyperstat-series-{}", std::process::id()));
+        let (sets, table, none) = (dir.join("sets"), dir.join("table"), dir.join("none"));
+        for d in [&sets, &table, &none] {
+            std::fs::create_dir_all(d).unwrap();
+        }
+        for name in ["B", "A"] {
+            for (suffix, text) in [
+                ("ParticleData.dlm", "1,0,0,1\n2,2,0,1\n"),
+                ("NormWeightedAdjacencyMatrix.dlm", "0,1\n1,0\n"),
+                ("TanWeightedAdjacencyMatrix.dlm", "0,0\n0,0\n"),
+            ] {
+                std::fs::write(sets.join(format!("{name}_{suffix}")), text).unwrap();
+            }
+        }
+        let f = series(&sets, None).unwrap().unwrap();
+        assert_eq!(
+            f.iter().map(|f| f.label.as_str()).collect::<Vec<_>>(),
+            ["A", "B"]
+        );
+        assert_eq!(f[0].frame, None);
+        assert!(f[1].contacts.ends_with("B_NormWeightedAdjacencyMatrix.dlm"));
+        std::fs::write(
+            table.join("particle_positions.txt"),
+            "9,1,0,0,1,0\n3,1,0,0,1,0\n9,2,2,0,1,0\n",
+        )
+        .unwrap();
+        std::fs::write(table.join("Adjacency_list.txt"), "3,1,2,0,1\n").unwrap();
+        let f = series(&table, None).unwrap().unwrap();
+        assert_eq!(
+            f.iter().map(|f| f.frame).collect::<Vec<_>>(),
+            [Some(3), Some(9)]
+        );
+        assert_eq!(f[1].label, "frame 9");
+        assert_eq!(series(&none, None).unwrap(), None);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -211,3 +211,72 @@ fn bad_frames_input_is_one_line_and_exit_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("cut.dump"), "{err}");
 }
+
+/// A lab series (`fixtures/lab`, three frames counted by hand in `rigidity.rs`) goes through
+/// `--frames` like a trajectory: one row a frame named by its `frame` value, the largest rigid
+/// fraction of each method (frame 2's gears: rigid by the count, floppy exactly), and the chart
+/// of that fraction against ⟨Z⟩ with one point a frame and method, redrawn whole on a resume.
+#[test]
+fn lab_series_gives_rigid_fraction_against_z_per_frame() {
+    let d = tmp("lab");
+    let (s, svg) = (d.join("s.csv"), d.join("s.svg"));
+    let run = |spec: &str, resume: bool| {
+        let mut args = vec![
+            "analyze",
+            "fixtures/lab",
+            "--frames",
+            spec,
+            "--rigidity",
+            "--mu",
+            "0.5",
+            "--no-theorems",
+            "--series",
+            s.to_str().unwrap(),
+            "--series-svg",
+            svg.to_str().unwrap(),
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let out = hyperstat(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let check = || {
+        let mut r = csv::Reader::from_path(&s).unwrap();
+        let head = r.headers().unwrap().clone();
+        let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        let get = |c: &str| {
+            rows.iter()
+                .map(|r| r[col(c)].to_string())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(get("source"), ["frame 1", "frame 2", "frame 3"]);
+        assert_eq!(get("z_mean")[..2], ["2.5", "2.5"]);
+        assert_eq!(get("largest_rigid_fraction_pebble"), ["1.0", "1.0", "1.0"]);
+        assert_eq!(get("largest_rigid_fraction_exact"), ["1.0", "0.0", "1.0"]);
+        let chart = std::fs::read_to_string(&svg).unwrap();
+        assert_eq!(chart.matches(r#"r="3.5""#).count(), 6, "{chart}");
+    };
+    run("all", false);
+    check();
+    run("0:2", false);
+    run("all", true);
+    check();
+    // The chart needs the rigidity section.
+    let out = hyperstat(&[
+        "analyze",
+        "fixtures/lab",
+        "--frames",
+        "all",
+        "--series-svg",
+        "x.svg",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--rigidity"));
+}
