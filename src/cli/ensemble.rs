@@ -69,7 +69,8 @@ pub struct Args {
     /// Sweeps discarded at the start of each chain.
     #[arg(long, default_value_t = 20)]
     pub burn: usize,
-    /// Stop when every observable's effective sample size reaches this.
+    /// Stop when the bulk and tail ESS (Vehtari et al. 2021) of every observable reach this at
+    /// two consecutive checks (checked every batch; at most --samples).
     #[arg(long)]
     pub ess: Option<f64>,
     /// Seed of the chains.
@@ -78,8 +79,8 @@ pub struct Args {
     /// Chains run side by side (the samples do not depend on it).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Output folder: forces.csv, observables.csv, loop_sums.csv, summary.json, two figures,
-    /// checkpoint.json.
+    /// Output folder: forces.csv, observables.csv, loop_sums.csv, convergence.csv (per contact),
+    /// summary.json, two figures, checkpoint.json.
     #[arg(long)]
     pub out: PathBuf,
     /// Continue the run in --out from its checkpoint (same packing and parameters; --samples
@@ -140,7 +141,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     match s.status.as_str() {
         "sampled" => {
             outln!(
-                "{}: dimension {} ({} = {}), {} chains × {} samples ({} sweeps), min ESS {:.0}{}, max R̂ {:.3} (of a contact's f_n {:.3}{}), checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
+                "{}: dimension {} ({} = {}), {} chains × {} samples ({} sweeps), min bulk ESS {:.0}, tail ESS {:.0}{}, max rank-normalised R̂ {:.4} (of a contact's f_n {:.4}: {}), checks {} (equalities {:.1e}, cone {:.1e}), {:.1} s",
                 pr.packing.source,
                 s.dimension,
                 if s.params.mu_roll.is_some() { "with moments 3k − 3g" } else { "2k − 3g" },
@@ -148,15 +149,20 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 s.chains,
                 s.samples,
                 s.sweeps,
-                s.ess_min,
+                s.ess_bulk_min,
+                s.ess_tail_min,
                 match s.ess_reached {
                     Some(true) => " (target reached)",
                     Some(false) => " (target NOT reached)",
                     None => "",
                 },
-                s.rhat_max,
-                s.rhat_fn_max,
-                if s.rhat_fn_max > 1.1 { ": the individual forces have NOT mixed" } else { "" },
+                s.rhat_rank_max,
+                s.rhat_rank_fn_max,
+                match s.converged {
+                    Some(true) => "converged, below 1.01",
+                    Some(false) => "NOT converged: 1.01 or more",
+                    None => "too few samples to tell",
+                },
                 if s.samples_checked { "pass" } else { "FAIL" },
                 s.max_eq_residual,
                 s.max_cone_violation,

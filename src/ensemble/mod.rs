@@ -77,6 +77,9 @@ pub const EQ_TOL: f64 = 1e-10;
 pub const CONE_TOL: f64 = 1e-9;
 
 /// The observables, in order.
+/// The `--ess` stopping rule (checked after every batch).
+pub const STOPPING_RULE: &str = "stop when the smaller of the bulk and tail ESS of every observable is at least the target at two consecutive checks (one crossing alone overstates the ESS: the estimate is noisy and a run stopped at its first high value keeps it)";
+
 pub const OBSERVABLES: [&str; 5] = [
     "mean_abs_alpha_odd",
     "mean_abs_alpha_even",
@@ -344,9 +347,29 @@ pub struct Summary {
     pub rhat_fn_contact: Option<usize>,
     /// That contact's name (`A-B`, as in forces.csv's columns).
     pub rhat_fn_contact_name: Option<String>,
-    /// Target ESS and whether every observable reached it.
+    /// Target ESS and whether every observable reached it (by the stopping rule below).
     pub ess_target: Option<f64>,
     pub ess_reached: Option<bool>,
+    /// The rank-normalised diagnostics (Vehtari et al. 2021; see [`diagnostics`]): the
+    /// largest `rhat_rank` and the smallest `ess_bulk` and `ess_tail` over the observables.
+    pub rhat_rank_max: f64,
+    pub ess_bulk_min: f64,
+    pub ess_tail_min: f64,
+    /// Per contact f_n, over the final samples: the largest rank-normalised R̂ and the
+    /// smallest bulk and tail ESS, with the contacts' names (every contact's values in
+    /// `convergence.csv`).
+    pub rhat_rank_fn_max: f64,
+    pub rhat_rank_fn_contact_name: Option<String>,
+    pub ess_bulk_fn_min: f64,
+    pub ess_bulk_fn_contact_name: Option<String>,
+    pub ess_tail_fn_min: f64,
+    /// Whether every observable and every contact's f_n has `rhat_rank` below 1.01.
+    pub converged: Option<bool>,
+    /// Every contact's diagnostics (written to `convergence.csv`, not to `summary.json`).
+    #[serde(skip)]
+    pub contact_convergence: Vec<ContactConvergence>,
+    /// How `--ess` decides to stop, in words.
+    pub stopping_rule: &'static str,
     /// Checks over every kept sample.
     pub max_eq_residual: f64,
     pub max_cone_violation: f64,
@@ -631,6 +654,17 @@ pub fn sample(
         rhat_fn_contact_name: None,
         ess_target: params.ess,
         ess_reached: None,
+        rhat_rank_max: f64::NAN,
+        ess_bulk_min: f64::NAN,
+        ess_tail_min: f64::NAN,
+        rhat_rank_fn_max: f64::NAN,
+        rhat_rank_fn_contact_name: None,
+        ess_bulk_fn_min: f64::NAN,
+        ess_bulk_fn_contact_name: None,
+        ess_tail_fn_min: f64::NAN,
+        converged: None,
+        stopping_rule: STOPPING_RULE,
+        contact_convergence: Vec::new(),
         max_eq_residual: 0.0,
         max_cone_violation: 0.0,
         samples_checked: false,
@@ -837,6 +871,13 @@ pub fn sample(
         run_sweeps(&mut chains, &mut empty, params.burn);
         sweeps += params.burn;
     }
+    // Whether the last check met the `--ess` target (after a resume: the check at the
+    // checkpoint, recomputed from its samples, so a resumed run stops where one run would).
+    let mut crossed_before = resumed
+        && params.ess.is_some_and(|e| {
+            let m = rank_ess_min(&observable_stats(&samples.observables));
+            m.is_finite() && m >= e
+        });
     loop {
         let want = params.batch.min(params.samples - samples.forces[0].len());
         for _ in 0..want {
@@ -883,14 +924,30 @@ pub fn sample(
             .filter(|e| e.is_finite())
             .fold(f64::INFINITY, f64::min);
         let ess_min = if ess_min.is_finite() { ess_min } else { 0.0 };
-        progress(&format!(
-            "  {n} samples per chain ({sweeps} sweeps): min ESS {ess_min:.0}, max R̂ {:.3}, max R̂ of a contact's f_n {rf:.3}",
+        let fin_min = |f: &dyn Fn(&Convergence) -> f64| {
             stats
                 .iter()
-                .map(|s| s.convergence.rhat)
-                .fold(0.0f64, f64::max)
+                .map(|s| f(&s.convergence))
+                .filter(|e| e.is_finite())
+                .fold(f64::INFINITY, f64::min)
+        };
+        summary.ess_bulk_min = fin_min(&|c| c.ess_bulk);
+        summary.ess_tail_min = fin_min(&|c| c.ess_tail);
+        summary.rhat_rank_max = stats
+            .iter()
+            .map(|s| s.convergence.rhat_rank)
+            .filter(|r| r.is_finite())
+            .fold(f64::NAN, f64::max);
+        let rank_min = rank_ess_min(&stats);
+        progress(&format!(
+            "  {n} samples per chain ({sweeps} sweeps): min bulk/tail ESS {rank_min:.0}, max rank R̂ {:.3}, max R̂ of a contact's f_n {rf:.3}",
+            summary.rhat_rank_max
         ));
-        let done = n >= params.samples || params.ess.is_some_and(|e| ess_min >= e);
+        let crossed = params
+            .ess
+            .is_some_and(|e| rank_min.is_finite() && rank_min >= e);
+        let done = n >= params.samples || (crossed && crossed_before);
+        crossed_before = crossed;
         summary.ess = stats;
         summary.ess_min = ess_min;
         summary.samples = n;
@@ -953,7 +1010,36 @@ pub fn sample(
         .map(|s| s.convergence.rhat)
         .filter(|r| r.is_finite())
         .fold(0.0f64, f64::max);
-    summary.ess_reached = params.ess.map(|e| summary.ess_min >= e);
+    summary.ess_reached = params.ess.map(|e| rank_ess_min(&summary.ess) >= e);
+    summary.contact_convergence = contact_convergence(&samples.forces, k, params.threads);
+    let names = pr.network.contact_names(&pr.packing);
+    let worst = |key: &dyn Fn(&ContactConvergence) -> f64, largest: bool| {
+        summary
+            .contact_convergence
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| key(c).is_finite())
+            .fold(None, |best: Option<(usize, f64)>, (i, c)| match best {
+                Some((_, b)) if (largest && key(c) <= b) || (!largest && key(c) >= b) => best,
+                _ => Some((i, key(c))),
+            })
+    };
+    if let Some((i, v)) = worst(&|c| c.rhat_rank, true) {
+        summary.rhat_rank_fn_max = v;
+        summary.rhat_rank_fn_contact_name = names.get(i).cloned();
+    }
+    if let Some((i, v)) = worst(&|c| c.ess_bulk, false) {
+        summary.ess_bulk_fn_min = v;
+        summary.ess_bulk_fn_contact_name = names.get(i).cloned();
+    }
+    if let Some((_, v)) = worst(&|c| c.ess_tail, false) {
+        summary.ess_tail_fn_min = v;
+    }
+    summary.converged = (summary.rhat_rank_max.is_finite() && summary.rhat_rank_fn_max.is_finite())
+        .then_some(
+            summary.rhat_rank_max < diagnostics::RHAT_RANK_MAX
+                && summary.rhat_rank_fn_max < diagnostics::RHAT_RANK_MAX,
+        );
     summary.max_eq_residual = max_eq;
     summary.max_cone_violation = max_cone;
     summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
@@ -1098,6 +1184,65 @@ fn contact_rhat(forces: &[Vec<Vec<f64>>], k: usize) -> (f64, Option<usize>) {
     best
 }
 
+/// The convergence of one contact's f_n over the chains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactConvergence {
+    pub mean: f64,
+    pub mcse_mean: f64,
+    pub rhat_rank: f64,
+    pub ess_bulk: f64,
+    pub ess_tail: f64,
+}
+
+/// Every contact's diagnostics (the first k entries of every kept sample: f_n), on `threads`
+/// threads (the values do not depend on the count). O(k C n log n).
+fn contact_convergence(
+    forces: &[Vec<Vec<f64>>],
+    k: usize,
+    threads: usize,
+) -> Vec<ContactConvergence> {
+    if forces.iter().any(|c| c.len() < 4) {
+        return Vec::new();
+    }
+    let one = |c: usize| {
+        let chains: Vec<Vec<f64>> = forces
+            .iter()
+            .map(|ch| ch.iter().map(|x| x[c]).collect())
+            .collect();
+        let all = chains.iter().flatten();
+        let mean = all.clone().sum::<f64>() / all.count() as f64;
+        ContactConvergence {
+            mean,
+            mcse_mean: diagnostics::mcse_mean(&chains),
+            rhat_rank: diagnostics::rhat_rank(&chains),
+            ess_bulk: diagnostics::ess_bulk(&chains),
+            ess_tail: diagnostics::ess_tail(&chains),
+        }
+    };
+    let per = k.div_ceil(threads.max(1)).max(1);
+    let mut out = vec![None; k];
+    std::thread::scope(|s| {
+        for (b, slot) in out.chunks_mut(per).enumerate() {
+            let one = &one;
+            s.spawn(move || {
+                for (i, o) in slot.iter_mut().enumerate() {
+                    *o = Some(one(b * per + i));
+                }
+            });
+        }
+    });
+    out.into_iter().flatten().collect()
+}
+
+/// The smaller of the bulk and tail ESS over the observables (∞ when none is finite).
+fn rank_ess_min(stats: &[ObservableStats]) -> f64 {
+    stats
+        .iter()
+        .flat_map(|s| [s.convergence.ess_bulk, s.convergence.ess_tail])
+        .filter(|e| e.is_finite())
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
     OBSERVABLES
         .iter()
@@ -1119,11 +1264,7 @@ fn observable_stats(obs: &[Vec<Vec<f64>>]) -> Vec<ObservableStats> {
                 convergence: if chains.iter().all(|c| c.iter().all(|v| v.is_finite())) {
                     diagnostics::convergence(&chains)
                 } else {
-                    Convergence {
-                        rhat: f64::NAN,
-                        ess: f64::NAN,
-                        tau: f64::NAN,
-                    }
+                    Convergence::NAN
                 },
             }
         })
@@ -1205,5 +1346,76 @@ mod tests {
             }
         }
         assert!(any > 0.0);
+    }
+
+    fn dense_200() -> Prepared {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/dense-200.json");
+        let (packing, _) =
+            crate::scene::load(&path, None, &crate::scene::ReadOptions::default()).unwrap();
+        prepare(packing, &ContactParams::default()).unwrap()
+    }
+
+    fn run(pr: &Prepared, walk: Walk, seed: u64, samples: usize, ess: Option<f64>) -> Summary {
+        let mut p = EnsembleParams::new(1.0);
+        p.walk = walk;
+        p.seed = seed;
+        p.samples = samples;
+        p.batch = EnsembleParams::batch_for(samples);
+        p.ess = ess;
+        let (s, _) = sample(pr, &p, &|_| {}, &mut |_, _, _| Ok(()), None).unwrap();
+        assert_eq!(s.status, "sampled");
+        s
+    }
+
+    /// The Monte-Carlo standard errors are what independent reruns show: ten runs of
+    /// dense-200 at μ = 1 (billiard walk, stopped by `--ess 200`, seeds 1–10) give means whose
+    /// spread over the runs matches the runs' own `mcse_mean`: var(means) / mean(mcse²),
+    /// averaged over the five observables, within [0.5, 2] (a χ² of 9 degrees of freedom per
+    /// observable; an ESS overstated twofold would put it near 2, fourfold near 4).
+    #[test]
+    fn reported_mcse_matches_the_spread_of_independent_reruns() {
+        let pr = dense_200();
+        let runs: Vec<Summary> = (1..=10)
+            .map(|seed| run(&pr, Walk::Billiard, seed, 2000, Some(200.0)))
+            .collect();
+        let mut ratios = Vec::new();
+        for o in 0..OBSERVABLES.len() {
+            let means: Vec<f64> = runs.iter().map(|r| r.ess[o].mean).collect();
+            let mcse2 = runs
+                .iter()
+                .map(|r| r.ess[o].convergence.mcse_mean.powi(2))
+                .sum::<f64>()
+                / runs.len() as f64;
+            let m = means.iter().sum::<f64>() / means.len() as f64;
+            let var = means.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (means.len() - 1) as f64;
+            ratios.push(var / mcse2);
+        }
+        let mean_ratio = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        assert!(
+            (0.5..=2.0).contains(&mean_ratio),
+            "spread / reported MCSE² per observable {ratios:?}, mean {mean_ratio}"
+        );
+    }
+
+    /// The billiard walk and coordinate hit-and-run sample the same ensemble of a real packing:
+    /// on dense-200 at μ = 1 every observable's mean agrees within 4 combined Monte-Carlo
+    /// standard errors.
+    #[test]
+    fn billiard_and_coordinate_walks_agree_within_their_errors() {
+        let pr = dense_200();
+        let b = run(&pr, Walk::Billiard, 3, 800, None);
+        let c = run(&pr, Walk::Chrr, 4, 800, None);
+        for (x, y) in b.ess.iter().zip(&c.ess) {
+            let se = x.convergence.mcse_mean.hypot(y.convergence.mcse_mean);
+            assert!(
+                (x.mean - y.mean).abs() <= 4.0 * se,
+                "{}: billiard {} ± {}, chrr {} ± {}",
+                x.name,
+                x.mean,
+                x.convergence.mcse_mean,
+                y.mean,
+                y.convergence.mcse_mean
+            );
+        }
     }
 }

@@ -173,6 +173,42 @@ pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samp
     Ok((cp, samples))
 }
 
+/// `convergence.csv`: a row per contact (named as in `forces.csv`) with its f_n's mean, the
+/// Monte-Carlo standard error of that mean, and its rank-normalised R̂, bulk and tail ESS.
+fn write_convergence(path: &Path, pr: &Prepared, summary: &Summary) -> Result<()> {
+    let err = |e: String| Error::Write {
+        file: path.display().to_string(),
+        source: std::io::Error::other(e),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "contact",
+        "fn_mean",
+        "fn_mcse_mean",
+        "rhat_rank",
+        "ess_bulk",
+        "ess_tail",
+    ])
+    .map_err(|e| err(e.to_string()))?;
+    for (name, c) in contact_names(pr).iter().zip(&summary.contact_convergence) {
+        let num = |v: f64| ryu::Buffer::new().format(v).to_string();
+        w.write_record([
+            name.clone(),
+            num(c.mean),
+            num(c.mcse_mean),
+            num(c.rhat_rank),
+            num(c.ess_bulk),
+            num(c.ess_tail),
+        ])
+        .map_err(|e| err(e.to_string()))?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
+    write_atomic(
+        path,
+        &String::from_utf8(bytes).map_err(|e| err(e.to_string()))?,
+    )
+}
+
 /// Write every file of a run into `dir` (created if needed). `written`: the samples per chain
 /// the three CSVs already hold (0: they are written whole; else the later samples are
 /// appended, and at the end of a run, when they hold all, only the summary and the figures,
@@ -194,6 +230,9 @@ pub fn write(
         source: std::io::Error::other(e.to_string()),
     })?;
     write_atomic(&dir.join("summary.json"), &(js + "\n"))?;
+    if !summary.contact_convergence.is_empty() {
+        write_convergence(&dir.join("convergence.csv"), pr, summary)?;
+    }
     let Some(s) = samples else {
         return Ok(());
     };
