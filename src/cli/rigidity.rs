@@ -87,6 +87,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     };
     params.validate()?;
     let (packing, format) = load(a.file.as_ref(), a.input.format, &opts)?;
+    // Measured (the guide's rigidity page): the frictionless game, uncontracted, took 12 s at
+    // 10⁵ deposition grains and had not finished after 1 h at 10⁶.
+    if a.mu == Some(0.0) && a.model.method != Method::Exact && packing.len() > 200_000 {
+        note!(
+            "{}: the frictionless (2, 3) pebble game is not contracted and grows about as n^1.8 (12 s at 10⁵ grains; not finished in 1 h at 10⁶): expect a long run",
+            packing.source
+        );
+    }
     let analysis = analyze(packing, format, &params)?;
     let r = analysis
         .report
