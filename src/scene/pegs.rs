@@ -55,6 +55,24 @@ pub struct PegsOptions {
     pub scale: Option<f64>,
 }
 
+/// The `*_ParticleData.dlm` files of a folder, sorted by name.
+fn particle_data_sets(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|source| Error::Io {
+            file: crate::error::source_of(dir),
+            source,
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.ends_with("_ParticleData.dlm"))
+        })
+        .collect();
+    found.sort();
+    Ok(found)
+}
+
 /// Where the files of a lab folder or a particle file's siblings are: (particles, contacts).
 /// A folder holds `particle_positions.txt` and `Adjacency_list.txt`, or one
 /// `*_ParticleData.dlm` with its matrices.
@@ -67,17 +85,10 @@ pub fn locate(path: &Path) -> Option<(PathBuf, PathBuf)> {
         if p.is_file() && c.is_file() {
             return Some((p, c));
         }
-        let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+        return particle_data_sets(path)
             .ok()?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.ends_with("_ParticleData.dlm"))
-            })
-            .collect();
-        found.sort();
-        return found.first().and_then(|p| locate(p));
+            .first()
+            .and_then(|p| locate(p));
     }
     let name = path.file_name()?.to_str()?;
     if let Some(prefix) = name.strip_suffix("ParticleData.dlm") {
@@ -139,20 +150,7 @@ pub fn series(path: &Path, contacts: Option<&Path>) -> Result<Option<Vec<LabFram
         return table_frames(path.to_path_buf(), c.to_path_buf()).map(Some);
     }
     if path.is_dir() && !path.join("particle_positions.txt").is_file() {
-        let mut sets: Vec<PathBuf> = std::fs::read_dir(path)
-            .map_err(|source| Error::Io {
-                file: crate::error::source_of(path),
-                source,
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.ends_with("_ParticleData.dlm"))
-            })
-            .collect();
-        sets.sort();
-        let frames: Vec<LabFrame> = sets
+        let frames: Vec<LabFrame> = particle_data_sets(path)?
             .into_iter()
             .filter_map(|p| {
                 let (parts, contacts) = locate(&p)?;
