@@ -31,6 +31,8 @@
 //!   |f_t|/μ and |M|/(μ_r R_eff) are at most f_n in the cone, so this bounds the largest normal
 //!   force). The certificate is accepted when that bound exceeds [`CERTIFICATE_FACTOR`] times
 //!   the total weight; the bound is in `certificate.excludes_forces_below`.
+//!   The certificate is also checked in exact rational arithmetic ([`super::farkas`]): when it
+//!   passes (`certificate.exact`), no network exists at all and the bound is infinite.
 //! - Otherwise the verdict is `almost` (Clarabel's claim did not pass the check, or Clarabel
 //!   itself reached only reduced accuracy) or `numerical-trouble` (iteration or time limit,
 //!   numerical error). Clarabel's own status is reported beside.
@@ -137,8 +139,13 @@ pub struct Certificate {
     pub excludes_forces_below: f64,
     /// The packing's total weight (N), for comparison.
     pub total_weight: f64,
-    /// `excludes_forces_below` ≥ CERTIFICATE_FACTOR × `total_weight`.
+    /// `excludes_forces_below` ≥ CERTIFICATE_FACTOR × `total_weight`, or `exact`.
     pub verified: bool,
+    /// The certificate passed the exact check: bᵀu < 0 and every contact admits the motion u,
+    /// in rational arithmetic on the posed problem's doubles ([`super::farkas`]): the
+    /// infeasibility is proved (`excludes_forces_below` is then infinite). A zero excess in
+    /// floating point that the exact check does not confirm counts as one rounding error.
+    pub exact: bool,
 }
 
 /// The outcome of one cone check.
@@ -193,8 +200,8 @@ impl ConeResult {
             ),
             (_, Some(z)) => format!(
                 "certificate re-checked: no network with forces below {}{}",
-                if z.excludes_forces_below.is_infinite() {
-                    "any bound (exact)".to_string()
+                if z.exact {
+                    "any bound (checked in exact rational arithmetic)".to_string()
                 } else {
                     format!("{:.2e} N", z.excludes_forces_below)
                 },
@@ -256,6 +263,27 @@ struct Problem {
     kappa: [f64; 2],
     /// The cone: |s| ≤ c₀ f_n, |q| ≤ c₁ f_n.
     width: [f64; 2],
+    /// Fixed f_t (its lower bounds f_n ≥ |f_t|/μ enter bᵀz) or not.
+    kind: Kind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    FixedFt,
+    Free,
+}
+
+impl Problem {
+    fn posed(&self, k: usize) -> super::farkas::Posed<'_> {
+        super::farkas::Posed {
+            a: &self.a,
+            b: &self.b,
+            n_zero: self.n_zero,
+            nvar: self.nvar,
+            k,
+            width: self.width,
+        }
+    }
 }
 
 fn pose(net: &ContactNetwork, sys: &StabilitySystem, model: Model) -> Problem {
@@ -354,6 +382,11 @@ fn pose(net: &ContactNetwork, sys: &StabilitySystem, model: Model) -> Problem {
         scale,
         kappa: [mu_s, mu_q],
         width,
+        kind: if matches!(model, Model::FixedFt { .. }) {
+            Kind::FixedFt
+        } else {
+            Kind::Free
+        },
     }
 }
 
@@ -460,10 +493,18 @@ fn check_motion(pr: &Problem, u: &[f64], k: usize, grains: usize) -> Certificate
     };
     let bz = bz + b_ineq;
     let ok = ok && bz < 0.0;
-    let bound = match (ok, excess > 0.0) {
+    // Exactly: only without fixed f_t (whose lower bounds enter bᵀz).
+    let exact = ok && pr.kind == Kind::Free && super::farkas::exact_check(&pr.posed(k), u);
+    // A zero excess that the exact check does not confirm is one rounding error of the work.
+    let excess = if excess == 0.0 && !exact {
+        f64::EPSILON * atu.iter().map(|v| v.abs()).sum::<f64>()
+    } else {
+        excess
+    };
+    let bound = match (ok, exact) {
         (false, _) => 0.0,
-        (true, true) => -bz / excess * pr.scale,
-        (true, false) => f64::INFINITY,
+        (true, true) => f64::INFINITY,
+        (true, false) => -bz / excess * pr.scale,
     };
     Certificate {
         b_dot_z: bz,
@@ -471,6 +512,7 @@ fn check_motion(pr: &Problem, u: &[f64], k: usize, grains: usize) -> Certificate
         excludes_forces_below: bound,
         total_weight,
         verified: ok && bound >= CERTIFICATE_FACTOR * total_weight,
+        exact,
     }
 }
 
@@ -491,7 +533,6 @@ fn solve(net: &ContactNetwork, sys: &StabilitySystem, model: Model, p: &ConePara
         return first;
     }
     let mut again = solve_once(net, sys, model, p, true);
-    again.time_s += first.time_s;
     again.refined = true;
     again.time_s = t_all.elapsed().as_secs_f64();
     again

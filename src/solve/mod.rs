@@ -8,6 +8,7 @@
 //! if it were right when it is not.
 
 pub mod cone;
+mod farkas;
 pub mod forces;
 pub mod linear;
 pub mod measured;

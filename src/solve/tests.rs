@@ -170,7 +170,7 @@ fn disk_on_a_slope_stands_only_with_moments() {
 
 /// The triangle needs μ ≥ 0.27: below, at μ = 1e-9 and at μ = 0, it is not feasible (the old
 /// unscaled cone said "feasible" at 1e-9 with a network 66 % outside it); every infeasible
-/// verdict carries a certificate that was checked.
+/// verdict carries a certificate that was checked, exactly.
 #[test]
 fn triangle_is_infeasible_at_tiny_mu_with_a_checked_certificate() {
     let a = analyze(generate::triangle(), None, &params(None)).unwrap();
@@ -181,6 +181,8 @@ fn triangle_is_infeasible_at_tiny_mu_with_a_checked_certificate() {
         assert_eq!(c.feasible, Feasibility::Infeasible, "μ = {mu}: {c:?}");
         let cert = c.certificate.expect("a certificate");
         assert!(cert.verified && cert.excludes_forces_below >= 1e6 * cert.total_weight);
+        // The lifting motion is proved in rational arithmetic.
+        assert!(cert.exact, "μ = {mu}: {cert:?}");
     }
     let m = cone::mu_min(&a.network, &sys, &cp);
     let (hi, lo) = (m.mu_min.unwrap(), m.infeasible_below.unwrap());
