@@ -1418,4 +1418,37 @@ mod tests {
             );
         }
     }
+
+    /// `--ess` stops at the first check whose bulk and tail ESS reach the target and whose
+    /// previous check did too, never at a first crossing: dense-200 at μ = 1 with a target
+    /// of 150, checked every 50 samples.
+    #[test]
+    fn ess_stop_needs_two_consecutive_checks_over_the_target() {
+        let pr = dense_200();
+        let mut p = EnsembleParams::new(1.0);
+        p.samples = 2000;
+        p.batch = 50;
+        p.ess = Some(150.0);
+        let mut seen: Vec<(usize, f64)> = Vec::new();
+        let (s, _) = sample(
+            &pr,
+            &p,
+            &|_| {},
+            &mut |sm, _, _| {
+                seen.push((sm.samples, rank_ess_min(&sm.ess)));
+                Ok(())
+            },
+            None,
+        )
+        .unwrap();
+        assert_eq!(s.ess_reached, Some(true));
+        let over: Vec<bool> = seen.iter().map(|(_, e)| *e >= 150.0).collect();
+        let stop = seen.len() - 1;
+        assert!(stop >= 1 && over[stop] && over[stop - 1], "{seen:?}");
+        assert!(
+            !(1..stop).any(|i| over[i] && over[i - 1]),
+            "a pair of crossings before the stop: {seen:?}"
+        );
+        assert_eq!(s.samples, seen[stop].0);
+    }
 }
