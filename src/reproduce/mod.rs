@@ -1100,28 +1100,24 @@ pub fn figures(
             .filter_map(|s| f(&s.rigidity).map(|y| (s.mu, y)))
             .collect()
     };
-    let s8 = vec![
-        Series {
-            name: "frictional model, exact".into(),
-            colour: PALETTE[0],
-            points: pts(&|r| r.largest_exact),
-        },
-        Series {
-            name: "frictional model, pebble game".into(),
-            colour: PALETTE[1],
-            points: pts(&|r| r.largest_pebble),
-        },
-        Series {
-            name: "frictionless model, exact".into(),
-            colour: PALETTE[2],
-            points: pts(&|r| r.largest_frictionless_exact),
-        },
-        Series {
-            name: "sliding contacts / k".into(),
-            colour: PALETTE[3],
-            points: pts(&|r| r.sliding_fraction),
-        },
+    type Pick = fn(&StageRigidity) -> Option<f64>;
+    let curves: [(&str, Pick); 4] = [
+        ("frictional model, exact", |r| r.largest_exact),
+        ("frictional model, pebble game", |r| r.largest_pebble),
+        ("frictionless model, exact", |r| {
+            r.largest_frictionless_exact
+        }),
+        ("sliding contacts / k", |r| r.sliding_fraction),
     ];
+    let s8: Vec<Series> = curves
+        .iter()
+        .zip(PALETTE)
+        .map(|((name, pick), colour)| Series {
+            name: (*name).into(),
+            colour,
+            points: pts(pick),
+        })
+        .collect();
     write_text(
         &out.join("fig8_rigid_cluster_vs_mu.svg"),
         &chart(
