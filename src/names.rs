@@ -43,5 +43,7 @@ mod tests {
         check::<McbMethod>(McbMethod::NAMES);
         check::<Method>(Method::NAMES);
         check::<crate::contact::ContactRule>(crate::contact::ContactRule::NAMES);
+        check::<crate::dem::jam::Relax>(crate::dem::jam::Relax::NAMES);
+        check::<crate::dem::jam_sweep::Start>(crate::dem::jam_sweep::Start::NAMES);
     }
 }

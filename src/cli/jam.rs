@@ -1,7 +1,8 @@
 //! `hyperstat jam`: one packing compressed in a periodic cell (the physics is in
 //! `hyperstat::dem::jam`).
 
-use hyperstat::dem::jam::{Jam, JamParams, Phase};
+use hyperstat::dem::jam::{Jam, JamParams, Phase, Relax};
+use hyperstat::dem::jam_sweep::Start;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -45,6 +46,13 @@ pub struct JamArgs {
     /// Threads of the force evaluation (any count gives the same bits).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// Relaxation: `damped` (background viscous damping) or `fire` (the FIRE minimiser of
+    /// Bitzek et al. 2006, the jamming literature's).
+    #[arg(long, value_parser = super::named::<Relax>(Relax::NAMES), default_value = "damped")]
+    pub relax: Relax,
+    /// FIRE's largest step in units of the contact law's Δt.
+    #[arg(long, default_value_t = hyperstat::dem::jam::FIRE_DT_MAX)]
+    pub fire_dt_max: f64,
 }
 
 /// Run `jam`.
@@ -55,6 +63,8 @@ pub fn run(a: JamArgs) -> anyhow::Result<ExitCode> {
     p.p_tol = a.p_tol;
     p.e_tol = a.e_tol;
     p.max_steps = a.max_steps;
+    p.relax = a.relax;
+    p.fire_dt_max = a.fire_dt_max;
     hyperstat::dem::check_threads(a.threads)?;
     let mut jam = Jam::new(p)?;
     jam.threads = a.threads;
@@ -159,6 +169,14 @@ pub struct JamSweepArgs {
     /// Threads of the force evaluation (any count gives the same bits).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// Relaxation: `damped` or `fire` (see `jam --help`).
+    #[arg(long, value_parser = super::named::<Relax>(Relax::NAMES), default_value = "damped")]
+    pub relax: Relax,
+    /// Where each stage starts: `fresh` (its own random state from the seed, as the jamming
+    /// literature prepares every point) or `previous` (the last stage's state: cheaper, but
+    /// history-dependent, and labelled so in every stage file).
+    #[arg(long, value_parser = super::named::<Start>(Start::NAMES), default_value = "fresh")]
+    pub start: Start,
 }
 
 /// Run `jam-sweep`.
@@ -184,12 +202,14 @@ pub fn run_sweep(a: JamSweepArgs) -> anyhow::Result<ExitCode> {
     j.mu_roll = a.mu_roll;
     j.bidisperse = a.bidisperse;
     j.max_steps = a.max_steps;
+    j.relax = a.relax;
     hyperstat::dem::check_threads(a.threads)?;
     let mut sp = match &a.pressures {
         Some(ps) => JamSweepParams::pressure_ladder(j, mu0, ps),
         None => JamSweepParams::mu_ladder(j, a.mus.as_deref().unwrap_or(&MU_LADDER), p0),
     };
     sp.threads = a.threads;
+    sp.start = a.start;
     let t0 = std::time::Instant::now();
     let records = jam_sweep(&a.out, &sp, a.resume, |m| note!("{m}"))?;
     let done = records.len() == sp.stages.len();

@@ -30,6 +30,19 @@ pub struct Args {
     /// per chain, 4 chains) beside the DEM's network (jam_ensemble.csv, one more figure).
     #[arg(long, value_name = "N", default_value_t = 0, requires = "jamming")]
     pub ensemble: usize,
+    /// With --jamming: the system sizes (disks, comma-separated; default 1681,400, quick 100,48).
+    #[arg(long, value_delimiter = ',', requires = "jamming")]
+    pub sizes: Option<Vec<usize>>,
+    /// With --jamming: the number of seeds (replicas) per point (default 5, quick 3).
+    #[arg(long, requires = "jamming")]
+    pub seeds: Option<u64>,
+    /// With --jamming: where each stage starts, `fresh` (the literature's protocol) or
+    /// `previous` (history-dependent, labelled so).
+    #[arg(long, value_parser = super::named::<hyperstat::dem::jam_sweep::Start>(hyperstat::dem::jam_sweep::Start::NAMES), requires = "jamming")]
+    pub start: Option<hyperstat::dem::jam_sweep::Start>,
+    /// With --jamming: the final relaxation, `fire` (default) or `damped`.
+    #[arg(long, value_parser = super::named::<hyperstat::dem::jam::Relax>(hyperstat::dem::jam::Relax::NAMES), requires = "jamming")]
+    pub relax: Option<hyperstat::dem::jam::Relax>,
 }
 
 /// Run `reproduce`.
@@ -40,11 +53,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
         let mut p = reproduce::jamming::JammingParams::new(a.quick);
         p.ensemble_samples = a.ensemble;
+        if let Some(s) = a.sizes {
+            p.sizes = s;
+        }
+        if let Some(n) = a.seeds {
+            p.seeds = (1..=n).collect();
+        }
+        if let Some(s) = a.start {
+            p.start = s;
+        }
+        if let Some(r) = a.relax {
+            p.jam.relax = r;
+        }
         let out = a.out.join("jamming");
         let s = reproduce::jamming::run(&out, &p, &|m| note!("{m}"))?;
         outln!("{}", s.report.split("\n## Z").next().unwrap_or(""));
         outln!(
-            "wrote {}/report.md, jam_stages.csv and {} figures in {:.0} s",
+            "wrote {}/report.md, jam_stages.csv, jam_points.csv and {} figures in {:.0} s",
             out.display(),
             reproduce::jamming::FIGURES.len(),
             s.seconds

@@ -75,6 +75,75 @@ pub struct JamParams {
     pub damping_steps: f64,
     /// Step limit of the whole run.
     pub max_steps: u64,
+    /// How the energy the barostat injects is drained: background viscous damping, or FIRE
+    /// ([`Relax`]). Recorded in every stage file's `meta` (old files: `damped`).
+    #[serde(default)]
+    pub relax: Relax,
+    /// FIRE's largest Δt, in units of the contact law's Δt (old files: the default).
+    #[serde(default = "fire_dt_max_default")]
+    pub fire_dt_max: f64,
+}
+
+fn fire_dt_max_default() -> f64 {
+    FIRE_DT_MAX
+}
+
+/// The relaxation scheme of a jamming run.
+///
+/// - **`damped`**: the background viscous damping −γ v, −γ_r ω of the module docs, at the
+///   contact law's Δt.
+/// - **`fire`**: the final relaxation at the fixed cell (phase C) by the FIRE minimiser of
+///   Bitzek, Koskinen, Gähler, Moseler & Gumbsch (PRL 97, 170201, 2006) — the one the jamming
+///   literature uses — in place of the background damping (the contact dashpots stay: they are
+///   part of the law); phases A and B, which move the cell, keep the damped dynamics (FIRE with
+///   the barostat running never settled: measured, 400 disks at p/kⁿ = 10⁻⁴ still at
+///   ⟨E*⟩ ≈ 10⁻⁵ after 9·10⁵ steps). Each entry into phase C restarts FIRE at Δt_law and α₀.
+///   After each velocity-Verlet step,
+///   with the power P = Σ F·v + Σ τ ω: if P > 0 the velocities are mixed towards the force,
+///   v ← (1 − α) v + α |v| F̂ (translations and spins each with their own norms), and after
+///   N_min = 5 such steps Δt ← min(1.1 Δt, Δt_max) and α ← 0.99 α; if P ≤ 0 every velocity and
+///   spin is set to zero, Δt ← Δt/2 (not below Δt_min) and α ← α₀ = 0.1. The paper's constants;
+///   Δt_max = `fire_dt_max` Δt_law (default [`FIRE_DT_MAX`] = 3; the paper's 10 Δt_MD is
+///   unstable here) and the floor Δt_min = Δt_law/10 (from
+///   FIRE 2.0, Guénolé et al., Comput. Mater. Sci. 175, 109584, 2020). The tangential and rolling
+///   springs integrate with the step's Δt. O(N) per step, like the damped scheme.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Relax {
+    #[default]
+    Damped,
+    Fire,
+}
+
+impl Relax {
+    pub const NAMES: &'static [&'static str] = &["damped", "fire"];
+
+    /// The name, as files and the command line spell it.
+    pub fn name(self) -> String {
+        crate::names::name_of(&self)
+    }
+}
+
+/// FIRE's largest step, in units of the contact law's Δt. Bitzek et al. use 10 Δt_MD; with
+/// the stiff tangential springs here 10 blew up (400 disks at μ = 1, p/kⁿ = 10⁻⁴: P went from
+/// 10.5 to 48.7 N/m in phase C), 3 relaxed the same packing (measured 2026-12-24).
+pub const FIRE_DT_MAX: f64 = 3.0;
+/// FIRE's smallest step, in units of the contact law's Δt.
+pub const FIRE_DT_MIN: f64 = 0.1;
+/// Bitzek et al.'s constants: N_min, f_inc, f_dec, α₀, f_α.
+const FIRE_N_MIN: u64 = 5;
+const FIRE_F_INC: f64 = 1.1;
+const FIRE_F_DEC: f64 = 0.5;
+const FIRE_ALPHA0: f64 = 0.1;
+const FIRE_F_ALPHA: f64 = 0.99;
+
+/// FIRE's adaptive state (part of a checkpoint).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FireState {
+    /// The current step (s), the mixing α, and the steps since the last P ≤ 0.
+    pub dt: f64,
+    pub alpha: f64,
+    pub n_pos: u64,
 }
 
 impl JamParams {
@@ -101,6 +170,8 @@ impl JamParams {
             window: 10_000,
             damping_steps: 1000.0,
             max_steps: 20_000_000,
+            relax: Relax::Damped,
+            fire_dt_max: FIRE_DT_MAX,
         }
     }
 
@@ -134,6 +205,7 @@ impl JamParams {
         in_range_open("e-tol", self.e_tol, 0.0, 1e6)?;
         in_range_open("e-tol-b", self.e_tol_b, 0.0, 1e6)?;
         in_range_open("damping-steps", self.damping_steps, 0.0, 1e12)?;
+        in_range("fire-dt-max", self.fire_dt_max, FIRE_DT_MIN, 100.0)?;
         require(self.window >= 100, "window", || {
             format!(
                 "the averaging window must be at least 100 steps, got {}",
@@ -189,6 +261,12 @@ pub struct Jam {
     /// The last window's means.
     pub mean_p: f64,
     pub mean_e: f64,
+    /// FIRE's state (`None` with damping, and until the first FIRE step).
+    #[serde(default)]
+    pub fire: Option<FireState>,
+    /// Physical time of the current stage (s): the sum of the steps' Δt.
+    #[serde(default)]
+    pub time: f64,
     /// Threads of the force evaluation (not part of the state: any count gives the same bits).
     #[serde(skip, default = "one")]
     pub threads: usize,
@@ -357,6 +435,8 @@ impl Jam {
             in_window: 0,
             mean_p: 0.0,
             mean_e: f64::INFINITY,
+            fire: None,
+            time: 0.0,
             threads: 1,
             scratch: JamScratch::default(),
         })
@@ -544,6 +624,8 @@ impl Jam {
         self.reset_window();
         self.mean_e = f64::INFINITY;
         self.mean_p = 0.0;
+        self.fire = None;
+        self.time = 0.0;
     }
 
     /// Whether a state (read from a checkpoint) is consistent: one entry per grain in every
@@ -608,6 +690,11 @@ impl Jam {
         if !(self.p.is_finite() && self.sum_p.is_finite() && self.sum_e.is_finite()) {
             return Err("the pressure or a window sum is not finite".into());
         }
+        if let Some(f) = self.fire {
+            if !(f.dt.is_finite() && f.dt > 0.0 && (0.0..=1.0).contains(&f.alpha)) {
+                return Err(format!("`fire`: Δt = {}, α = {}", f.dt, f.alpha));
+            }
+        }
         Ok(())
     }
 
@@ -615,21 +702,42 @@ impl Jam {
     pub fn run_until(&mut self, cap: u64, every: u64, mut tick: impl FnMut(&Jam)) -> JamOutcome {
         let cap = cap.min(self.params.max_steps);
         let dp = self.params.dem();
-        let law = Law::of(&dp);
-        let dt = law.dt;
+        let mut law = Law::of(&dp);
+        let dt_law = law.dt;
+        let fire = self.params.relax == Relax::Fire;
+        if fire && self.fire.is_none() {
+            self.fire = Some(FireState {
+                dt: dt_law,
+                alpha: FIRE_ALPHA0,
+                n_pos: 0,
+            });
+        }
         let n = self.r.len();
         let mbar = (0..n).map(|i| self.mass(i)).sum::<f64>() / n as f64;
         let r2bar = self.r.iter().map(|r| r * r).sum::<f64>() / n as f64;
-        let tdamp = self.params.damping_steps * dt;
-        let gamma = mbar / tdamp;
-        let gamma_r = 0.5 * mbar * r2bar / tdamp;
+        let tdamp = self.params.damping_steps * dt_law;
+        let (gamma_d, gamma_rd) = (mbar / tdamp, 0.5 * mbar * r2bar / tdamp);
         let pt = self.params.pressure;
         let window = self.params.window;
         if self.pairs.is_empty() && self.step == 0 {
             self.rebuild(dp.skin);
-            self.forces(&law, gamma, gamma_r);
+            self.forces(&law, gamma_d, gamma_rd);
         }
         while self.phase != Phase::Done && self.step < cap {
+            // FIRE minimises at the fixed cell (phase C) and drains the energy itself there: no
+            // background damping then; the barostat phases keep the damped dynamics.
+            let fire_now = fire && self.phase == Phase::Relax;
+            let (gamma, gamma_r) = if fire_now {
+                (0.0, 0.0)
+            } else {
+                (gamma_d, gamma_rd)
+            };
+            let dt = if fire_now {
+                self.fire.map_or(dt_law, |f| f.dt)
+            } else {
+                dt_law
+            };
+            law.dt = dt;
             // First half kick and drift.
             for i in 0..n {
                 let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];
@@ -678,6 +786,10 @@ impl Jam {
                 self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
                 self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
             }
+            if fire_now {
+                self.fire_update(dt_law);
+            }
+            self.time += dt;
             self.step += 1;
             self.sum_p += self.p;
             self.sum_e += self.e_star();
@@ -695,7 +807,15 @@ impl Jam {
                         if (self.mean_p - pt).abs() <= self.params.p_tol * pt
                             && self.mean_e < self.params.e_tol_b =>
                     {
-                        self.phase = Phase::Relax
+                        self.phase = Phase::Relax;
+                        if fire {
+                            // Each minimisation starts from FIRE's initial Δt and α.
+                            self.fire = Some(FireState {
+                                dt: dt_law,
+                                alpha: FIRE_ALPHA0,
+                                n_pos: 0,
+                            });
+                        }
                     }
                     // The packing may rearrange at a fixed cell and lose pressure: back to
                     // the barostat then.
@@ -714,7 +834,11 @@ impl Jam {
         JamOutcome {
             phase: self.phase,
             steps: self.step,
-            physical_time_s: self.step as f64 * dt,
+            physical_time_s: if fire {
+                self.time
+            } else {
+                self.step as f64 * dt_law
+            },
             pressure: self.p,
             pressure_ratio: self.p / pt,
             pressure_reached: (self.p - pt).abs() <= self.params.p_tol * pt,
@@ -724,6 +848,44 @@ impl Jam {
             e_star: self.mean_e,
             contacts,
         }
+    }
+
+    /// One FIRE update after a velocity-Verlet step ([`Relax`]): the power, the mixing, the
+    /// adaptive Δt and α. O(N).
+    fn fire_update(&mut self, dt_law: f64) {
+        let Some(mut st) = self.fire else { return };
+        let dt_max = self.params.fire_dt_max * dt_law;
+        let (mut power, mut vv, mut ff, mut ww, mut tt) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..self.r.len() {
+            let (v, f) = (self.v[i], self.f[i]);
+            power += f[0] * v[0] + f[1] * v[1] + self.tq[i] * self.w[i];
+            vv += v[0] * v[0] + v[1] * v[1];
+            ff += f[0] * f[0] + f[1] * f[1];
+            ww += self.w[i] * self.w[i];
+            tt += self.tq[i] * self.tq[i];
+        }
+        if power > 0.0 {
+            let a = st.alpha;
+            let sv = if ff > 0.0 { (vv / ff).sqrt() } else { 0.0 };
+            let sw = if tt > 0.0 { (ww / tt).sqrt() } else { 0.0 };
+            for i in 0..self.r.len() {
+                self.v[i][0] = (1.0 - a) * self.v[i][0] + a * sv * self.f[i][0];
+                self.v[i][1] = (1.0 - a) * self.v[i][1] + a * sv * self.f[i][1];
+                self.w[i] = (1.0 - a) * self.w[i] + a * sw * self.tq[i];
+            }
+            if st.n_pos > FIRE_N_MIN {
+                st.dt = (st.dt * FIRE_F_INC).min(dt_max);
+                st.alpha *= FIRE_F_ALPHA;
+            }
+            st.n_pos += 1;
+        } else {
+            st.dt = (st.dt * FIRE_F_DEC).max(FIRE_DT_MIN * dt_law);
+            st.alpha = FIRE_ALPHA0;
+            st.n_pos = 0;
+            self.v.iter_mut().for_each(|v| *v = [0.0, 0.0]);
+            self.w.iter_mut().for_each(|w| *w = 0.0);
+        }
+        self.fire = Some(st);
     }
 
     fn reset_window(&mut self) {
@@ -940,6 +1102,46 @@ mod tests {
             .fold(0.0, f64::max);
         let worst = res.iter().map(|v| v.abs()).fold(0.0, f64::max);
         assert!(worst < 1e-6 * fmax, "force imbalance {worst} of {fmax}");
+    }
+
+    /// FIRE jams the same packing to the target pressure with balanced forces, its state
+    /// adapting (Δt within its bounds), at the damped run's packing fraction.
+    #[test]
+    fn fire_jams_to_the_target_pressure_with_balanced_forces() {
+        let mut p = small(0.5);
+        p.relax = Relax::Fire;
+        let mut j = Jam::new(p).unwrap();
+        let out = j.run(0, |_| {});
+        assert_eq!(out.phase, Phase::Done, "{out:?}");
+        assert!(out.pressure_reached, "{out:?}");
+        let dt_law = Law::of(&p.dem()).dt;
+        let st = j.fire.expect("FIRE state");
+        assert!(st.dt >= FIRE_DT_MIN * dt_law && st.dt <= FIRE_DT_MAX * dt_law);
+        assert!(out.physical_time_s > 0.0);
+        let pk = j.to_packing(serde_json::Value::Null);
+        let params = crate::contact::ContactParams::default();
+        let c = crate::contact::from_listed(&pk, &params).unwrap();
+        let net = crate::contact::ContactNetwork::build(&pk, &c, &params);
+        let sys = crate::stability::assemble(&pk, &net);
+        let mut res = vec![0.0; sys.a1.nrows];
+        for &(row, col, v) in &sys.a1.entries {
+            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_n;
+        }
+        for &(row, col, v) in &sys.a2.entries {
+            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_t;
+        }
+        let fmax = net
+            .contacts
+            .iter()
+            .map(|c| c.force.unwrap().f_n)
+            .fold(0.0, f64::max);
+        let worst = res.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-6 * fmax, "force imbalance {worst} of {fmax}");
+        // The same network as the damped relaxation finds (phase C only differs).
+        let mut d = Jam::new(small(0.5)).unwrap();
+        let damped = d.run(0, |_| {});
+        assert_eq!(damped.phase, Phase::Done);
+        assert!((out.phi - damped.phi).abs() < 1e-3, "{out:?} vs {damped:?}");
     }
 
     /// A state of `n` disks of radius `r` at positions `x` in a square cell of side `l`, at rest,

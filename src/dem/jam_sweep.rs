@@ -1,6 +1,11 @@
 //! Ladders of jammed packings in a periodic cell: a μ ladder at a fixed pressure, or a pressure
-//! ladder at a fixed μ, each stage from the previous one's state ([`super::jam::Jam::new_stage`]:
-//! the barostat again, then the relaxation). Written as it goes: one native JSON packing per
+//! ladder at a fixed μ. By default ([`Start::Fresh`]) every stage is prepared from its own fresh
+//! random state — the seed's placement at φ₀, compressed to the stage's pressure at the stage's
+//! μ — as the jamming literature prepares every point; so a stage does not depend on the
+//! stages before it and equals a single `jam` run with the same parameters (tested).
+//! [`Start::Previous`] continues from the previous stage's state ([`super::jam::Jam::new_stage`]:
+//! the barostat again, then the relaxation): cheaper, but history-dependent — the network of one
+//! μ carries over to the next — and every output made that way says so. Written as it goes: one native JSON packing per
 //! stage (the cell, the contacts with their forces), `summary.csv`, and `checkpoint.json`
 //! (atomically, every `checkpoint_every` steps and at every stage); `resume` continues a killed
 //! run and ends with the same bits (tested).
@@ -18,12 +23,37 @@ pub struct Stage {
     pub pressure: f64,
 }
 
+/// Where each stage of a ladder starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// A fresh random state per stage (the same seed: the stages of one ladder share their
+    /// initial placement, so they differ by μ or p only).
+    Fresh,
+    /// The previous stage's final state (history-dependent; the only scheme before 2026-12-24,
+    /// hence the default of old checkpoints).
+    #[default]
+    Previous,
+}
+
+impl Start {
+    pub const NAMES: &'static [&'static str] = &["fresh", "previous"];
+
+    /// The name, as files and the command line spell it.
+    pub fn name(self) -> String {
+        crate::names::name_of(&self)
+    }
+}
+
 /// Parameters of a ladder.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JamSweepParams {
     /// The first stage's run (grains, preset, seed, protocol); its μ and p are the first stage's.
     pub jam: JamParams,
     pub stages: Vec<Stage>,
+    /// Where each stage starts (a checkpoint without the field: `previous`).
+    #[serde(default)]
+    pub start: Start,
     /// Steps between checkpoints.
     pub checkpoint_every: u64,
     /// Stop (with a checkpoint) after this many steps in all (tests of `resume`).
@@ -46,6 +76,7 @@ impl JamSweepParams {
     pub fn mu_ladder(jam: JamParams, mus: &[f64], p: f64) -> JamSweepParams {
         JamSweepParams {
             stages: mus.iter().map(|&mu| Stage { mu, pressure: p }).collect(),
+            start: Start::Fresh,
             jam,
             checkpoint_every: 200_000,
             stop_after: None,
@@ -57,6 +88,7 @@ impl JamSweepParams {
     pub fn pressure_ladder(jam: JamParams, mu: f64, ps: &[f64]) -> JamSweepParams {
         JamSweepParams {
             stages: ps.iter().map(|&pressure| Stage { mu, pressure }).collect(),
+            start: Start::Fresh,
             jam,
             checkpoint_every: 200_000,
             stop_after: None,
@@ -111,6 +143,11 @@ pub struct JamRecord {
     /// Phase C ended and the pressure is within the tolerance.
     pub jammed: bool,
     pub file: String,
+    /// Where the stage started (`fresh` or `previous`) and the relaxation (`damped`, `fire`).
+    #[serde(default)]
+    pub start: String,
+    #[serde(default)]
+    pub relax: String,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -178,16 +215,20 @@ pub fn jam_sweep(
             || cp.params.jam.grains != sp.jam.grains
             || cp.params.jam.seed != sp.jam.seed
             || cp.params.jam.test != sp.jam.test
+            || cp.params.jam.relax != sp.jam.relax
+            || cp.params.start != sp.start
         {
             return Err(Error::BadParam {
                 name: "resume",
                 reason: format!(
-                    "the checkpoint in {} is of another ladder ({} grains, seed {}, test {}, {} stages)",
+                    "the checkpoint in {} is of another ladder ({} grains, seed {}, test {}, {} stages, start {}, relax {})",
                     dir.display(),
                     cp.params.jam.grains,
                     cp.params.jam.seed,
                     cp.params.jam.test,
-                    cp.params.stages.len()
+                    cp.params.stages.len(),
+                    cp.params.start.name(),
+                    cp.params.jam.relax.name()
                 ),
             });
         }
@@ -257,6 +298,8 @@ pub fn jam_sweep(
             "generator": "hyperstat jam-sweep",
             "jam": cp.jam.params,
             "stage": stage,
+            "start": cp.params.start.name(),
+            "history_dependent": cp.params.start == Start::Previous && stage > 0,
             "outcome": out,
             "wall_time_s": wall,
             "dem": cp.jam.params.dem(),
@@ -286,6 +329,8 @@ pub fn jam_sweep(
             wall_s: wall,
             jammed,
             file: file.clone(),
+            start: cp.params.start.name(),
+            relax: cp.jam.params.relax.name(),
         });
         crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
         progress(&format!(
@@ -303,7 +348,16 @@ pub fn jam_sweep(
         cp.stage += 1;
         cp.stage_time = 0.0;
         if let Some(next) = cp.params.stages.get(cp.stage) {
-            cp.jam.new_stage(next.mu, next.pressure);
+            match cp.params.start {
+                Start::Previous => cp.jam.new_stage(next.mu, next.pressure),
+                Start::Fresh => {
+                    let mut j = cp.params.jam;
+                    j.mu = next.mu;
+                    j.pressure = next.pressure;
+                    cp.jam = Jam::new(j)?;
+                    cp.jam.threads = sp.threads;
+                }
+            }
         }
         write_atomic(&cp_path, &to_text(&cp)?)?;
     }
@@ -358,6 +412,33 @@ mod tests {
         let mut other = sp.clone();
         other.jam.seed = 6;
         assert!(jam_sweep(&b, &other, true, |_| {}).is_err());
+        let _ = std::fs::remove_dir_all(&base);
+    }
+
+    /// With `fresh` starts, a stage is independent of the stages before it: the ladder's second
+    /// stage equals a lone run at its μ from the same seed, bit for bit; with `previous` starts
+    /// it does not (it carries the first stage's network).
+    #[test]
+    fn a_fresh_stage_does_not_depend_on_the_stages_before_it() {
+        let base = std::env::temp_dir().join(format!("hs-jamfresh-{}", std::process::id()));
+        let sp = params();
+        assert_eq!(sp.start, Start::Fresh);
+        let ladder = jam_sweep(&base.join("fresh"), &sp, false, |_| {}).unwrap();
+        let mut lone = sp.clone();
+        lone.stages = vec![sp.stages[1]];
+        let alone = jam_sweep(&base.join("lone"), &lone, false, |_| {}).unwrap();
+        assert_eq!(ladder[1].phi.to_bits(), alone[0].phi.to_bits());
+        assert_eq!(ladder[1].pressure.to_bits(), alone[0].pressure.to_bits());
+        assert_eq!(ladder[1].steps, alone[0].steps);
+        assert_eq!(ladder[1].start, "fresh");
+        let mut prev = sp.clone();
+        prev.start = Start::Previous;
+        let hist = jam_sweep(&base.join("prev"), &prev, false, |_| {}).unwrap();
+        assert_eq!(hist[0].phi.to_bits(), ladder[0].phi.to_bits());
+        assert_ne!(hist[1].phi.to_bits(), ladder[1].phi.to_bits());
+        let f = std::fs::read_to_string(base.join("prev").join(&hist[1].file)).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&f).unwrap();
+        assert_eq!(v["meta"]["history_dependent"], true);
         let _ = std::fs::remove_dir_all(&base);
     }
 }

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 /// One series of points.
+#[derive(Clone, Debug)]
 pub struct Series {
     pub name: String,
     pub colour: &'static str,
@@ -43,6 +44,30 @@ pub fn chart(
     logy: bool,
     lines: bool,
 ) -> String {
+    chart_with_errors(title, xlabel, ylabel, series, &[], logx, logy, lines)
+}
+
+/// [`chart`] with vertical error bars: `errors[k][i]` is the half-length of point i of series
+/// k (a missing vector, or a missing, zero or non-finite entry, draws no bar). The range covers
+/// the bars.
+#[allow(clippy::too_many_arguments)]
+pub fn chart_with_errors(
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+    errors: &[Vec<f64>],
+    logx: bool,
+    logy: bool,
+    lines: bool,
+) -> String {
+    let err = |k: usize, i: usize| {
+        errors
+            .get(k)
+            .and_then(|e| e.get(i))
+            .copied()
+            .filter(|e| e.is_finite() && *e > 0.0)
+    };
     let ok =
         |x: f64, y: f64| x.is_finite() && y.is_finite() && (!logx || x > 0.0) && (!logy || y > 0.0);
     let tx = |x: f64| if logx { x.log10() } else { x };
@@ -56,9 +81,19 @@ pub fn chart(
     let (xmin, xmax) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
         (a.0.min(tx(p.0)), a.1.max(tx(p.0)))
     });
-    let (ymin, ymax) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+    let (mut ymin, mut ymax) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
         (a.0.min(ty(p.1)), a.1.max(ty(p.1)))
     });
+    for (k, se) in series.iter().enumerate() {
+        for (i, &(x, y)) in se.points.iter().enumerate() {
+            if let (true, Some(e)) = (ok(x, y), err(k, i)) {
+                if !logy || y - e > 0.0 {
+                    ymin = ymin.min(ty(y - e));
+                }
+                ymax = ymax.max(ty(y + e));
+            }
+        }
+    }
     let (x0, x1) = if logx {
         (xmin.floor(), xmax.ceil().max(xmin.floor() + 1.0))
     } else {
@@ -140,6 +175,24 @@ pub fn chart(
         super::xml_escape(ylabel)
     );
     for (k, se) in series.iter().enumerate() {
+        for (i, &(x, y)) in se.points.iter().enumerate() {
+            if let (true, Some(e)) = (ok(x, y), err(k, i)) {
+                let lo = if logy && y - e <= 0.0 {
+                    10f64.powf(y0)
+                } else {
+                    y - e
+                };
+                let _ = writeln!(
+                    s,
+                    r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="1.2"/>"#,
+                    px(x),
+                    py(lo),
+                    px(x),
+                    py(y + e),
+                    se.colour
+                );
+            }
+        }
         let p: Vec<(f64, f64)> = se
             .points
             .iter()
@@ -180,4 +233,56 @@ pub fn chart(
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bar is drawn for each point with a positive, finite error and none for a zero or NaN
+    /// one; the y range covers the bars.
+    #[test]
+    fn error_bars_are_drawn_where_errors_are_given() {
+        let s = Series {
+            name: "a".into(),
+            colour: PALETTE[0],
+            points: vec![(1.0, 1.0), (2.0, 2.0), (3.0, 3.0)],
+        };
+        let svg = chart_with_errors(
+            "t",
+            "x",
+            "y",
+            &[s.clone()],
+            &[vec![0.5, 0.0, f64::NAN]],
+            false,
+            false,
+            false,
+        );
+        let bars = svg
+            .lines()
+            .filter(|l| l.starts_with("<line") && l.contains(PALETTE[0]))
+            .count();
+        assert_eq!(bars, 1, "{svg}");
+        let plain = chart("t", "x", "y", &[s], false, false, false);
+        assert!(!plain
+            .lines()
+            .any(|l| l.starts_with("<line") && l.contains(PALETTE[0])));
+        // The bar reaches y = 0.5, below every point: the axis starts at or below it (and
+        // without the bar above it).
+        let lowest_tick = |svg: &str| -> f64 {
+            svg.lines()
+                .filter(|l| l.contains(r#"text-anchor="end">"#))
+                .filter_map(|l| {
+                    l.split(r#"text-anchor="end">"#)
+                        .nth(1)?
+                        .split('<')
+                        .next()?
+                        .parse()
+                        .ok()
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        assert!(lowest_tick(&svg) <= 0.5, "{svg}");
+        assert!(lowest_tick(&plain) > 0.5, "{plain}");
+    }
 }

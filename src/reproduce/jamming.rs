@@ -1,20 +1,43 @@
 //! `reproduce --jamming`: the frictional-jamming protocol in a periodic cell and the seed's
 //! question asked there, without gravity or walls.
 //!
-//! Three ladders of [`crate::dem::jam_sweep`] (each resumable in its own folder): a μ ladder at
-//! a fixed p/kⁿ, and two pressure ladders (unloading, each stage from the previous one) at a
-//! nearly frictionless μ = 10⁻³ and at μ = 10. Every stage packing is then analysed as
-//! `hyperstat analyze` does (Euler on the torus, the exact theorems, the cone check of its own
-//! forces) and its loop sums taken from its f_t. Figures, their CSVs, a per-stage table and a
-//! claims table — the literature's claims with their sources, and the seed's loop-sum claims —
-//! go to `report.md`.
+//! # The protocol
+//! For every system size and every seed, three ladders of [`crate::dem::jam_sweep`] (each
+//! resumable in its own folder `n{N}-seed{s}/{ladder}`): a μ ladder at a fixed p/kⁿ, and two
+//! pressure ladders at a nearly frictionless μ = 10⁻³ and at μ = 10. By default every stage is
+//! prepared from its own fresh random state ([`Start::Fresh`]: the seed's placement compressed
+//! at the stage's μ to its pressure), as the literature prepares each point, and its final
+//! relaxation is FIRE ([`crate::dem::jam::Relax`]); `--start previous` keeps the old
+//! history-dependent ladder, labelled so in every stage file and in the report. With fresh starts
+//! the μ ladder's point at a pressure-ladder μ is the same run, so it is not run twice. Every
+//! stage packing is kept and analysed as `hyperstat analyze` does (Euler on the torus, the exact
+//! theorems, the cone check of its own forces, exact rigidity), with ⟨Z⟩ under both rattler
+//! rules — fewer than 2 contacts (frictional) and fewer than d + 1 = 3 (frictionless), removed
+//! recursively — and its loop sums taken from its f_t.
+//!
+//! The stages of one (size, μ, p) over the seeds make a [`JamPoint`]: means and seed-to-seed
+//! standard errors. Points with p N² < 10 (p/kⁿ; Goodrich, Liu & Nagel, PRL 109, 095704, 2012)
+//! are marked finite-size and left out of the fits. Figures (bars: 2 s.e.), `jam_stages.csv`,
+//! `jam_points.csv` and `report.md` with the claims table — each verdict with the statistic
+//! behind it and the rattler rule it uses — go to the output folder.
+//!
+//! # The claims, by statistics
+//! - **Isostatic limits**: Z_c of the fit below against the finite-N isostatic count on the
+//!   torus — frictionless 4 − 2/g (k ≥ 2g − 2 + 1: the force balances less the two global
+//!   translations, plus the pressure), frictional 3 − 1/g (2k ≥ 3g − 1, below) — in units of
+//!   half Z_c's 68 % profile-likelihood interval: holds within 2 σ, partly within 3.
+//! - **β**: holds when ½ lies in β's 95 % profile-likelihood interval with Z_c free (so β is
+//!   not conditional on one Z_c), partly in the 99.7 % one.
+//! - **Crossover μ***: per seed (the midpoint of its ⟨Z⟩(μ) ends, interpolated in log μ), then
+//!   the mean and standard error of log₁₀ μ*.
+//! - **Generalized isostaticity**: the distance D = ⟨Z⟩ − 3 − m/g at the lowest pressure outside
+//!   the finite-size regime in its standard errors, and its trend with log p — not the bound
+//!   D ≥ −1/g, which any generic equilibrium network meets (still printed).
 //!
 //! # The fits
-//! **Z − Z_c ∝ p^β.** Z_c is not known at finite μ, so Z = Z_c + A p^β is fitted with three
-//! parameters: for each Z_c below min Z the log–log least-squares line gives A and β, and Z_c
-//! minimises the squared residuals of Z itself (golden-section search on
-//! [min Z − 1, min Z − 10⁻⁹ |min Z|], after a grid of 200 points); β's standard error is the
-//! log–log fit's at that Z_c. O(s) per evaluation for s stages.
+//! **Z − Z_c ∝ p^β.** Z_c is not known at finite μ, so Z = Z_c + A p^β is fitted to the points'
+//! means weighted by their standard errors, with profile-likelihood intervals for Z_c and β
+//! ([`crate::stats::profile`]).
 //!
 //! **Generalized isostaticity** (derived here; the idea is Shundyak, van Hecke and van Saarloos,
 //! PRE 75, 010301(R), 2007). A fully mobilized contact has f_t = ±μ f_n: one unknown instead of
@@ -25,13 +48,14 @@
 
 use super::claims::Verdict;
 use crate::dem::jam::JamParams;
-use crate::dem::jam_sweep::{jam_sweep, JamRecord, JamSweepParams};
+use crate::dem::jam_sweep::{jam_sweep, JamRecord, JamSweepParams, Start};
 use crate::dem::params::PRESETS;
-use crate::draw::chart::{chart, Series, PALETTE};
+use crate::draw::chart::{chart, chart_with_errors, Series, PALETTE};
 use crate::error::{Error, Result};
 use crate::output::write_csv;
 use crate::params::AnalyzeParams;
 use crate::stability::moments::alpha_beta;
+use crate::stats::profile::{fit_offset_power, OffsetPowerFit};
 use crate::stats::{gibbs_fit, power_law, GibbsFit, PowerLaw};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -40,28 +64,46 @@ use std::path::Path;
 /// Parameters of the jamming reproduction.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JammingParams {
-    /// The protocol of every ladder's first stage (grains, preset, seed, rates); μ and p are
-    /// each stage's.
+    /// The protocol of every stage (preset, rates, relaxation); grains, seed, μ and p are each
+    /// stage's.
     pub jam: JamParams,
+    /// System sizes (disks), each run with every seed.
+    pub sizes: Vec<usize>,
+    /// Seeds of the initial placements: one replica of every ladder per seed; the figures and
+    /// claims use the seed-to-seed means and standard errors.
+    pub seeds: Vec<u64>,
+    /// Where each stage starts: `fresh` (the literature's protocol) or `previous`
+    /// (history-dependent, labelled so).
+    pub start: Start,
     /// The μ ladder, at p/kⁿ = `mu_ladder_p_over_kn`.
     pub mus: Vec<f64>,
     pub mu_ladder_p_over_kn: f64,
-    /// The pressure ladders: p/kⁿ values (unloading) at each of `pressure_mus`.
+    /// The pressure ladders: p/kⁿ values at each of `pressure_mus` (with `fresh` starts the
+    /// value of the μ ladder is taken from it, not run twice).
     pub p_over_kn: Vec<f64>,
     pub pressure_mus: Vec<f64>,
     /// Whether this is the small version (for tests).
     pub quick: bool,
     /// Kept samples per chain of the force-network ensemble of every μ-ladder stage (0: no
-    /// ensemble): the DEM's loop sums beside the ensemble's.
+    /// ensemble): the DEM's loop sums beside the ensemble's (the first seed of the largest
+    /// size).
     pub ensemble_samples: usize,
 }
 
+/// The finite-size regime of Goodrich, Liu & Nagel (PRL 109, 095704, 2012): p N² below this
+/// (p in units of kⁿ) is dominated by the last few contacts; such stages are marked and left
+/// out of the Z − Z_c fits.
+pub const FINITE_SIZE_PN2: f64 = 10.0;
+
 impl JammingParams {
-    /// 1681 disks (the seed's count), the μ ladder 10 … 10⁻³ at p/kⁿ = 10⁻⁴ and the pressure
-    /// ladders p/kⁿ = 10⁻² … 10⁻⁶ (half decades) at μ = 10⁻³ and 10; `quick`: 100 disks, five μ
-    /// and four pressures, with the faster compression and barostat of the DEM's tests.
+    /// 1681 disks (the seed's count) and 400, five seeds each, fresh starts, FIRE for the final
+    /// relaxation; the μ ladder 10 … 10⁻³ at p/kⁿ = 10⁻⁴ and the pressure ladders
+    /// p/kⁿ = 10⁻² … 10⁻⁶ (half decades) at μ = 10⁻³ and 10. `quick`: 100 and 48 disks, three
+    /// seeds, five μ and four pressures, with the faster compression and barostat of the DEM's
+    /// tests.
     pub fn new(quick: bool) -> JammingParams {
         let mut jam = JamParams::new(if quick { 100 } else { 1681 }, 1.0, 1.0, 1, 1);
+        jam.relax = crate::dem::jam::Relax::Fire;
         if quick {
             jam.rate = 20.0;
             jam.gain = 2.0;
@@ -70,6 +112,17 @@ impl JammingParams {
         }
         JammingParams {
             jam,
+            sizes: if quick {
+                vec![100, 48]
+            } else {
+                vec![1681, 400]
+            },
+            seeds: if quick {
+                vec![1, 2, 3]
+            } else {
+                (1..=5).collect()
+            },
+            start: Start::Fresh,
             mus: if quick {
                 vec![10.0, 1.0, 0.1, 0.01, 1e-3]
             } else {
@@ -92,19 +145,59 @@ impl JammingParams {
         PRESETS[self.jam.test as usize - 1].0
     }
 
-    /// The ladders: (folder name, sweep parameters).
-    pub fn ladders(&self) -> Vec<(String, JamSweepParams)> {
+    /// Check the lists (the stage parameters are checked by each ladder).
+    pub fn validate(&self) -> Result<()> {
+        crate::error::require(
+            !self.sizes.is_empty() && self.sizes.len() <= 8,
+            "sizes",
+            || format!("1 to 8 system sizes, got {}", self.sizes.len()),
+        )?;
+        crate::error::require(
+            !self.seeds.is_empty() && self.seeds.len() <= 100,
+            "seeds",
+            || format!("1 to 100 seeds, got {}", self.seeds.len()),
+        )?;
+        crate::error::require(!self.mus.is_empty(), "mus", || "no μ".into())
+    }
+
+    /// The ladders, smallest size first (its results come first in a long run), then by seed:
+    /// (folder, size, seed, ladder name, sweep parameters). The folder is
+    /// `n{size}-seed{seed}/{ladder}`.
+    pub fn ladders(&self) -> Vec<(String, usize, u64, String, JamSweepParams)> {
         let kn = self.kn();
-        let mut out = vec![(
-            "mu-ladder".to_string(),
-            JamSweepParams::mu_ladder(self.jam, &self.mus, self.mu_ladder_p_over_kn * kn),
-        )];
-        for &mu in &self.pressure_mus {
-            let ps: Vec<f64> = self.p_over_kn.iter().map(|x| x * kn).collect();
-            out.push((
-                format!("pressure-ladder-mu{mu:e}"),
-                JamSweepParams::pressure_ladder(self.jam, mu, &ps),
-            ));
+        let mut sizes = self.sizes.clone();
+        sizes.sort();
+        let mut out = Vec::new();
+        for &n in &sizes {
+            for &seed in &self.seeds {
+                let mut jam = self.jam;
+                jam.grains = n;
+                jam.seed = seed;
+                let mut push = |name: String, mut sp: JamSweepParams| {
+                    sp.start = self.start;
+                    out.push((format!("n{n}-seed{seed}/{name}"), n, seed, name, sp));
+                };
+                push(
+                    "mu-ladder".into(),
+                    JamSweepParams::mu_ladder(jam, &self.mus, self.mu_ladder_p_over_kn * kn),
+                );
+                for &mu in &self.pressure_mus {
+                    // With fresh starts the μ ladder's stage at this μ is the same run.
+                    let shared = self.start == Start::Fresh && self.mus.contains(&mu);
+                    let ps: Vec<f64> = self
+                        .p_over_kn
+                        .iter()
+                        .filter(|&&x| !(shared && x == self.mu_ladder_p_over_kn))
+                        .map(|x| x * kn)
+                        .collect();
+                    if !ps.is_empty() {
+                        push(
+                            format!("pressure-ladder-mu{mu:e}"),
+                            JamSweepParams::pressure_ladder(jam, mu, &ps),
+                        );
+                    }
+                }
+            }
         }
         out
     }
@@ -114,16 +207,30 @@ impl JammingParams {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JamStage {
     pub ladder: String,
+    /// The system size asked for (disks) and the seed of the initial placement.
+    pub size: usize,
+    pub seed: u64,
     pub stage: usize,
     pub mu: f64,
-    /// The reached pressure (N/m) and p/kⁿ.
+    /// The target p/kⁿ, and the reached pressure (N/m) and p/kⁿ.
+    pub p_target_over_kn: f64,
     pub pressure: f64,
     pub p_over_kn: f64,
+    /// p N² (p in units of kⁿ) below [`FINITE_SIZE_PN2`]: the finite-size regime.
+    pub finite_size: bool,
+    /// Where the stage started (`fresh`: independent of the other stages; `previous`:
+    /// history-dependent) and its relaxation (`damped`, `fire`).
+    pub start: String,
+    pub relax: String,
     pub phi: f64,
     /// ⟨Z⟩ = 2k/g after rattlers, g, the rattler fraction.
     pub z: f64,
     pub grains: usize,
     pub rattler_fraction: f64,
+    /// ⟨Z⟩ and g under the frictionless rattler rule: grains with fewer than d + 1 = 3
+    /// contacts removed (recursively).
+    pub z_d1: f64,
+    pub grains_d1: usize,
     /// Fully mobilized contacts (|f_t| ≥ 0.999 μ f_n), their fraction n_m = m/k, and
     /// ⟨Z⟩ − (3 + m/g), the distance above generalized isostaticity.
     pub mobilized: usize,
@@ -164,9 +271,23 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 /// Analyse one stage packing of a ladder.
-pub fn analyse_stage(dir: &Path, ladder: &str, rec: &JamRecord) -> Result<JamStage> {
+pub fn analyse_stage(
+    dir: &Path,
+    ladder: &str,
+    (size, seed, kn): (usize, u64, f64),
+    rec: &JamRecord,
+) -> Result<JamStage> {
     let (p, _) = crate::scene::load(&dir.join(&rec.file), None, &Default::default())?;
     let n = p.len();
+    let d1 = {
+        let cp = crate::contact::ContactParams {
+            max_overlap: crate::dem::jam::JAM_MAX_OVERLAP,
+            rattler_min: 3,
+            ..Default::default()
+        };
+        let c = crate::contact::from_listed(&p, &cp)?;
+        crate::contact::ContactNetwork::build(&p, &c, &cp)
+    };
     let a = crate::analyze::analyze(
         p,
         None,
@@ -223,14 +344,22 @@ pub fn analyse_stage(dir: &Path, ladder: &str, rec: &JamRecord) -> Result<JamSta
         .and_then(|f| f.input_in_cone.as_ref());
     Ok(JamStage {
         ladder: ladder.to_string(),
+        size,
+        seed,
         stage: rec.stage,
         mu: rec.mu,
+        p_target_over_kn: rec.pressure_target / kn,
         pressure: rec.pressure,
         p_over_kn: rec.p_over_kn,
+        finite_size: rec.p_over_kn * (n as f64).powi(2) < FINITE_SIZE_PN2,
+        start: rec.start.clone(),
+        relax: rec.relax.clone(),
         phi: rec.phi,
         z,
         grains: a.network.g,
         rattler_fraction: a.network.rattlers.len() as f64 / n as f64,
+        z_d1: d1.z_mean(),
+        grains_d1: d1.g,
         mobilized: rec.mobilized,
         n_m: rec.n_m,
         above_generalized_isostatic: z - 3.0 - rec.mobilized as f64 / g,
@@ -252,65 +381,253 @@ pub fn analyse_stage(dir: &Path, ladder: &str, rec: &JamRecord) -> Result<JamSta
     })
 }
 
-/// The fit Z = Z_c + A p^β (module docs).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ZcFit {
-    pub z_c: f64,
-    pub exponent: f64,
-    pub exponent_se: f64,
-    pub prefactor: f64,
-    /// Root-mean-square residual of Z.
-    pub rms: f64,
-    pub points: usize,
+/// A point's mean and standard error of one quantity.
+type MeanSe = fn(&JamPoint) -> (f64, f64);
+
+/// The mean of `v` and its standard error sd/√n (NaN below two values).
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (m, f64::NAN);
+    }
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (m, (var / n as f64).sqrt())
 }
 
-/// Fit Z = Z_c + A p^β to (p, Z) points (module docs). `None` with fewer than 4 points or no
-/// increase of Z with p.
-pub fn fit_zc(pts: &[(f64, f64)]) -> Option<ZcFit> {
-    let pts: Vec<(f64, f64)> = pts
+/// A point of the figures and claims: one system size, μ and target pressure over its seeds
+/// (means and seed-to-seed standard errors; only stages that jammed and whose Euler check
+/// holds count).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JamPoint {
+    pub size: usize,
+    /// Empty with fresh starts (a point is one run per seed, whichever ladder ran it); the
+    /// ladder with `previous` starts (its history is part of the point).
+    pub ladder: String,
+    pub mu: f64,
+    pub p_over_kn: f64,
+    pub seeds: usize,
+    /// ⟨Z⟩ under the frictional rattler rule (fewer than 2 contacts) and under the
+    /// frictionless one (fewer than 3), with standard errors.
+    pub z: f64,
+    pub z_se: f64,
+    pub z_d1: f64,
+    pub z_d1_se: f64,
+    /// Mean g under each rule.
+    pub grains: f64,
+    pub grains_d1: f64,
+    pub phi: f64,
+    pub phi_se: f64,
+    pub n_m: f64,
+    pub n_m_se: f64,
+    /// ⟨Z⟩ − (3 + m/g): the distance above generalized isostaticity.
+    pub above_generalized_isostatic: f64,
+    pub above_generalized_isostatic_se: f64,
+    pub mean_abs_alpha_odd: f64,
+    pub mean_abs_alpha_odd_se: f64,
+    pub mean_abs_alpha_even: f64,
+    pub mean_abs_alpha_even_se: f64,
+    pub mean_abs_beta_even: f64,
+    pub mean_abs_beta_even_se: f64,
+    /// Gibbs R² of the odd loops (mean and standard error over seeds) and a true Gibbs
+    /// sample's mean and standard deviation (averaged over seeds).
+    pub gibbs_r2_odd: f64,
+    pub gibbs_r2_odd_se: f64,
+    pub gibbs_r2_expected: f64,
+    pub gibbs_r2_sd: f64,
+    pub rigid_largest_fraction: f64,
+    /// p N² (p/kⁿ, N the size) and whether it is below [`FINITE_SIZE_PN2`].
+    pub p_n2: f64,
+    pub finite_size: bool,
+}
+
+/// The points of `stages` (see [`JamPoint`]), by size, ladder key, μ and pressure.
+pub fn aggregate(stages: &[JamStage]) -> Vec<JamPoint> {
+    let counted: Vec<&JamStage> = stages
         .iter()
-        .copied()
-        .filter(|(p, z)| *p > 0.0 && p.is_finite() && z.is_finite())
+        .filter(|s| s.euler_holds && s.jammed)
         .collect();
-    if pts.len() < 4 {
-        return None;
-    }
-    let zmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    let eval = |zc: f64| -> Option<(f64, PowerLaw)> {
-        let d: Vec<(f64, f64)> = pts.iter().map(|&(p, z)| (p, z - zc)).collect();
-        let f = power_law(&d)?;
-        let sse: f64 = pts
-            .iter()
-            .map(|&(p, z)| (zc + f.prefactor * p.powf(f.exponent) - z).powi(2))
-            .sum();
-        Some((sse, f))
+    let key = |s: &JamStage| {
+        (
+            s.size,
+            if s.start == "previous" {
+                s.ladder.clone()
+            } else {
+                String::new()
+            },
+            format!("{:e}", s.mu),
+            format!("{:.6e}", s.p_target_over_kn),
+        )
     };
-    let (lo, hi) = (zmin - 1.0, zmin - 1e-9 * zmin.abs().max(1.0));
-    let cost = |zc: f64| eval(zc).map_or(f64::INFINITY, |e| e.0);
-    // A grid, then golden sections around its best point.
-    let grid = 200;
-    let at = |k: usize| lo + (hi - lo) * k as f64 / grid as f64;
-    let best = (0..=grid).min_by(|&a, &b| cost(at(a)).total_cmp(&cost(at(b))))?;
-    let (mut a, mut b) = (at(best.saturating_sub(1)), at((best + 1).min(grid)));
-    let gr = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..100 {
-        let c = b - gr * (b - a);
-        let d = a + gr * (b - a);
-        if cost(c) < cost(d) {
-            b = d;
-        } else {
-            a = c;
+    let mut keys: Vec<_> = counted.iter().map(|s| key(s)).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .map(|k| {
+            let g: Vec<&&JamStage> = counted.iter().filter(|s| key(s) == k).collect();
+            let of = |f: fn(&JamStage) -> f64| -> (f64, f64) {
+                mean_se(&g.iter().map(|s| f(s)).collect::<Vec<_>>())
+            };
+            let (z, z_se) = of(|s| s.z);
+            let (z_d1, z_d1_se) = of(|s| s.z_d1);
+            let (phi, phi_se) = of(|s| s.phi);
+            let (n_m, n_m_se) = of(|s| s.n_m);
+            let (gen, gen_se) = of(|s| s.above_generalized_isostatic);
+            let (ao, ao_se) = of(|s| s.mean_abs_alpha_odd);
+            let (ae, ae_se) = of(|s| s.mean_abs_alpha_even);
+            let (be, be_se) = of(|s| s.mean_abs_beta_even);
+            let (r2, r2_se) = of(|s| s.gibbs_r2_odd.unwrap_or(f64::NAN));
+            let p = g[0].p_target_over_kn;
+            let p_n2 = p * (k.0 as f64).powi(2);
+            JamPoint {
+                size: k.0,
+                ladder: k.1.clone(),
+                mu: g[0].mu,
+                p_over_kn: p,
+                seeds: g.len(),
+                z,
+                z_se,
+                z_d1,
+                z_d1_se,
+                grains: of(|s| s.grains as f64).0,
+                grains_d1: of(|s| s.grains_d1 as f64).0,
+                phi,
+                phi_se,
+                n_m,
+                n_m_se,
+                above_generalized_isostatic: gen,
+                above_generalized_isostatic_se: gen_se,
+                mean_abs_alpha_odd: ao,
+                mean_abs_alpha_odd_se: ao_se,
+                mean_abs_alpha_even: ae,
+                mean_abs_alpha_even_se: ae_se,
+                mean_abs_beta_even: be,
+                mean_abs_beta_even_se: be_se,
+                gibbs_r2_odd: r2,
+                gibbs_r2_odd_se: r2_se,
+                gibbs_r2_expected: of(|s| s.gibbs_r2_expected.unwrap_or(f64::NAN)).0,
+                gibbs_r2_sd: of(|s| s.gibbs_r2_sd.unwrap_or(f64::NAN)).0,
+                rigid_largest_fraction: of(|s| s.rigid_largest_fraction.unwrap_or(f64::NAN)).0,
+                p_n2,
+                finite_size: p_n2 < FINITE_SIZE_PN2,
+            }
+        })
+        .collect()
+}
+
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// The μ curve of one size: its points at the μ ladder's pressure, by μ.
+fn mu_curve(pts: &[JamPoint], size: usize, p: f64) -> Vec<&JamPoint> {
+    let mut v: Vec<&JamPoint> = pts
+        .iter()
+        .filter(|q| {
+            q.size == size
+                && same(q.p_over_kn, p)
+                && (q.ladder.is_empty() || q.ladder == "mu-ladder")
+        })
+        .collect();
+    v.sort_by(|a, b| a.mu.total_cmp(&b.mu));
+    v
+}
+
+/// The pressure curve of one size at `mu`, by p.
+fn p_curve(pts: &[JamPoint], size: usize, mu: f64) -> Vec<&JamPoint> {
+    let name = format!("pressure-ladder-mu{mu:e}");
+    let mut v: Vec<&JamPoint> = pts
+        .iter()
+        .filter(|q| q.size == size && q.mu == mu && (q.ladder.is_empty() || q.ladder == name))
+        .collect();
+    v.sort_by(|a, b| a.p_over_kn.total_cmp(&b.p_over_kn));
+    v
+}
+
+/// The rattler rule a claim at friction `mu` uses: the frictionless one (fewer than d + 1 = 3
+/// contacts) at μ ≤ 10⁻², the frictional one (fewer than 2) above.
+fn frictionless_rule(mu: f64) -> bool {
+    mu <= 1e-2
+}
+
+fn rule_name(mu: f64) -> &'static str {
+    if frictionless_rule(mu) {
+        "rattlers: fewer than 3 contacts (d + 1, the frictionless rule)"
+    } else {
+        "rattlers: fewer than 2 contacts (the frictional rule)"
+    }
+}
+
+/// ⟨Z⟩ and its standard error under the rule of `mu`.
+fn z_of(q: &JamPoint) -> (f64, f64) {
+    if frictionless_rule(q.mu) {
+        (q.z_d1, q.z_d1_se)
+    } else {
+        (q.z, q.z_se)
+    }
+}
+
+/// A fit Z = Z_c + A p^β of one size at one μ, on the points outside the finite-size regime
+/// with a standard error (two seeds or more), by [`fit_offset_power`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ZcFit {
+    pub size: usize,
+    pub mu: f64,
+    pub frictionless_rule: bool,
+    /// Points fitted, and points left out as finite-size.
+    pub points: usize,
+    pub finite_size_left_out: usize,
+    pub fit: Option<OffsetPowerFit>,
+}
+
+fn fits_of(p: &JammingParams, pts: &[JamPoint]) -> Vec<ZcFit> {
+    let mut out = Vec::new();
+    for &size in &p.sizes {
+        for &mu in &p.pressure_mus {
+            let c = p_curve(pts, size, mu);
+            let use_: Vec<(f64, f64, f64)> = c
+                .iter()
+                .filter(|q| !q.finite_size)
+                .map(|q| {
+                    let (z, se) = z_of(q);
+                    (q.p_over_kn, z, se)
+                })
+                .filter(|t| t.2.is_finite() && t.2 > 0.0)
+                .collect();
+            out.push(ZcFit {
+                size,
+                mu,
+                frictionless_rule: frictionless_rule(mu),
+                points: use_.len(),
+                finite_size_left_out: c.iter().filter(|q| q.finite_size).count(),
+                fit: if use_.len() >= 4 {
+                    fit_offset_power(&use_)
+                } else {
+                    None
+                },
+            });
         }
     }
-    let zc = 0.5 * (a + b);
-    let (sse, f) = eval(zc)?;
-    (f.exponent > 0.0).then_some(ZcFit {
-        z_c: zc,
-        exponent: f.exponent,
-        exponent_se: f.exponent_se,
-        prefactor: f.prefactor,
-        rms: (sse / pts.len() as f64).sqrt(),
-        points: pts.len(),
+    out
+}
+
+/// The μ where one seed's ⟨Z⟩(μ) (frictional rule) crosses the midpoint of its ends,
+/// interpolated in log μ.
+fn crossover(st: &[&JamStage]) -> Option<f64> {
+    let mut st: Vec<&&JamStage> = st.iter().collect();
+    st.sort_by(|a, b| a.mu.total_cmp(&b.mu));
+    let (z0, z1) = (st.first()?.z, st.last()?.z);
+    let mid = 0.5 * (z0 + z1);
+    st.windows(2).find_map(|w| {
+        let (a, b) = (w[0], w[1]);
+        ((a.z - mid) * (b.z - mid) <= 0.0 && a.z != b.z).then(|| {
+            let t = (mid - a.z) / (b.z - a.z);
+            10f64.powf(a.mu.log10() + t * (b.mu.log10() - a.mu.log10()))
+        })
     })
 }
 
@@ -321,7 +638,7 @@ pub struct LitClaim {
     pub claim: &'static str,
     pub source: &'static str,
     pub measured: String,
-    pub rule: &'static str,
+    pub rule: String,
     pub verdict: Verdict,
 }
 
@@ -333,281 +650,375 @@ fn verdict(all: bool, some: bool) -> Verdict {
     }
 }
 
+/// The verdict of a distance in units of its error: holds within 2, partly within 3.
+fn by_sigma(t: f64) -> Verdict {
+    if !t.is_finite() {
+        Verdict::NoData
+    } else {
+        verdict(t.abs() <= 2.0, t.abs() <= 3.0)
+    }
+}
+
 /// What `run` gives.
 #[derive(Clone, Debug)]
 pub struct JammingSummary {
     pub stages: Vec<JamStage>,
-    pub fits: Vec<(f64, Option<ZcFit>)>,
+    pub points: Vec<JamPoint>,
+    pub fits: Vec<ZcFit>,
     pub claims: Vec<LitClaim>,
     pub report: String,
     pub seconds: f64,
 }
 
 /// The figures' file names.
-pub const FIGURES: [&str; 6] = [
+pub const FIGURES: [&str; 7] = [
     "jam_fig1_z_vs_mu.svg",
     "jam_fig2_z_minus_zc_vs_p.svg",
     "jam_fig3_nm_vs_mu.svg",
     "jam_fig4_loop_sums_vs_mu.svg",
     "jam_fig5_gibbs_r2_vs_mu.svg",
     "jam_fig7_rigid_cluster_vs_mu_and_p.svg",
+    "jam_fig8_generalized_distance_vs_p.svg",
 ];
 
 fn write_text(path: &Path, s: &str) -> Result<()> {
     crate::output::write_atomic(path, s)
 }
 
-/// Run the ladders (resuming each from its checkpoint), analyse every stage, write the figures,
-/// the CSVs and `report.md` into `out`.
+/// A series and its error bars from points.
+fn series(
+    name: String,
+    colour: &'static str,
+    pts: &[&JamPoint],
+    x: fn(&JamPoint) -> f64,
+    y: impl Fn(&JamPoint) -> (f64, f64),
+) -> (Series, Vec<f64>) {
+    (
+        Series {
+            name,
+            colour,
+            points: pts.iter().map(|q| (x(q), y(q).0)).collect(),
+        },
+        pts.iter().map(|q| 2.0 * y(q).1).collect(),
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn figure(
+    path: &Path,
+    title: &str,
+    xl: &str,
+    yl: &str,
+    s: Vec<(Series, Vec<f64>)>,
+    logx: bool,
+    logy: bool,
+) -> Result<()> {
+    let (ser, err): (Vec<Series>, Vec<Vec<f64>>) = s.into_iter().unzip();
+    write_text(
+        path,
+        &chart_with_errors(title, xl, yl, &ser, &err, logx, logy, true),
+    )
+}
+
+/// Run the ladders (resuming each from its checkpoint), analyse every stage, write the figures
+/// (error bars: two seed-to-seed standard errors), the CSVs and `report.md` into `out`.
 pub fn run(
     out: &Path,
     p: &JammingParams,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<JammingSummary> {
+    p.validate()?;
     let t0 = std::time::Instant::now();
     std::fs::create_dir_all(out).map_err(|source| Error::Write {
         file: out.display().to_string(),
         source,
     })?;
+    let kn = p.kn();
     let mut stages = Vec::new();
-    for (name, sp) in p.ladders() {
+    let ladders = p.ladders();
+    let total = ladders.len();
+    for (k, (folder, size, seed, name, sp)) in ladders.into_iter().enumerate() {
         progress(&format!(
-            "ladder {name}: {} stages, {} disks",
+            "ladder {} of {total}: {folder}: {} stages, {} disks, seed {seed}",
+            k + 1,
             sp.stages.len(),
-            sp.jam.grains
+            size
         ));
-        let dir = out.join(&name);
-        let recs = jam_sweep(&dir, &sp, true, |m| progress(&format!("  {name}: {m}")))?;
+        let dir = out.join(&folder);
+        let recs = jam_sweep(&dir, &sp, true, |m| progress(&format!("  {folder}: {m}")))?;
         for r in &recs {
-            stages.push(analyse_stage(&dir, &name, r)?);
+            stages.push(analyse_stage(&dir, &name, (size, seed, kn), r)?);
         }
     }
     write_csv(&out.join("jam_stages.csv"), &[], &stages)?;
-    // The figures and the claims use only the stages whose Euler check holds (on the torus: a
-    // cellular embedding, so the faces are the loops the counts assume); the stages table
-    // lists every stage with its check.
-    let counted = claim_stages(&stages);
-    let mu_ladder: Vec<&JamStage> = counted.iter().filter(|s| s.ladder == "mu-ladder").collect();
-    let p_ladder = |mu: f64| -> Vec<&JamStage> {
-        counted
-            .iter()
-            .filter(|s| s.ladder.starts_with("pressure-ladder") && s.mu == mu)
-            .collect()
-    };
-    let mus: Vec<f64> = mu_ladder.iter().map(|s| s.mu).collect();
-    let (mu_lo, mu_hi) = (
-        mus.iter().copied().fold(f64::INFINITY, f64::min),
-        mus.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-    );
-    // 1. ⟨Z⟩ against μ, with Z = 4, Z = 3 and the generalized isostatic 3 + m/g.
-    let line = |name: &str, z: f64, colour| Series {
-        name: name.into(),
-        colour,
-        points: vec![(mu_lo, z), (mu_hi, z)],
-    };
-    write_text(
-        &out.join(FIGURES[0]),
-        &chart(
-            &format!(
-                "⟨Z⟩ against μ in a periodic cell at p/kⁿ = {:.0e} ({} disks)",
-                p.mu_ladder_p_over_kn, p.jam.grains
-            ),
-            "friction coefficient μ",
-            "⟨Z⟩ = 2k/g (rattlers removed)",
-            &[
-                Series {
-                    name: "⟨Z⟩".into(),
-                    colour: PALETTE[0],
-                    points: mu_ladder.iter().map(|s| (s.mu, s.z)).collect(),
-                },
-                Series {
-                    name: "3 + m/g (generalized isostatic)".into(),
-                    colour: PALETTE[2],
-                    points: mu_ladder
-                        .iter()
-                        .map(|s| (s.mu, s.z - s.above_generalized_isostatic))
-                        .collect(),
-                },
-                line("Z = 4 (frictionless isostatic)", 4.0, PALETTE[7]),
-                line("Z = 3 (frictional isostatic)", 3.0, PALETTE[1]),
-            ],
-            true,
-            false,
-            true,
-        ),
-    )?;
-    // 2. Z − Z_c against p/kⁿ with the fits.
-    let mut fits = Vec::new();
-    let mut s2 = Vec::new();
-    for (k, &mu) in p.pressure_mus.iter().enumerate() {
-        let st = p_ladder(mu);
-        let fit = fit_zc(&st.iter().map(|s| (s.p_over_kn, s.z)).collect::<Vec<_>>());
-        if let Some(f) = fit {
-            s2.push(Series {
-                name: format!("μ = {mu:e}: Z − Z_c, Z_c = {:.3}", f.z_c),
-                colour: PALETTE[2 * k],
-                points: st.iter().map(|s| (s.p_over_kn, s.z - f.z_c)).collect(),
-            });
-            s2.push(Series {
-                name: format!(
-                    "fit: {:.3} (p/kⁿ)^{:.3}±{:.3}",
-                    f.prefactor, f.exponent, f.exponent_se
-                ),
-                colour: PALETTE[2 * k + 1],
-                points: st
-                    .iter()
-                    .map(|s| (s.p_over_kn, f.prefactor * s.p_over_kn.powf(f.exponent)))
-                    .collect(),
-            });
-        }
-        fits.push((mu, fit));
-    }
-    write_text(
-        &out.join(FIGURES[1]),
-        &chart(
-            "Z − Z_c against pressure (unloading ladders; Z_c fitted)",
-            "p/kⁿ",
-            "⟨Z⟩ − Z_c",
-            &s2,
-            true,
-            true,
-            true,
-        ),
-    )?;
-    // 3. n_m against μ.
-    write_text(
-        &out.join(FIGURES[2]),
-        &chart(
-            "Fraction of fully mobilized contacts n_m against μ",
-            "friction coefficient μ",
-            "n_m (|f_t| ≥ 0.999 μ f_n)",
-            &[Series {
-                name: "n_m".into(),
-                colour: PALETTE[3],
-                points: mu_ladder.iter().map(|s| (s.mu, s.n_m)).collect(),
-            }],
-            true,
-            false,
-            true,
-        ),
-    )?;
-    // 7. The largest rigid cluster against μ and p, beside ⟨Z⟩ − (3 + m/g).
+    let points = aggregate(&stages);
+    write_csv(&out.join("jam_points.csv"), &[], &points)?;
+    let fits = fits_of(p, &points);
+    let mut sizes = p.sizes.clone();
+    sizes.sort_by(|a, b| b.cmp(a));
+    let big = sizes[0];
+    let pm = p.mu_ladder_p_over_kn;
+    let mu_of = |q: &JamPoint| q.mu;
+    let p_of = |q: &JamPoint| q.p_over_kn;
+    let pal = |k: usize| PALETTE[k % PALETTE.len()];
+    // 1. ⟨Z⟩ against μ under both rules, with 3 + m/g.
     {
-        let mut series = vec![
-            Series {
-                name: "μ ladder: largest rigid cluster / g".into(),
-                colour: PALETTE[0],
-                points: mu_ladder
-                    .iter()
-                    .filter_map(|s| s.rigid_largest_fraction.map(|f| (s.mu, f)))
-                    .collect(),
-            },
-            Series {
-                name: "μ ladder: ⟨Z⟩ − (3 + m/g)".into(),
-                colour: PALETTE[2],
-                points: mu_ladder
-                    .iter()
-                    .map(|s| (s.mu, s.above_generalized_isostatic))
-                    .collect(),
-            },
-        ];
-        for (k, &mu) in p.pressure_mus.iter().enumerate() {
-            series.push(Series {
-                name: format!("p ladder μ = {mu:e}: largest rigid cluster / g (x: p/kⁿ)"),
-                colour: PALETTE[(3 + k) % PALETTE.len()],
-                points: p_ladder(mu)
-                    .iter()
-                    .filter_map(|s| s.rigid_largest_fraction.map(|f| (s.p_over_kn, f)))
-                    .collect(),
-            });
+        let mut s = Vec::new();
+        for (k, &n) in sizes.iter().enumerate() {
+            let c = mu_curve(&points, n, pm);
+            s.push(series(
+                format!("N = {n}: ⟨Z⟩ (rattlers < 2)"),
+                pal(3 * k),
+                &c,
+                mu_of,
+                |q| (q.z, q.z_se),
+            ));
+            s.push(series(
+                format!("N = {n}: ⟨Z⟩ (rattlers < 3)"),
+                pal(3 * k + 1),
+                &c,
+                mu_of,
+                |q| (q.z_d1, q.z_d1_se),
+            ));
+            s.push(series(
+                format!("N = {n}: 3 + m/g (generalized isostatic)"),
+                pal(3 * k + 2),
+                &c,
+                mu_of,
+                |q| (q.z - q.above_generalized_isostatic, 0.0),
+            ));
         }
-        write_text(
-            &out.join(FIGURES[5]),
-            &chart(
-                "Largest rigid cluster (exact rank) against μ and against p/kⁿ",
-                "μ (μ ladder) or p/kⁿ (pressure ladders)",
-                "fraction of the grains; ⟨Z⟩ − (3 + m/g)",
-                &series,
-                true,
-                false,
-                true,
+        figure(
+            &out.join(FIGURES[0]),
+            &format!(
+                "⟨Z⟩ against μ in a periodic cell at p/kⁿ = {pm:.0e} ({} seeds; bars: 2 s.e.)",
+                p.seeds.len()
             ),
+            "friction coefficient μ",
+            "⟨Z⟩ = 2k/g",
+            s,
+            true,
+            false,
         )?;
     }
-    // 4. loop sums against μ.
-    let getters: [fn(&JamStage) -> f64; 3] = [
-        |s| s.mean_abs_alpha_odd,
-        |s| s.mean_abs_alpha_even,
-        |s| s.mean_abs_beta_even,
+    // 2. Z − Z_c against p with the fits; finite-size points apart.
+    {
+        let mut s = Vec::new();
+        let mut k = 0;
+        for f in &fits {
+            let Some(fit) = f.fit else { continue };
+            let c = p_curve(&points, f.size, f.mu);
+            let zc = fit.offset;
+            let (fitted, small): (Vec<&JamPoint>, Vec<&JamPoint>) =
+                c.iter().partition(|q| !q.finite_size);
+            s.push(series(
+                format!("N = {}, μ = {:e}: Z − Z_c (Z_c = {zc:.3})", f.size, f.mu),
+                pal(k),
+                &fitted,
+                p_of,
+                |q| (z_of(q).0 - zc, z_of(q).1),
+            ));
+            if !small.is_empty() {
+                s.push(series(
+                    format!("N = {}, μ = {:e}: p N² < 10 (not fitted)", f.size, f.mu),
+                    PALETTE[7],
+                    &small,
+                    p_of,
+                    |q| (z_of(q).0 - zc, z_of(q).1),
+                ));
+            }
+            s.push((
+                Series {
+                    name: format!("fit: {:.3} (p/kⁿ)^{:.3}", fit.prefactor, fit.exponent),
+                    colour: pal(k + 1),
+                    points: fitted
+                        .iter()
+                        .map(|q| (q.p_over_kn, fit.prefactor * q.p_over_kn.powf(fit.exponent)))
+                        .collect(),
+                },
+                Vec::new(),
+            ));
+            k += 2;
+        }
+        figure(
+            &out.join(FIGURES[1]),
+            "Z − Z_c against pressure (fresh states per pressure; Z_c fitted; bars: 2 s.e.)",
+            "p/kⁿ",
+            "⟨Z⟩ − Z_c",
+            s,
+            true,
+            true,
+        )?;
+    }
+    // 3. n_m against μ.
+    figure(
+        &out.join(FIGURES[2]),
+        "Fraction of fully mobilized contacts n_m against μ (bars: 2 s.e.)",
+        "friction coefficient μ",
+        "n_m (|f_t| ≥ 0.999 μ f_n)",
+        sizes
+            .iter()
+            .enumerate()
+            .map(|(k, &n)| {
+                series(
+                    format!("N = {n}"),
+                    pal(k),
+                    &mu_curve(&points, n, pm),
+                    mu_of,
+                    |q| (q.n_m, q.n_m_se),
+                )
+            })
+            .collect(),
+        true,
+        false,
+    )?;
+    // 4. Loop sums against μ (the largest size).
+    let big_mu = mu_curve(&points, big, pm);
+    let getters: [MeanSe; 3] = [
+        |q| (q.mean_abs_alpha_odd, q.mean_abs_alpha_odd_se),
+        |q| (q.mean_abs_alpha_even, q.mean_abs_alpha_even_se),
+        |q| (q.mean_abs_beta_even, q.mean_abs_beta_even_se),
     ];
     let names = ["|α| odd", "|α| even", "|β| even"];
-    let mut s4 = Vec::new();
-    let mut fits4 = Vec::new();
-    for k in 0..3 {
-        let pts: Vec<(f64, f64)> = mu_ladder.iter().map(|s| (s.mu, getters[k](s))).collect();
-        fits4.push(power_law(
-            &pts.iter()
-                .copied()
-                .filter(|q| q.0 < 1.0)
-                .collect::<Vec<_>>(),
-        ));
-        s4.push(Series {
-            name: names[k].into(),
-            colour: PALETTE[k],
-            points: pts,
-        });
-    }
-    write_text(
+    let fits4: Vec<Option<PowerLaw>> = getters
+        .iter()
+        .map(|g| {
+            power_law(
+                &big_mu
+                    .iter()
+                    .filter(|q| q.mu < 1.0)
+                    .map(|q| (q.mu, g(q).0))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    figure(
         &out.join(FIGURES[3]),
-        &chart(
-            "Mean loop sums against μ in the periodic cell (from f_t)",
-            "μ",
-            "mean |loop sum| (N)",
-            &s4,
-            true,
-            true,
-            true,
+        &format!(
+            "Mean loop sums against μ in the periodic cell (from f_t; N = {big}; bars: 2 s.e.)"
         ),
+        "μ",
+        "mean |loop sum| (N)",
+        (0..3)
+            .map(|k| series(names[k].into(), pal(k), &big_mu, mu_of, getters[k]))
+            .collect(),
+        true,
+        true,
     )?;
     // 5. Gibbs R² against μ.
-    write_text(
+    figure(
         &out.join(FIGURES[4]),
-        &chart(
-            "R² of the Gibbs fit of the odd-loop sums against μ",
-            "μ",
-            "R²",
-            &[
-                Series {
-                    name: "R² odd loops".into(),
-                    colour: PALETTE[0],
-                    points: mu_ladder
-                        .iter()
-                        .filter_map(|s| s.gibbs_r2_odd.map(|r| (s.mu, r)))
-                        .collect(),
-                },
-                Series {
-                    name: "R² of a true Gibbs sample".into(),
-                    colour: PALETTE[7],
-                    points: mu_ladder
-                        .iter()
-                        .filter_map(|s| s.gibbs_r2_expected.map(|r| (s.mu, r)))
-                        .collect(),
-                },
-            ],
+        &format!("R² of the Gibbs fit of the odd-loop sums against μ (N = {big}; bars: 2 s.e.)"),
+        "μ",
+        "R²",
+        vec![
+            series("R² odd loops".into(), pal(0), &big_mu, mu_of, |q| {
+                (q.gibbs_r2_odd, q.gibbs_r2_odd_se)
+            }),
+            series(
+                "R² of a true Gibbs sample".into(),
+                PALETTE[7],
+                &big_mu,
+                mu_of,
+                |q| (q.gibbs_r2_expected, q.gibbs_r2_sd / (q.seeds as f64).sqrt()),
+            ),
+        ],
+        true,
+        false,
+    )?;
+    // 7. The largest rigid cluster against μ and p.
+    {
+        let mut s = vec![series(
+            format!("N = {big}, μ ladder: largest rigid cluster / g"),
+            pal(0),
+            &big_mu,
+            mu_of,
+            |q| (q.rigid_largest_fraction, 0.0),
+        )];
+        for (k, &mu) in p.pressure_mus.iter().enumerate() {
+            s.push(series(
+                format!("N = {big}, p ladder μ = {mu:e} (x: p/kⁿ)"),
+                pal(1 + k),
+                &p_curve(&points, big, mu),
+                p_of,
+                |q| (q.rigid_largest_fraction, 0.0),
+            ));
+        }
+        figure(
+            &out.join(FIGURES[5]),
+            "Largest rigid cluster (exact rank) against μ and against p/kⁿ (seed means)",
+            "μ (μ ladder) or p/kⁿ (pressure ladders)",
+            "fraction of the grains",
+            s,
             true,
             false,
-            true,
-        ),
-    )?;
-    if p.ensemble_samples > 0 {
-        ensemble_beside_dem(out, p, &mu_ladder, progress)?;
+        )?;
     }
-    let claims = claims(&counted, &mu_ladder, &fits, &fits4, &names);
+    // 8. The distance above generalized isostaticity against p.
+    {
+        let mut s = Vec::new();
+        for (k, (&n, &mu)) in sizes
+            .iter()
+            .flat_map(|n| p.pressure_mus.iter().map(move |m| (n, m)))
+            .enumerate()
+        {
+            s.push(series(
+                format!("N = {n}, μ = {mu:e}"),
+                pal(k),
+                &p_curve(&points, n, mu),
+                p_of,
+                |q| {
+                    (
+                        q.above_generalized_isostatic,
+                        q.above_generalized_isostatic_se,
+                    )
+                },
+            ));
+        }
+        figure(
+            &out.join(FIGURES[6]),
+            "⟨Z⟩ − (3 + m/g) against pressure (rattlers < 2; bars: 2 s.e.)",
+            "p/kⁿ",
+            "⟨Z⟩ − 3 − m/g",
+            s,
+            true,
+            false,
+        )?;
+    }
+    if p.ensemble_samples > 0 {
+        let first: Vec<&JamStage> = stages
+            .iter()
+            .filter(|s| s.size == big && s.seed == p.seeds[0] && s.ladder == "mu-ladder")
+            .collect();
+        ensemble_beside_dem(out, p, &first, progress)?;
+    }
+    let crossings: Vec<(usize, f64)> = sizes
+        .iter()
+        .flat_map(|&n| {
+            let stages = &stages;
+            p.seeds.iter().filter_map(move |&seed| {
+                let st: Vec<&JamStage> = stages
+                    .iter()
+                    .filter(|s| {
+                        s.size == n
+                            && s.seed == seed
+                            && s.euler_holds
+                            && s.jammed
+                            && same(s.p_target_over_kn, pm)
+                            && (s.start != "previous" || s.ladder == "mu-ladder")
+                    })
+                    .collect();
+                crossover(&st).map(|m| (n, m))
+            })
+        })
+        .collect();
+    let claims = claims(p, &stages, &points, &fits, &crossings, &fits4, &names);
     let seconds = t0.elapsed().as_secs_f64();
-    let report = report_md(p, &stages, &fits, &claims, seconds);
+    let report = report_md(p, &stages, &points, &fits, &claims, seconds);
     write_text(&out.join("report.md"), &report)?;
     Ok(JammingSummary {
         stages,
+        points,
         fits,
         claims,
         report,
@@ -645,7 +1056,7 @@ fn ensemble_beside_dem(
 ) -> Result<()> {
     let mut rows = Vec::new();
     for st in mu_ladder {
-        let dir = out.join(&st.ladder);
+        let dir = out.join(format!("n{}-seed{}/{}", st.size, st.seed, st.ladder));
         let file = dir.join(format!(
             "stage-{:02}-mu{:e}-p{:e}.json",
             st.stage,
@@ -711,161 +1122,271 @@ fn ensemble_beside_dem(
     )
 }
 
-/// The stages the figures and claims use: those whose `euler_holds` (a stage whose network
-/// is not a cellular embedding of the torus has faces that are not its loops).
-fn claim_stages(stages: &[JamStage]) -> Vec<JamStage> {
-    stages.iter().filter(|s| s.euler_holds).cloned().collect()
-}
-
-/// The claims table (rules in each row). Only stages whose Euler check holds count (see
-/// [`claim_stages`]; the others are left out here too, whatever the caller passes).
+/// The claims table (rules and statistics in each row), judged on the largest size; the other
+/// sizes are quoted beside. Only stages that jammed and whose Euler check holds count (see
+/// [`aggregate`]).
 fn claims(
+    p: &JammingParams,
     stages: &[JamStage],
-    mu_ladder: &[&JamStage],
-    fits: &[(f64, Option<ZcFit>)],
+    points: &[JamPoint],
+    fits: &[ZcFit],
+    crossings: &[(usize, f64)],
     fits4: &[Option<PowerLaw>],
     names: &[&str],
 ) -> Vec<LitClaim> {
-    let stages: Vec<&JamStage> = stages.iter().filter(|s| s.euler_holds).collect();
-    let mu_ladder: Vec<&JamStage> = mu_ladder
+    let mut sizes = p.sizes.clone();
+    sizes.sort_by(|a, b| b.cmp(a));
+    let big = sizes[0];
+    let pm = p.mu_ladder_p_over_kn;
+    let fit_of = |n: usize, mu: f64| fits.iter().find(|f| f.size == n && f.mu == mu);
+    let mu_lo = p.pressure_mus.iter().copied().fold(f64::INFINITY, f64::min);
+    let mu_hi = p
+        .pressure_mus
         .iter()
         .copied()
-        .filter(|s| s.euler_holds)
-        .collect();
-    let ladder = |mu: f64| -> Vec<&JamStage> {
-        stages
-            .iter()
-            .copied()
-            .filter(|s| s.ladder.starts_with("pressure-ladder") && s.mu == mu)
-            .collect()
-    };
-    let lowest = |mu: f64| {
-        ladder(mu)
+        .fold(f64::NEG_INFINITY, f64::max);
+    // The lowest pressure outside the finite-size regime at μ, with ⟨Z⟩ under μ's rule.
+    let lowest = |n: usize, mu: f64| {
+        p_curve(points, n, mu)
             .into_iter()
-            .min_by(|a, b| a.p_over_kn.total_cmp(&b.p_over_kn))
+            .find(|q| !q.finite_size && q.seeds >= 2)
     };
-    let fit_of = |mu: f64| fits.iter().find(|(m, _)| *m == mu).and_then(|f| f.1);
-    let limit = |mu: f64, target: f64, tol: f64, claim, source| -> LitClaim {
-        let f = fit_of(mu);
-        let low = lowest(mu);
+    let limit = |mu: f64, iso: fn(f64) -> f64, claim, source, target_name: &str| -> LitClaim {
+        let per_size: Vec<String> = sizes
+            .iter()
+            .map(|&n| {
+                let f = fit_of(n, mu);
+                let low = lowest(n, mu);
+                let g = low.map_or(f64::NAN, |q| if frictionless_rule(mu) { q.grains_d1 } else { q.grains });
+                let target = iso(g);
+                let fit = f.and_then(|f| f.fit);
+                let t = fit.map_or(f64::NAN, |f| (f.offset - target) / f.offset_68.half_width().max(1e-12));
+                format!(
+                    "N = {n}: Z_c = {} (68 %: {}; {} pressures, {} finite-size left out), target {target_name} = {target:.4}, distance {} σ; ⟨Z⟩ = {} at the lowest p/kⁿ = {} outside the finite-size regime",
+                    fit.map_or("no fit".into(), |f| format!("{:.4}", f.offset)),
+                    fit.map_or("-".into(), |f| format!("[{:.4}, {:.4}]{}", f.offset_68.lo, f.offset_68.hi, if f.offset_68.open { " open" } else { "" })),
+                    f.map_or(0, |f| f.points),
+                    f.map_or(0, |f| f.finite_size_left_out),
+                    if t.is_finite() { format!("{t:+.1}") } else { "-".into() },
+                    low.map_or("-".into(), |q| { let (z, se) = z_of(q); format!("{z:.4} ± {se:.4}") }),
+                    low.map_or("-".into(), |q| format!("{:.0e}", q.p_over_kn)),
+                )
+            })
+            .collect();
+        let (verdict, t) = {
+            let fit = fit_of(big, mu).and_then(|f| f.fit);
+            let low = lowest(big, mu);
+            let g = low.map_or(f64::NAN, |q| {
+                if frictionless_rule(mu) {
+                    q.grains_d1
+                } else {
+                    q.grains
+                }
+            });
+            match fit {
+                None => (Verdict::NoData, f64::NAN),
+                Some(f) => {
+                    let t = (f.offset - iso(g)) / f.offset_68.half_width().max(1e-12);
+                    (by_sigma(t), t)
+                }
+            }
+        };
+        let _ = t;
         LitClaim {
             claim,
             source,
-            measured: format!(
-                "μ = {mu:e}: Z_c = {} (fit over {} pressures); ⟨Z⟩ = {} at the lowest p/kⁿ = {}",
-                f.map_or("no fit".into(), |f| format!("{:.3}", f.z_c)),
-                ladder(mu).len(),
-                low.map_or("-".into(), |s| format!("{:.3}", s.z)),
-                low.map_or("-".into(), |s| format!("{:.0e}", s.p_over_kn)),
+            measured: format!("μ = {mu:e}: {}", per_size.join("; ")),
+            rule: format!(
+                "N = {big}: holds when Z_c is within 2 σ of the target (σ: half the 68 % profile-likelihood interval of Z_c), partly within 3 σ; {}",
+                rule_name(mu)
             ),
-            rule: "holds when |Z_c − target| < tol; partly when ⟨Z⟩ at the lowest pressure is within 2 tol",
-            verdict: match (f, low) {
-                (None, None) => Verdict::NoData,
-                _ => verdict(
-                    f.is_some_and(|f| (f.z_c - target).abs() < tol),
-                    low.is_some_and(|s| (s.z - target).abs() < 2.0 * tol),
-                ),
-            },
+            verdict,
         }
     };
-    let (zmin, zmax) = (
-        mu_ladder
+    // The crossover μ*, per seed, on log μ.
+    let cross_of = |n: usize| {
+        let l: Vec<f64> = crossings
             .iter()
-            .min_by(|a, b| a.mu.total_cmp(&b.mu))
-            .map(|s| s.z),
-        mu_ladder
-            .iter()
-            .max_by(|a, b| a.mu.total_cmp(&b.mu))
-            .map(|s| s.z),
-    );
-    // The μ where ⟨Z⟩ crosses the midpoint, interpolated in log μ.
-    let cross = zmin.zip(zmax).and_then(|(z0, z1)| {
-        let mid = 0.5 * (z0 + z1);
-        let mut st: Vec<&&JamStage> = mu_ladder.iter().collect();
-        st.sort_by(|a, b| a.mu.total_cmp(&b.mu));
-        st.windows(2).find_map(|w| {
-            let (a, b) = (w[0], w[1]);
-            ((a.z - mid) * (b.z - mid) <= 0.0 && a.z != b.z).then(|| {
-                let t = (mid - a.z) / (b.z - a.z);
-                10f64.powf(a.mu.log10() + t * (b.mu.log10() - a.mu.log10()))
-            })
+            .filter(|c| c.0 == n)
+            .map(|c| c.1.log10())
+            .collect();
+        (mean_se(&l), l.len())
+    };
+    let ((lm, lse), nc) = cross_of(big);
+    let cross_verdict = if nc == 0 {
+        Verdict::NoData
+    } else {
+        let (lo, hi) = (10f64.powf(lm - 2.0 * lse), 10f64.powf(lm + 2.0 * lse));
+        let mid = 10f64.powf(lm);
+        verdict(
+            lse.is_finite() && lo >= 0.1 && hi <= 1.0,
+            (0.1..=1.0).contains(&mid),
+        )
+    };
+    // β at the lowest and highest μ.
+    let beta = |n: usize, mu: f64| {
+        fit_of(n, mu).and_then(|f| f.fit).map_or(format!("N = {n}, μ = {mu:e}: no fit"), |f| {
+            format!(
+                "N = {n}, μ = {mu:e}: β = {:.3}, 95 % [{:.3}, {:.3}]{}, 99.7 % [{:.3}, {:.3}] (profile over Z_c; χ² = {:.2} on {} dof, scale {:.2})",
+                f.exponent,
+                f.exponent_95.lo,
+                f.exponent_95.hi,
+                if f.exponent_95.open { " open" } else { "" },
+                f.exponent_997.lo,
+                f.exponent_997.hi,
+                f.chi2,
+                f.dof,
+                f.scale
+            )
         })
-    });
-    let exp_fit = fit_of(1e-3).or_else(|| fits.iter().find_map(|f| f.1));
-    let gen: Vec<f64> = stages
+    };
+    let beta_verdict = match fit_of(big, mu_lo).and_then(|f| f.fit) {
+        None => Verdict::NoData,
+        Some(f) => verdict(f.exponent_95.contains(0.5), f.exponent_997.contains(0.5)),
+    };
+    // Generalized isostaticity: the distance D = ⟨Z⟩ − 3 − m/g at the lowest pressure outside
+    // the finite-size regime, in its standard errors, and its trend with log p (weighted slope).
+    let trend = |c: &[&JamPoint]| -> Option<(f64, f64)> {
+        let d: Vec<(f64, f64, f64)> = c
+            .iter()
+            .filter(|q| !q.finite_size && q.above_generalized_isostatic_se > 0.0)
+            .map(|q| {
+                (
+                    q.p_over_kn.log10(),
+                    q.above_generalized_isostatic,
+                    q.above_generalized_isostatic_se,
+                )
+            })
+            .collect();
+        if d.len() < 3 {
+            return None;
+        }
+        let w: Vec<f64> = d.iter().map(|t| 1.0 / (t.2 * t.2)).collect();
+        let sw: f64 = w.iter().sum();
+        let mx = d.iter().zip(&w).map(|(t, w)| w * t.0).sum::<f64>() / sw;
+        let my = d.iter().zip(&w).map(|(t, w)| w * t.1).sum::<f64>() / sw;
+        let sxx: f64 = d.iter().zip(&w).map(|(t, w)| w * (t.0 - mx).powi(2)).sum();
+        let sxy: f64 = d
+            .iter()
+            .zip(&w)
+            .map(|(t, w)| w * (t.0 - mx) * (t.1 - my))
+            .sum();
+        (sxx > 0.0).then(|| (sxy / sxx, (1.0 / sxx).sqrt()))
+    };
+    type GenRow<'a> = (f64, Option<&'a JamPoint>, Option<(f64, f64)>);
+    let gen_rows: Vec<GenRow> = p
+        .pressure_mus
         .iter()
-        .map(|s| s.above_generalized_isostatic + 1.0 / s.grains.max(1) as f64)
+        .map(|&mu| (mu, lowest(big, mu), trend(&p_curve(points, big, mu))))
         .collect();
-    let gen_min = gen.iter().copied().fold(f64::INFINITY, f64::min);
-    let near = |f: &Option<PowerLaw>| f.as_ref().is_some_and(|f| (f.exponent - 1.0).abs() < 0.2);
-    let smallest = mu_ladder.iter().min_by(|a, b| a.mu.total_cmp(&b.mu));
+    let gen_verdict = if gen_rows.iter().any(|r| r.1.is_none()) {
+        Verdict::NoData
+    } else {
+        verdict(
+            gen_rows.iter().all(|r| {
+                let q = r.1.unwrap();
+                (q.above_generalized_isostatic / q.above_generalized_isostatic_se).abs() <= 2.0
+            }),
+            gen_rows
+                .iter()
+                .all(|r| r.2.is_some_and(|(b, se)| b > 2.0 * se)),
+        )
+    };
+    let bound_min = stages
+        .iter()
+        .filter(|s| s.euler_holds && s.jammed)
+        .map(|s| s.above_generalized_isostatic + 1.0 / s.grains.max(1) as f64)
+        .fold(f64::INFINITY, f64::min);
+    let mu_ladder_min = mu_curve(points, big, pm).into_iter().min_by(|a, b| {
+        a.above_generalized_isostatic
+            .total_cmp(&b.above_generalized_isostatic)
+    });
+    let near = |f: &Option<PowerLaw>| {
+        f.as_ref()
+            .is_some_and(|f| (f.exponent - 1.0).abs() <= 2.0 * f.exponent_se)
+    };
+    let smallest = mu_curve(points, big, pm).into_iter().next();
+    let counted: Vec<&JamStage> = stages
+        .iter()
+        .filter(|s| s.euler_holds && s.jammed)
+        .collect();
     vec![
         limit(
-            1e-3,
-            4.0,
-            0.1,
+            mu_lo,
+            |g| 4.0 - 2.0 / g,
             "⟨Z⟩ → 4 (= 2d, frictionless isostatic) as μ → 0 and p → 0",
-            "O'Hern, Silbert, Liu, Nagel, PRE 68, 011306 (2003); Silbert, Soft Matter 6, 2918 (2010)",
+            "O'Hern, Silbert, Liu, Nagel, PRE 68, 011306 (2003); Goodrich, Liu, Nagel, PRL 109, 095704 (2012) (the finite-N count); Silbert, Soft Matter 6, 2918 (2010)",
+            "4 − 2/g",
         ),
         limit(
-            10.0,
-            3.0,
-            0.15,
+            mu_hi,
+            |g| 3.0 - 1.0 / g,
             "⟨Z⟩ → 3 (= d + 1, frictional isostatic) as μ → ∞ and p → 0",
             "Silbert et al., PRE 65, 031304 (2002); Shundyak, van Hecke, van Saarloos, PRE 75, 010301(R) (2007); Song, Wang, Makse, Nature 453, 629 (2008)",
+            "3 − 1/g",
         ),
         LitClaim {
             claim: "the crossover from 4 to 3 lies between μ ≈ 0.1 and 1",
             source: "Silbert et al. (2002); Shundyak et al. (2007); Papanikolaou, O'Hern, Shattuck, PRL 110, 198002 (2013)",
-            measured: format!(
-                "⟨Z⟩ crosses the midpoint of {} and {} at μ* = {}",
-                zmin.map_or("-".into(), |z| format!("{z:.3}")),
-                zmax.map_or("-".into(), |z| format!("{z:.3}")),
-                cross.map_or("-".into(), |m| format!("{m:.3}"))
+            measured: sizes
+                .iter()
+                .map(|&n| {
+                    let ((m, se), k) = cross_of(n);
+                    if k == 0 {
+                        format!("N = {n}: no crossing")
+                    } else {
+                        format!(
+                            "N = {n}: μ* = {:.3} (log₁₀ μ* = {m:.3} ± {se:.3} over {k} seeds; each seed's ⟨Z⟩ crosses the midpoint of its ends)",
+                            10f64.powf(m)
+                        )
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            rule: format!(
+                "N = {big}: holds when μ* within 2 s.e. lies in [0.1, 1]; partly when μ* does; rattlers: fewer than 2 contacts"
             ),
-            rule: "holds when 0.1 ≤ μ* ≤ 1; partly when 0.03 ≤ μ* ≤ 3",
-            verdict: match cross {
-                None => Verdict::NoData,
-                Some(m) => verdict((0.1..=1.0).contains(&m), (0.03..=3.0).contains(&m)),
-            },
+            verdict: cross_verdict,
         },
         LitClaim {
             claim: "⟨Z⟩ − Z_c ∝ p^½",
             source: "O'Hern et al. (2003); Somfai, van Hecke, Ellenbroek, Shundyak, van Saarloos, PRE 75, 020301(R) (2007); van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010)",
-            measured: fits
+            measured: sizes
                 .iter()
-                .map(|(mu, f)| match f {
-                    Some(f) => format!(
-                        "μ = {mu:e}: β = {:.3} ± {:.3} (Z_c = {:.3}, rms {:.1e}, {} pressures)",
-                        f.exponent, f.exponent_se, f.z_c, f.rms, f.points
-                    ),
-                    None => format!("μ = {mu:e}: no fit"),
-                })
+                .flat_map(|&n| p.pressure_mus.iter().map(move |&mu| (n, mu)))
+                .map(|(n, mu)| beta(n, mu))
                 .collect::<Vec<_>>()
                 .join("; "),
-            rule: "at μ = 10⁻³: holds when |β − 0.5| ≤ max(2 s.e., 0.05); partly when ≤ 0.15",
-            verdict: match exp_fit {
-                None => Verdict::NoData,
-                Some(f) => {
-                    let d = (f.exponent - 0.5).abs();
-                    verdict(d <= (2.0 * f.exponent_se).max(0.05), d <= 0.15)
-                }
-            },
+            rule: format!(
+                "N = {big}, μ = {mu_lo:e}: holds when ½ lies in β's 95 % profile-likelihood interval (Z_c free), partly in its 99.7 % one; stages with p N² < 10 left out; {}",
+                rule_name(mu_lo)
+            ),
+            verdict: beta_verdict,
         },
         LitClaim {
-            claim: "generalized isostaticity: ⟨Z⟩ ≥ 3 + m/g − 1/g (m fully mobilized contacts), approached at low pressure",
-            source: "counting derived here (module docs of src/reproduce/jamming.rs); the idea: Shundyak et al. (2007), Henkes, van Hecke, van Saarloos, EPL 90, 14003 (2010)",
+            claim: "generalized isostaticity: ⟨Z⟩ approaches 3 + m/g (m fully mobilized contacts) as p → 0",
+            source: "counting derived here (module docs of src/reproduce/jamming.rs); Shundyak et al. (2007); Henkes, van Hecke, van Saarloos, EPL 90, 14003 (2010)",
             measured: format!(
-                "min over {} stages of ⟨Z⟩ − 3 − m/g + 1/g = {:.4}",
-                stages.len(),
-                gen_min
+                "N = {big}: {}; on the μ ladder (p/kⁿ = {pm:.0e}) D is smallest at μ = {}: {}; the bound ⟨Z⟩ ≥ 3 + m/g − 1/g, which any generic equilibrium network meets, has min margin {bound_min:.4} over {} stages",
+                gen_rows
+                    .iter()
+                    .map(|(mu, q, tr)| format!(
+                        "μ = {mu:e}: D = {} at p/kⁿ = {}, slope dD/dlog₁₀p = {}",
+                        q.map_or("-".into(), |q| format!("{:.4} ± {:.4}", q.above_generalized_isostatic, q.above_generalized_isostatic_se)),
+                        q.map_or("-".into(), |q| format!("{:.0e}", q.p_over_kn)),
+                        tr.map_or("-".into(), |(b, se)| format!("{b:.4} ± {se:.4}"))
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                mu_ladder_min.map_or("-".into(), |q| format!("{:e}", q.mu)),
+                mu_ladder_min.map_or("-".into(), |q| format!("D = {:.4} ± {:.4}", q.above_generalized_isostatic, q.above_generalized_isostatic_se)),
+                counted.len()
             ),
-            rule: "holds when every stage has ⟨Z⟩ − 3 − m/g + 1/g ≥ −0.01 (m counted at 0.999 μ f_n); partly when ≥ −0.05",
-            verdict: if stages.is_empty() {
-                Verdict::NoData
-            } else {
-                verdict(gen_min >= -0.01, gen_min >= -0.05)
-            },
+            rule: format!(
+                "N = {big}, D = ⟨Z⟩ − 3 − m/g at the lowest pressure outside the finite-size regime: holds when D is within 2 s.e. of 0 at every μ = {:?}; partly when D falls with p by more than 2 s.e. of its slope at every one; rattlers: fewer than 2 contacts",
+                p.pressure_mus
+            ),
+            verdict: gen_verdict,
         },
         LitClaim {
             claim: "mean loop sums ∝ μ below μ = 1 (a temperature linear in μ)",
@@ -880,7 +1401,7 @@ fn claims(
                 })
                 .collect::<Vec<_>>()
                 .join("; "),
-            rule: "holds when every exponent is within 0.2 of 1; partly when one is",
+            rule: format!("N = {big}, seed means: holds when every exponent is within 2 s.e. of 1; partly when one is"),
             verdict: if fits4.iter().all(Option::is_none) {
                 Verdict::NoData
             } else {
@@ -890,9 +1411,8 @@ fn claims(
         {
             // Rigidity percolates (the largest cluster holds more than half the grains) exactly
             // where ⟨Z⟩ is at or above generalized isostaticity 3 + m/g.
-            let with: Vec<&JamStage> = stages
+            let with: Vec<&&JamStage> = counted
                 .iter()
-                .copied()
                 .filter(|s| s.rigid_largest_fraction.is_some())
                 .collect();
             let agree = with
@@ -918,7 +1438,7 @@ fn claims(
                     with.len(),
                     if with.is_empty() { "-".into() } else { format!("{fmin:.3}") }
                 ),
-                rule: "holds when every stage agrees; partly when most do. Every stage here is jammed at p > 0, so only the percolating side is tested",
+                rule: "every stage of every size and seed: holds when every stage agrees; partly when most do. Every stage here is jammed at p > 0, so only the percolating side is tested".into(),
                 verdict: if with.is_empty() {
                     Verdict::NoData
                 } else {
@@ -926,28 +1446,29 @@ fn claims(
                 },
             }
         },
-        LitClaim {
-            claim: "the odd-loop sums are exponentially (Gibbs) distributed at small μ",
-            source: "the seed (its Figs. 5 and 6), asked here without gravity or walls",
-            measured: smallest.map_or("no data".into(), |s| {
-                format!(
-                    "μ = {:e}: R² = {} (a true Gibbs sample: {} ± {}), {} odd loops",
-                    s.mu,
-                    s.gibbs_r2_odd.map_or("-".into(), |r| format!("{r:.3}")),
-                    s.gibbs_r2_expected.map_or("-".into(), |r| format!("{r:.3}")),
-                    s.gibbs_r2_sd.map_or("-".into(), |r| format!("{r:.3}")),
-                    s.odd.len()
-                )
-            }),
-            rule: "holds when R² is within three Monte Carlo standard deviations of a true Gibbs sample's; partly when R² > 0.8",
-            verdict: match smallest.and_then(|s| {
-                s.gibbs_r2_odd
-                    .zip(s.gibbs_r2_expected)
-                    .zip(s.gibbs_r2_sd)
-            }) {
-                None => Verdict::NoData,
-                Some(((r, e), sd)) => verdict(r >= e - 3.0 * sd, r > 0.8),
-            },
+        {
+            let t = smallest.map_or(f64::NAN, |q| {
+                let sd = q.gibbs_r2_sd / (q.seeds as f64).sqrt();
+                (q.gibbs_r2_odd - q.gibbs_r2_expected) / (q.gibbs_r2_odd_se.powi(2) + sd * sd).sqrt()
+            });
+            LitClaim {
+                claim: "the odd-loop sums are exponentially (Gibbs) distributed at small μ",
+                source: "the seed (its Figs. 5 and 6), asked here without gravity or walls",
+                measured: smallest.map_or("no data".into(), |q| {
+                    format!(
+                        "N = {big}, μ = {:e}: R² = {:.3} ± {:.3} over {} seeds (a true Gibbs sample: {:.3} ± {:.3}); distance {}",
+                        q.mu,
+                        q.gibbs_r2_odd,
+                        q.gibbs_r2_odd_se,
+                        q.seeds,
+                        q.gibbs_r2_expected,
+                        q.gibbs_r2_sd / (q.seeds as f64).sqrt(),
+                        if t.is_finite() { format!("{t:+.1} σ") } else { "-".into() }
+                    )
+                }),
+                rule: "holds when the mean R² is no more than 2 σ below a true Gibbs sample's (σ: both standard errors combined), partly within 3 σ".into(),
+                verdict: if t.is_finite() { verdict(t >= -2.0, t >= -3.0) } else { Verdict::NoData },
+            }
         },
     ]
 }
@@ -955,35 +1476,44 @@ fn claims(
 fn report_md(
     p: &JammingParams,
     stages: &[JamStage],
-    fits: &[(f64, Option<ZcFit>)],
+    points: &[JamPoint],
+    fits: &[ZcFit],
     claims: &[LitClaim],
     seconds: f64,
 ) -> String {
     let mut s = String::new();
-    let _ = writeln!(
+    let _ =
+        writeln!(
         s,
-        "# Jamming in a periodic cell: {} disks, preset {} (kⁿ = {:.3e} N/m), seed {}{}\n",
-        p.jam.grains,
+        "# Jamming in a periodic cell: {} disks, {} seeds each, preset {} (kⁿ = {:.3e} N/m){}\n",
+        p.sizes.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" and "),
+        p.seeds.len(),
         p.jam.test,
         p.kn(),
-        p.jam.seed,
         if p.quick { " (quick)" } else { "" }
     );
     let _ = writeln!(
         s,
-        "Made by `hyperstat reproduce --jamming{}` in {seconds:.0} s (the ladders resume from their checkpoints: a second run only analyses).\n",
-        if p.quick { " --quick" } else { "" }
+        "Made by `hyperstat reproduce --jamming{}` in {seconds:.0} s (the ladders resume from their checkpoints: a second run only analyses). Every stage starts from {} and its final relaxation is {}; the stage files in `n*-seed*/*/` keep every packing, so any claim can be re-analysed.\n",
+        if p.quick { " --quick" } else { "" },
+        match p.start {
+            Start::Fresh => "its own fresh random state (the seed's placement at φ₀, compressed at the stage's μ to its pressure)".to_string(),
+            Start::Previous => "the previous stage's state — **history-dependent**: a stage carries the network of the one before".to_string(),
+        },
+        match p.jam.relax {
+            crate::dem::jam::Relax::Fire => "FIRE (Bitzek et al., PRL 97, 170201, 2006)",
+            crate::dem::jam::Relax::Damped => "the damped dynamics",
+        }
     );
     let _ = writeln!(s, "## Claims\n");
     let left_out = stages.iter().filter(|s| !s.euler_holds).count();
     let _ = writeln!(
         s,
-        "Claims and figures use the stages whose Euler check holds (on the torus: a cellular embedding, so the faces are the loops the counts assume); {left_out} of {} stages fail it and are left out (listed under Stages).\n",
+        "Claims and figures use the seed-to-seed means of the stages that jammed and whose Euler check holds (on the torus: a cellular embedding, so the faces are the loops the counts assume); {left_out} of {} stages fail Euler and are left out (listed under Stages). Errors are standard errors over seeds; figure bars are 2 s.e.\n",
         stages.len()
     );
     let _ = writeln!(s, "| claim | source | measured | rule | verdict |");
     let _ = writeln!(s, "|---|---|---|---|---|");
-    // A `|` inside a cell (|α|, |β − 0.5|) would end it.
     let cell = |t: &str| t.replace('|', "\\|");
     for c in claims {
         let _ = writeln!(
@@ -992,47 +1522,72 @@ fn report_md(
             cell(c.claim),
             cell(c.source),
             cell(&c.measured),
-            cell(c.rule),
+            cell(&c.rule),
             c.verdict.word()
         );
     }
-    let _ = writeln!(s, "\n## Z − Z_c fits\n");
-    for (mu, f) in fits {
-        match f {
-            Some(f) => {
+    let _ = writeln!(s, "\n## Z − Z_c fits (profile likelihood)\n");
+    for f in fits {
+        match f.fit {
+            Some(x) => {
                 let _ = writeln!(
                     s,
-                    "- μ = {mu:e}: Z_c = {:.4}, β = {:.3} ± {:.3}, A = {:.3}, rms residual {:.2e} over {} pressures",
-                    f.z_c, f.exponent, f.exponent_se, f.prefactor, f.rms, f.points
+                    "- N = {}, μ = {:e} ({}): Z_c = {:.4} (68 % [{:.4}, {:.4}]), β = {:.3} (95 % [{:.3}, {:.3}]), A = {:.3}, χ² = {:.2} on {} dof, {} pressures ({} finite-size left out)",
+                    f.size, f.mu, rule_name(f.mu), x.offset, x.offset_68.lo, x.offset_68.hi, x.exponent, x.exponent_95.lo, x.exponent_95.hi, x.prefactor, x.chi2, x.dof, f.points, f.finite_size_left_out
                 );
             }
             None => {
-                let _ = writeln!(s, "- μ = {mu:e}: no fit");
+                let _ = writeln!(
+                    s,
+                    "- N = {}, μ = {:e}: no fit ({} pressures with a standard error outside the finite-size regime; 4 needed)",
+                    f.size, f.mu, f.points
+                );
             }
         }
+    }
+    let _ = writeln!(s, "\n## Points (means over seeds)\n");
+    let _ = writeln!(
+        s,
+        "| N | μ | p/kⁿ | seeds | φ | ⟨Z⟩ (< 2) | ⟨Z⟩ (< 3) | n_m | ⟨Z⟩ − 3 − m/g | p N² |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for q in points {
+        let _ = writeln!(
+            s,
+            "| {} | {:e} | {:.0e} | {} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.3} ± {:.3} | {:.4} ± {:.4} | {:.2e}{} |",
+            q.size, q.mu, q.p_over_kn, q.seeds, q.phi, q.phi_se, q.z, q.z_se, q.z_d1, q.z_d1_se, q.n_m, q.n_m_se,
+            q.above_generalized_isostatic, q.above_generalized_isostatic_se, q.p_n2,
+            if q.finite_size { " (finite size)" } else { "" }
+        );
     }
     let _ = writeln!(s, "\n## Stages\n");
     let _ = writeln!(
         s,
-        "| ladder | μ | p/kⁿ | φ | ⟨Z⟩ | n_m | ⟨Z⟩ − 3 − m/g | jammed | Euler | nonsingular | own forces in cone (violations) | ⟨\\|α\\|⟩ odd (N) |"
+        "| N | seed | ladder | μ | p/kⁿ | φ | ⟨Z⟩ (< 2) | ⟨Z⟩ (< 3) | n_m | jammed | Euler | nonsingular | own forces in cone (violations) | start | relax |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for st in stages {
         let _ = writeln!(
             s,
-            "| {} | {:e} | {:.1e} | {:.4} | {:.4} | {:.3} | {:.4} | {} | {} | {} | {} | {:.3e} |",
+            "| {} | {} | {} | {:e} | {:.1e} | {:.4} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} | {} |",
+            st.size,
+            st.seed,
             st.ladder,
             st.mu,
             st.p_over_kn,
             st.phi,
             st.z,
+            st.z_d1,
             st.n_m,
-            st.above_generalized_isostatic,
             st.jammed,
             if st.euler_holds { "holds" } else { "FAILS" },
             st.nonsingular.map_or("-".into(), |b| b.to_string()),
             st.cone_violations.map_or("-".into(), |v| v.to_string()),
-            st.mean_abs_alpha_odd
+            st.start,
+            st.relax
         );
     }
     let _ = writeln!(s, "\nFigures: {}.", FIGURES.join(", "));
@@ -1046,14 +1601,22 @@ mod tests {
     fn stage(ladder: &str, mu: f64, p_over_kn: f64, z: f64, euler_holds: bool) -> JamStage {
         JamStage {
             ladder: ladder.into(),
+            size: 100,
+            seed: 1,
             stage: 0,
             mu,
+            p_target_over_kn: p_over_kn,
             pressure: p_over_kn,
             p_over_kn,
+            finite_size: false,
+            start: "fresh".into(),
+            relax: "fire".into(),
             phi: 0.84,
             z,
             grains: 100,
             rattler_fraction: 0.0,
+            z_d1: z,
+            grains_d1: 100,
             mobilized: 0,
             n_m: 0.0,
             above_generalized_isostatic: z - 3.0,
@@ -1075,24 +1638,49 @@ mod tests {
         }
     }
 
-    /// A stage whose Euler check fails (a network that is not a cellular embedding of the
-    /// torus, like a chain around the cell) is left out of the claims: here one at the lowest
-    /// pressure of the μ = 10 ladder with ⟨Z⟩ = 2 (far below generalized isostaticity) and one
-    /// in the μ ladder. With it counted, ⟨Z⟩ at the lowest pressure would be 2 and the
-    /// generalized-isostaticity bound would fail; left out, both hold on the other stages.
+    fn params() -> JammingParams {
+        let mut p = JammingParams::new(true);
+        p.sizes = vec![100];
+        p
+    }
+
+    fn claims_of(p: &JammingParams, stages: &[JamStage]) -> Vec<LitClaim> {
+        let points = aggregate(stages);
+        let fits = fits_of(p, &points);
+        claims(p, stages, &points, &fits, &[], &[], &[])
+    }
+
+    fn find<'a>(c: &'a [LitClaim], start: &str) -> &'a LitClaim {
+        c.iter().find(|c| c.claim.starts_with(start)).unwrap()
+    }
+
+    /// Three seeds of a pressure ladder at μ with ⟨Z⟩ = z_c + 5 p^½ and a seed scatter of
+    /// `noise` (deterministic).
+    fn ladder(mu: f64, z_c: f64, noise: f64) -> Vec<JamStage> {
+        let name = format!("pressure-ladder-mu{mu:e}");
+        let mut v = Vec::new();
+        for seed in 1..=3u64 {
+            for (k, &p) in [1e-2, 1e-3, 1e-4, 1e-5].iter().enumerate() {
+                let e = noise * ((seed as f64) * 1.7 + k as f64 * 0.9).sin();
+                let z = z_c + 5.0 * f64::sqrt(p) + e;
+                v.push(JamStage {
+                    seed,
+                    size: 10_000,
+                    ..stage(&name, mu, p, z, true)
+                });
+            }
+        }
+        v
+    }
+
     /// The percolation claim holds when every stage's largest rigid cluster is above half the
-    /// grains exactly where ⟨Z⟩ ≥ 3 + m/g, does not when most disagree (a stage above
-    /// isostaticity whose largest cluster is small), and has no data without rigidity.
+    /// grains exactly where ⟨Z⟩ ≥ 3 + m/g, does not when most disagree, and has no data
+    /// without rigidity.
     #[test]
     fn rigidity_percolation_claim_holds_fails_and_has_no_data() {
-        let verdict_of = |stages: &[JamStage]| {
-            let mu_ladder: Vec<&JamStage> = stages.iter().collect();
-            claims(stages, &mu_ladder, &[], &[], &[])
-                .into_iter()
-                .find(|c| c.claim.starts_with("rigidity percolates"))
-                .unwrap()
-                .verdict
-        };
+        let p = params();
+        let verdict_of =
+            |stages: &[JamStage]| find(&claims_of(&p, stages), "rigidity percolates").verdict;
         let with = |z: f64, f: Option<f64>| JamStage {
             rigid_largest_fraction: f,
             ..stage("mu-ladder", 1.0, 1e-4, z, true)
@@ -1108,70 +1696,99 @@ mod tests {
         assert_eq!(verdict_of(&[with(3.2, None)]), Verdict::NoData);
     }
 
+    /// A stage whose Euler check fails (not a cellular embedding of the torus) is no point of
+    /// the figures or claims: with it counted, the lowest pressure's mean would fall by 0.3.
     #[test]
-    fn claims_leave_out_stages_whose_euler_check_fails() {
-        let pl = "pressure-ladder-mu1e1";
-        let stages = vec![
-            stage(pl, 10.0, 1e-4, 3.05, true),
-            stage(pl, 10.0, 1e-5, 3.02, true),
-            stage(pl, 10.0, 1e-6, 2.0, false),
-            stage("mu-ladder", 10.0, 1e-4, 3.05, true),
-            stage("mu-ladder", 1e-3, 1e-4, 2.0, false),
-        ];
-        let mu_ladder: Vec<&JamStage> = stages.iter().filter(|s| s.ladder == "mu-ladder").collect();
-        let c = claims(&stages, &mu_ladder, &[], &[], &[]);
-        let limit = c.iter().find(|c| c.claim.contains("→ 3")).unwrap();
+    fn points_leave_out_stages_whose_euler_check_fails() {
+        let mut st = ladder(10.0, 3.0, 1e-3);
+        st.push(JamStage {
+            seed: 4,
+            ..stage("pressure-ladder-mu1e1", 10.0, 1e-5, 2.0, false)
+        });
+        let pts = aggregate(&st);
+        let low = pts.iter().find(|q| same(q.p_over_kn, 1e-5)).unwrap();
+        assert_eq!(low.seeds, 3);
         assert!(
-            limit
-                .measured
-                .contains("⟨Z⟩ = 3.020 at the lowest p/kⁿ = 1e-5"),
-            "{}",
-            limit.measured
+            (low.z - (3.0 + 5.0 * 1e-5f64.sqrt())).abs() < 2e-3,
+            "{low:?}"
         );
+        let md = report_md(&params(), &st, &pts, &[], &[], 1.0);
         assert!(
-            limit.measured.contains("fit over 2 pressures"),
-            "{}",
-            limit.measured
-        );
-        assert_eq!(limit.verdict, Verdict::Partly, "{}", limit.measured);
-        let gen = c
-            .iter()
-            .find(|c| c.claim.starts_with("generalized isostaticity"))
-            .unwrap();
-        assert!(gen.measured.contains("over 3 stages"), "{}", gen.measured);
-        assert_eq!(gen.verdict, Verdict::Holds, "{}", gen.measured);
-        // The crossover needs two μ: only μ = 10 is left.
-        let cross = c.iter().find(|c| c.claim.contains("crossover")).unwrap();
-        assert_eq!(cross.verdict, Verdict::NoData, "{}", cross.measured);
-        assert_eq!(claim_stages(&stages).len(), 3);
-        let md = report_md(&JammingParams::new(true), &stages, &[], &c, 1.0);
-        assert!(
-            md.contains("2 of 5 stages fail it and are left out"),
+            md.contains("1 of 13 stages fail Euler and are left out"),
             "{md}"
         );
     }
 
-    /// The three-parameter fit recovers Z_c and β of exact data, and of data with noise within
-    /// its standard error.
+    /// The isostatic limits are decided in units of the fit's error, not by a hand tolerance:
+    /// Z_c = 3.99 with a seed scatter of 10⁻³ is many σ from 4 − 2/g = 3.98 … and does not
+    /// hold, although it is within the old tolerance 0.1 of 4; Z_c = 4 − 2/g holds.
     #[test]
-    fn zc_fit_recovers_the_offset_and_the_exponent() {
-        let ps: [f64; 9] = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6];
-        let pts: Vec<(f64, f64)> = ps.iter().map(|&p| (p, 3.9 + 7.0 * p.powf(0.5))).collect();
-        let f = fit_zc(&pts).unwrap();
-        assert!((f.z_c - 3.9).abs() < 1e-4, "{f:?}");
-        assert!((f.exponent - 0.5).abs() < 1e-3, "{f:?}");
-        let pts: Vec<(f64, f64)> = ps
-            .iter()
-            .enumerate()
-            .map(|(k, &p)| {
-                (
-                    p,
-                    3.0 + 2.0 * p.powf(0.4) * (1.0 + 0.01 * (k as f64 - 4.0).sin()),
-                )
-            })
-            .collect();
-        let f = fit_zc(&pts).unwrap();
-        assert!((f.exponent - 0.4).abs() < 0.05, "{f:?}");
-        assert!(fit_zc(&pts[..3]).is_none());
+    fn isostatic_limits_are_judged_in_units_of_their_error() {
+        let mut p = params();
+        p.sizes = vec![10_000];
+        let iso = 4.0 - 2.0 / 100.0;
+        let at = |z_c: f64| {
+            let mut st = ladder(1e-3, z_c, 1e-3);
+            st.extend(ladder(10.0, 3.0 - 0.01, 1e-3));
+            claims_of(&p, &st)
+        };
+        let good = at(iso);
+        let c = find(&good, "⟨Z⟩ → 4");
+        assert_eq!(c.verdict, Verdict::Holds, "{}", c.measured);
+        assert!(c.rule.contains("fewer than 3"), "{}", c.rule);
+        assert_eq!(find(&good, "⟨Z⟩ → 3").verdict, Verdict::Holds);
+        assert!(find(&good, "⟨Z⟩ → 3").rule.contains("fewer than 2"));
+        let beta = find(&good, "⟨Z⟩ − Z_c");
+        assert_eq!(beta.verdict, Verdict::Holds, "{}", beta.measured);
+        let bad = at(iso + 0.03);
+        let c = find(&bad, "⟨Z⟩ → 4");
+        assert_eq!(c.verdict, Verdict::DoesNot, "{}", c.measured);
+    }
+
+    /// Stages with p N² < 10 are marked and left out of the fit.
+    #[test]
+    fn finite_size_points_are_marked_and_not_fitted() {
+        let mut st = ladder(1e-3, 3.98, 1e-3);
+        for s in st.iter_mut() {
+            s.size = 900;
+        }
+        // (`ladder` makes 10 000-disk stages; here 900: p N² = 8.1 at 10⁻⁵.)
+        let pts = aggregate(&st);
+        let low = pts.iter().find(|q| same(q.p_over_kn, 1e-5)).unwrap();
+        assert!(low.finite_size, "{low:?}");
+        assert!((low.p_n2 - 8.1).abs() < 1e-9, "{}", low.p_n2);
+        assert!(
+            !pts.iter()
+                .find(|q| same(q.p_over_kn, 1e-4))
+                .unwrap()
+                .finite_size
+        );
+        let mut p = params();
+        p.sizes = vec![900];
+        let f = fits_of(&p, &pts);
+        let f = f.iter().find(|f| f.mu == 1e-3).unwrap();
+        assert_eq!(f.finite_size_left_out, 1);
+        assert_eq!(f.points, 3);
+        assert!(f.fit.is_none(), "three points are too few");
+    }
+
+    /// The standard error is sd/√n with the n − 1 variance.
+    #[test]
+    fn mean_se_is_the_standard_error_of_the_mean() {
+        let (m, se) = mean_se(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!((se - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-15);
+        assert!(mean_se(&[1.0]).1.is_nan());
+    }
+
+    /// With fresh starts the pressure ladders skip the μ ladder's pressure (the same run); with
+    /// previous starts they keep it.
+    #[test]
+    fn fresh_ladders_do_not_run_a_point_twice() {
+        let mut p = params();
+        let n = |p: &JammingParams| p.ladders().iter().map(|l| l.4.stages.len()).sum::<usize>();
+        assert_eq!(n(&p), 3 * (5 + 2 * 3));
+        p.start = Start::Previous;
+        assert_eq!(n(&p), 3 * (5 + 2 * 4));
     }
 }

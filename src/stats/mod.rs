@@ -1,6 +1,8 @@
 //! Statistics of the reproduction: histograms, exponential (Gibbs) and Gaussian fits, kurtosis,
 //! the seed's R² goodness measure with its Monte Carlo expectation, and power-law fits.
 
+pub mod profile;
+
 use crate::rng::Rng;
 use serde::Serialize;
 

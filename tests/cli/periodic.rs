@@ -395,10 +395,11 @@ fn minimum_cycle_bases_work_on_periodic_cells() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// `reproduce --jamming --quick`: three ladders in a periodic cell, every stage analysed
-/// (Euler on the torus, the cone check of its own forces), the five figures, the stage table
-/// and the claims table with a source per claim; a second run resumes every ladder from its
-/// checkpoint and gives the same stage table, bit for bit.
+/// `reproduce --jamming --quick`: three ladders per size and seed in a periodic cell, every
+/// stage from a fresh state and analysed (Euler on the torus, the cone check of its own forces,
+/// both rattler rules), the points over seeds with standard errors, the figures (with error
+/// bars), the stage and point tables and the claims table with a source per claim; a second
+/// run resumes every ladder from its checkpoint and gives the same stage table, bit for bit.
 #[test]
 fn reproduce_jamming_writes_figures_claims_and_resumes_to_the_same_bits() {
     let dir = std::env::temp_dir().join(format!("hyperstat-rj-{}", std::process::id()));
@@ -421,38 +422,69 @@ fn reproduce_jamming_writes_figures_claims_and_resumes_to_the_same_bits() {
         "jam_fig4_loop_sums_vs_mu.svg",
         "jam_fig5_gibbs_r2_vs_mu.svg",
         "jam_fig7_rigid_cluster_vs_mu_and_p.svg",
+        "jam_fig8_generalized_distance_vs_p.svg",
         "report.md",
-        "mu-ladder/summary.csv",
-        "pressure-ladder-mu1e-3/summary.csv",
-        "pressure-ladder-mu1e1/summary.csv",
+        "jam_points.csv",
+        "n100-seed1/mu-ladder/summary.csv",
+        "n48-seed3/pressure-ladder-mu1e-3/summary.csv",
+        "n100-seed2/pressure-ladder-mu1e1/summary.csv",
     ] {
         assert!(j.join(f).exists(), "{f}");
     }
+    // Error bars: the μ figure draws a bar per point with a standard error.
+    let fig1 = std::fs::read_to_string(j.join("jam_fig1_z_vs_mu.svg")).unwrap();
+    assert!(fig1.matches("<line").count() > 20, "no error bars");
     let stages = std::fs::read_to_string(j.join("jam_stages.csv")).unwrap();
     let mut r = csv::Reader::from_reader(stages.as_bytes());
     let h = r.headers().unwrap().clone();
     let col = |name: &str| h.iter().position(|c| c == name).unwrap();
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
-    // 5 μ and 2 × 4 pressures.
-    assert_eq!(rows.len(), 13);
+    // 2 sizes × 3 seeds × (5 μ and 2 × 3 pressures: the μ ladder's pressure is not run twice).
+    assert_eq!(rows.len(), 66);
     for row in &rows {
         assert_eq!(&row[col("euler_holds")], "true");
         assert_eq!(&row[col("jammed")], "true");
+        assert_eq!(&row[col("start")], "fresh");
+        assert_eq!(&row[col("relax")], "fire");
         // The packing's own forces lie in its cone.
         assert_eq!(&row[col("cone_violations")], "0");
         // Exact rigidity ran on every stage (a torus: no pebble game).
         let f: f64 = row[col("rigid_largest_fraction")].parse().unwrap();
         assert!((0.0..=1.0).contains(&f), "{f}");
         let _: i64 = row[col("floppy_modes")].parse().unwrap();
+        // The frictionless rule removes at least the grains the frictional one does.
+        let (g, g1): (usize, usize) = (
+            row[col("grains")].parse().unwrap(),
+            row[col("grains_d1")].parse().unwrap(),
+        );
+        assert!(g1 <= g);
     }
-    // ⟨Z⟩ falls from the smallest μ to the largest.
+    let points = std::fs::read_to_string(j.join("jam_points.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(points.as_bytes());
+    let h = r.headers().unwrap().clone();
+    let pc = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let pts: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    // 2 sizes × (5 + 2 × 3) points, each over 3 seeds with a standard error.
+    assert_eq!(pts.len(), 22);
     let z = |mu: &str| -> f64 {
-        rows.iter()
-            .find(|row| &row[col("ladder")] == "mu-ladder" && &row[col("mu")] == mu)
-            .unwrap()[col("z")]
+        pts.iter()
+            .find(|q| {
+                &q[pc("size")] == "100" && &q[pc("mu")] == mu && &q[pc("p_over_kn")] == "0.0001"
+            })
+            .unwrap()[pc("z")]
         .parse()
         .unwrap()
     };
+    for q in &pts {
+        assert_eq!(&q[pc("seeds")], "3");
+        // A standard error over three seeds (zero when all three have the same count).
+        let se: f64 = q[pc("z_se")].parse().unwrap();
+        assert!(se.is_finite() && se >= 0.0, "{se}");
+    }
+    assert!(pts
+        .iter()
+        .any(|q| q[pc("z_se")].parse::<f64>().unwrap() > 0.0));
+    // ⟨Z⟩ falls from the smallest μ to the largest.
     assert!(z("0.001") > z("10.0") + 0.5, "{} {}", z("0.001"), z("10.0"));
     let report = std::fs::read_to_string(j.join("report.md")).unwrap();
     let claims = report
@@ -462,6 +494,7 @@ fn reproduce_jamming_writes_figures_claims_and_resumes_to_the_same_bits() {
     assert_eq!(claims, 8, "{report}");
     assert!(report.contains("rigidity percolates"));
     assert!(report.contains("O'Hern"));
+    assert!(report.contains("(finite size)"));
     run();
     assert_eq!(
         std::fs::read_to_string(j.join("jam_stages.csv")).unwrap(),
