@@ -44,6 +44,7 @@ mod tests {
         check::<Method>(Method::NAMES);
         check::<crate::contact::ContactRule>(crate::contact::ContactRule::NAMES);
         check::<crate::dem::jam::Relax>(crate::dem::jam::Relax::NAMES);
+        check::<crate::ensemble::Stress>(crate::ensemble::Stress::NAMES);
         check::<crate::dem::jam_sweep::Start>(crate::dem::jam_sweep::Start::NAMES);
     }
 }

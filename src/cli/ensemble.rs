@@ -31,6 +31,10 @@ pub struct Args {
     /// Fix the total normal force Σ f_n (N): the bound a box's unbounded set needs.
     #[arg(long, value_name = "F")]
     pub total_fn: Option<f64>,
+    /// On a periodic cell: fix the pressure only (`pressure`, the default) or the whole stress
+    /// tensor of the file's forces (`full`: the stress-controlled ensemble of Tighe et al.).
+    #[arg(long, value_parser = super::named::<hyperstat::ensemble::Stress>(hyperstat::ensemble::Stress::NAMES), default_value = "pressure")]
+    pub stress: hyperstat::ensemble::Stress,
     /// Kept samples per chain (at most).
     #[arg(long, default_value_t = 1000)]
     pub samples: usize,
@@ -94,6 +98,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let (packing, _) = load(a.file.as_ref(), None, &read_options(&a.input))?;
     let mut p = EnsembleParams::new(a.mu);
     p.total_fn = a.total_fn;
+    p.stress = a.stress;
     p.mu_roll = a.mu_roll;
     p.samples = a.samples;
     p.chains = a.chains;

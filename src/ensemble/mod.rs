@@ -122,6 +122,28 @@ fn radius_two() -> usize {
     2
 }
 
+/// What a torus' ensemble fixes of the stress.
+///
+/// - **`pressure`**: the pressure p = tr σ / 2 only (the row of [`crate::stability::assemble_at`]):
+///   a larger ensemble than the stress-controlled one — the networks' deviatoric stress
+///   (σ_xx − σ_yy, σ_xy) varies from sample to sample.
+/// - **`full`**: the whole σ fixed to the file's (σ_xx, σ_yy, σ_xy) — the pressure row and
+///   two deviatoric rows ([`crate::stability::add_stress_rows`]): the stress-controlled
+///   force-network ensemble of Tighe, van Eerd & Vlugt (PRL 100, 238001, 2008).
+///   Its dimension is the pressure-only one less two (when the rows are independent). Needs a
+///   periodic cell and the file's forces (else refused).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stress {
+    #[default]
+    Pressure,
+    Full,
+}
+
+impl Stress {
+    pub const NAMES: &'static [&'static str] = &["pressure", "full"];
+}
+
 /// Parameters of the ensemble.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnsembleParams {
@@ -131,6 +153,8 @@ pub struct EnsembleParams {
     pub mu_roll: Option<f64>,
     /// Fix the total normal force Σ f_n (N): bounds a set that is unbounded (a box).
     pub total_fn: Option<f64>,
+    /// On a torus: fix the pressure only (the default) or the whole stress tensor ([`Stress`]).
+    pub stress: Stress,
     pub chains: usize,
     /// Kept samples per chain, at most.
     pub samples: usize,
@@ -169,6 +193,7 @@ impl EnsembleParams {
             mu,
             mu_roll: None,
             total_fn: None,
+            stress: Stress::Pressure,
             chains: 4,
             samples: 1000,
             thin: 1,
@@ -315,6 +340,10 @@ pub struct Summary {
     pub grains: usize,
     pub contacts: usize,
     pub mu: f64,
+    /// What of the stress is fixed (`pressure` or `full`) and, for `full`, the fixed
+    /// (σ_xx, σ_yy, σ_xy) (N/m).
+    pub stress: Stress,
+    pub stress_fixed: Option<[f64; 3]>,
     /// The force scale F₀ (N) and the interior point's depth (smallest cone slack, in F₀).
     pub scale: f64,
     pub depth: f64,
@@ -395,6 +424,10 @@ pub struct Checkpoint {
     #[serde(default)]
     pub mu_roll: Option<f64>,
     pub total_fn: Option<f64>,
+    /// What of the stress is fixed (absent in checkpoints written before the option: the
+    /// pressure).
+    #[serde(default)]
+    pub stress: Stress,
     pub seed: u64,
     pub chains: usize,
     pub thin: usize,
@@ -440,7 +473,8 @@ impl Checkpoint {
             Walk::Local => b + 10 * (a + c),
             Walk::Billiard => c + 10 * (a + b),
         };
-        let checks: [(&str, bool); 12] = [
+        let checks: [(&str, bool); 13] = [
+            ("stress", self.stress == params.stress),
             ("grains", self.grains == g),
             ("contacts", self.contacts == k),
             ("dimension", self.dimension == d),
@@ -615,7 +649,20 @@ pub fn sample(
     let t0 = std::time::Instant::now();
     let net = &pr.network;
     let (g, k) = (net.g, net.k());
-    let sys = crate::stability::assemble_at(&pr.packing, net, None);
+    let mut sys = crate::stability::assemble_at(&pr.packing, net, None);
+    let sigma = match params.stress {
+        Stress::Pressure => None,
+        Stress::Full => {
+            let sigma = crate::stability::stress_of_forces(&pr.packing, net)
+                .filter(|_| sys.pressure.is_some())
+                .ok_or_else(|| crate::error::Error::BadParam {
+                    name: "stress",
+                    reason: "`full` fixes the stress tensor of the file's forces: it needs a periodic cell (no bodies) with contact forces".into(),
+                })?;
+            crate::stability::add_stress_rows(&mut sys, &pr.packing, net, sigma);
+            Some(sigma)
+        }
+    };
     // The billiard walk needs no dense null basis: its set is built with the sparse factor.
     let null = if params.walk == Walk::Billiard {
         polytope::Null::Sparse
@@ -632,6 +679,8 @@ pub fn sample(
         grains: g,
         contacts: k,
         mu: params.mu,
+        stress: params.stress,
+        stress_fixed: sigma,
         scale: 0.0,
         depth: 0.0,
         rank: 0,
@@ -961,6 +1010,7 @@ pub fn sample(
             mu: params.mu,
             mu_roll: params.mu_roll,
             total_fn: params.total_fn,
+            stress: params.stress,
             seed: params.seed,
             chains: params.chains,
             thin: params.thin,
@@ -1450,5 +1500,65 @@ mod tests {
             "a pair of crossings before the stop: {seen:?}"
         );
         assert_eq!(s.samples, seen[stop].0);
+    }
+
+    /// The stress-controlled ensemble (`full`) keeps the file's whole σ in every sample; the
+    /// pressure-only one keeps tr σ / 2 = p but lets the deviator vary; its dimension is two
+    /// more. A box is refused for `full`.
+    #[test]
+    fn full_stress_control_fixes_the_deviator_and_pressure_control_does_not() {
+        let mut jp = crate::dem::jam::JamParams::new(40, 10.0, 0.5, 1, 2);
+        jp.rate = 20.0;
+        jp.gain = 2.0;
+        jp.max_rate = 2.0;
+        jp.window = 2000;
+        jp.max_steps = 3_000_000;
+        let mut j = crate::dem::jam::Jam::new(jp).unwrap();
+        j.run(0, |_| {});
+        let pk = j.to_packing(serde_json::Value::Null);
+        let cp = ContactParams {
+            max_overlap: crate::dem::jam::JAM_MAX_OVERLAP,
+            ..Default::default()
+        };
+        let pr = prepare(pk, &cp).unwrap();
+        let k = pr.network.k();
+        let s0 = crate::stability::stress_of_forces(&pr.packing, &pr.network).unwrap();
+        let p0 = 0.5 * (s0[0] + s0[1]);
+        let dev0 = [s0[0] - s0[1], s0[2]];
+        let mut spread = |stress: Stress| {
+            let mut ep = EnsembleParams::new(0.5);
+            ep.contacts = cp;
+            ep.samples = 40;
+            ep.batch = 40;
+            ep.chains = 2;
+            ep.stress = stress;
+            let (sum, smp) = sample(&pr, &ep, &|_| {}, &mut |_, _, _| Ok(()), None).unwrap();
+            assert_eq!(sum.status, "sampled", "{stress:?}");
+            let (mut dp, mut dd) = (0.0f64, 0.0f64);
+            for f in smp.unwrap().forces.iter().flatten() {
+                let s =
+                    crate::stability::stress_of(&pr.packing, &pr.network, &f[..k], &f[k..2 * k])
+                        .unwrap();
+                dp = dp.max((0.5 * (s[0] + s[1]) - p0).abs());
+                dd = dd.max((s[0] - s[1] - dev0[0]).abs().max((s[2] - dev0[1]).abs()));
+            }
+            (sum.dimension, dp / p0, dd / p0)
+        };
+        let (d_p, dp_p, dd_p) = spread(Stress::Pressure);
+        let (d_f, dp_f, dd_f) = spread(Stress::Full);
+        assert!(dp_p < 1e-9 && dp_f < 1e-9, "{dp_p} {dp_f}");
+        assert!(
+            dd_f < 1e-9,
+            "the deviator moved by {dd_f} p under full control"
+        );
+        assert!(
+            dd_p > 1e-3,
+            "the deviator stayed within {dd_p} p under pressure control"
+        );
+        assert_eq!(d_p, d_f + 2);
+        let boxed = testing::fixture("fixtures/dense-200.json");
+        let mut ep = EnsembleParams::new(0.5);
+        ep.stress = Stress::Full;
+        assert!(sample(&boxed, &ep, &|_| {}, &mut |_, _, _| Ok(()), None).is_err());
     }
 }

@@ -129,6 +129,81 @@ pub fn pressure_of_forces(p: &Packing, net: &ContactNetwork) -> Option<f64> {
     Some(s / (2.0 * c.lx * c.ly))
 }
 
+/// The stress tensor of a torus' contact forces, (σ_xx, σ_yy, σ_xy) in N/m: with the force on
+/// b, f_n n − f_t t, and the branch vector ℓ n from a to b (this module's conventions),
+/// σ A = Σ_c ℓ_c (f_n n⊗n − f_t t⊗n), symmetrised: σ_xx A = Σ ℓ (f_n n_x² + f_t n_x n_y),
+/// σ_yy A = Σ ℓ (f_n n_y² − f_t n_x n_y), σ_xy A = Σ ℓ (f_n n_x n_y − f_t (n_x² − n_y²)/2).
+/// The trace is 2p ([`pressure_of_forces`]). `None` off a torus, with bodies, or without
+/// forces. O(k).
+pub fn stress_of_forces(p: &Packing, net: &ContactNetwork) -> Option<[f64; 3]> {
+    if !net.contacts.iter().any(|c| c.force.is_some()) {
+        return None;
+    }
+    let (f_n, f_t): (Vec<f64>, Vec<f64>) = net
+        .contacts
+        .iter()
+        .map(|c| c.force.map_or((0.0, 0.0), |f| (f.f_n, f.f_t)))
+        .unzip();
+    stress_of(p, net, &f_n, &f_t)
+}
+
+/// [`stress_of_forces`] of given contact forces (f_n, f_t per contact, N). `None` off a torus
+/// or with bodies. O(k).
+pub fn stress_of(p: &Packing, net: &ContactNetwork, f_n: &[f64], f_t: &[f64]) -> Option<[f64; 3]> {
+    let c = p.boundary.cell().filter(|_| p.bodies().is_empty())?;
+    let (l, n) = (branch_lengths(p, net), normals(p, net));
+    let mut s = [0.0; 3];
+    for k in 0..net.k() {
+        for (acc, row) in s.iter_mut().zip(stress_coefficients(n[k])) {
+            *acc += l[k] * (row[0] * f_n[k] + row[1] * f_t[k]);
+        }
+    }
+    let a = c.lx * c.ly;
+    Some([s[0] / a, s[1] / a, s[2] / a])
+}
+
+/// The coefficients of (f_n, f_t) in ℓ⁻¹ σ_xx A, σ_yy A, σ_xy A of one contact of normal n
+/// ([`stress_of_forces`]).
+fn stress_coefficients(n: [f64; 2]) -> [[f64; 2]; 3] {
+    [
+        [n[0] * n[0], n[0] * n[1]],
+        [n[1] * n[1], -n[0] * n[1]],
+        [n[0] * n[1], -0.5 * (n[0] * n[0] - n[1] * n[1])],
+    ]
+}
+
+/// Two more rows on a torus' system ([`assemble_at`]): the deviatoric stress fixed, so that with
+/// the pressure row the whole σ is — (σ_xx − σ_yy) A and σ_xy A, each Σ (ℓ_c/ℓ̄)(· f_n + · f_t)
+/// = A σ/ℓ̄, scaled as the pressure row. `sigma` = (σ_xx, σ_yy, σ_xy) (N/m). Off a torus (no
+/// pressure row) nothing is added and `false` returned. O(k).
+pub fn add_stress_rows(
+    s: &mut StabilitySystem,
+    p: &Packing,
+    net: &ContactNetwork,
+    sigma: [f64; 3],
+) -> bool {
+    let Some(pr) = s.pressure.as_ref() else {
+        return false;
+    };
+    let (mean, area) = (pr.mean_branch, pr.area);
+    let (l, n) = (branch_lengths(p, net), normals(p, net));
+    let r0 = s.a1.nrows as u32;
+    for (k, lk) in l.iter().enumerate() {
+        let c = stress_coefficients(n[k]);
+        let w = lk / mean;
+        let dev = [c[0][0] - c[1][0], c[0][1] - c[1][1]];
+        s.a1.entries.push((r0, k as u32, w * dev[0]));
+        s.a2.entries.push((r0, k as u32, w * dev[1]));
+        s.a1.entries.push((r0 + 1, k as u32, w * c[2][0]));
+        s.a2.entries.push((r0 + 1, k as u32, w * c[2][1]));
+    }
+    s.a1.nrows += 2;
+    s.a2.nrows += 2;
+    s.w.push(area * (sigma[0] - sigma[1]) / mean);
+    s.w.push(area * sigma[2] / mean);
+    true
+}
+
 /// [`assemble`] with the pressure of a torus given (N/m; `None`: the file's, else 1 N/m).
 pub fn assemble_at(p: &Packing, net: &ContactNetwork, pressure: Option<f64>) -> StabilitySystem {
     let mut s = assemble(p, net);
