@@ -252,7 +252,7 @@ mod tests {
             "t",
             "x",
             "y",
-            &[s.clone()],
+            std::slice::from_ref(&s),
             &[vec![0.5, 0.0, f64::NAN]],
             false,
             false,

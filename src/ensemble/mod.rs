@@ -1525,7 +1525,7 @@ mod tests {
         let s0 = crate::stability::stress_of_forces(&pr.packing, &pr.network).unwrap();
         let p0 = 0.5 * (s0[0] + s0[1]);
         let dev0 = [s0[0] - s0[1], s0[2]];
-        let mut spread = |stress: Stress| {
+        let spread = |stress: Stress| {
             let mut ep = EnsembleParams::new(0.5);
             ep.contacts = cp;
             ep.samples = 40;
