@@ -33,6 +33,12 @@
 //!   the total weight; the bound is in `certificate.excludes_forces_below`.
 //!   The certificate is also checked in exact rational arithmetic ([`super::farkas`]): when it
 //!   passes (`certificate.exact`), no network exists at all and the bound is infinite.
+//!   When Clarabel's certificate is too weak even after the refined solve, a second method
+//!   decides: the phase-1 LP min Σ (e⁺ + e⁻) subject to A_eq x + e⁺ − e⁻ = b_eq and the cone,
+//!   which is feasible and bounded, so Clarabel solves it to optimality (tolerance 10⁻¹² with
+//!   iterative refinement) instead of detecting infeasibility; its dual on the balance rows is a
+//!   certificate with |z| ≤ 1, checked the same way (`certificate.source`: `phase-1`). Only when
+//!   that does not pass either does the verdict stay `almost`.
 //! - Otherwise the verdict is `almost` (Clarabel's claim did not pass the check, or Clarabel
 //!   itself reached only reduced accuracy) or `numerical-trouble` (iteration or time limit,
 //!   numerical error). Clarabel's own status is reported beside.
@@ -146,6 +152,9 @@ pub struct Certificate {
     /// infeasibility is proved (`excludes_forces_below` is then infinite). A zero excess in
     /// floating point that the exact check does not confirm counts as one rounding error.
     pub exact: bool,
+    /// Where z came from: `clarabel` (its infeasibility certificate) or `phase-1` (the dual of
+    /// the bounded phase-1 LP, solved when Clarabel's certificate was too weak; module docs).
+    pub source: &'static str,
 }
 
 /// The outcome of one cone check.
@@ -199,7 +208,12 @@ impl ConeResult {
                 }
             ),
             (_, Some(z)) => format!(
-                "certificate re-checked: no network with forces below {}{}",
+                "certificate{} re-checked: no network with forces below {}{}",
+                if z.source == "phase-1" {
+                    " (the phase-1 LP's dual; Clarabel's own was too weak)"
+                } else {
+                    ""
+                },
                 if z.exact {
                     "any bound (checked in exact rational arithmetic)".to_string()
                 } else {
@@ -507,6 +521,7 @@ fn check_motion(pr: &Problem, u: &[f64], k: usize, grains: usize) -> Certificate
         (true, false) => -bz / excess * pr.scale,
     };
     Certificate {
+        source: "clarabel",
         b_dot_z: bz,
         residual: if ok { excess / -bz } else { f64::NAN },
         excludes_forces_below: bound,
@@ -534,8 +549,78 @@ fn solve(net: &ContactNetwork, sys: &StabilitySystem, model: Model, p: &ConePara
     }
     let mut again = solve_once(net, sys, model, p, true);
     again.refined = true;
+    // Clarabel says infeasible but its certificate does not pass: decide by the dual of the
+    // bounded phase-1 LP instead (module docs).
+    if again.feasible == Feasibility::Almost && again.certificate.is_some() {
+        if let Some(cert) = phase_one(net, sys, model, p) {
+            if cert.verified {
+                again.feasible = Feasibility::Infeasible;
+                again.certificate = Some(cert);
+            }
+        }
+    }
     again.time_s = t_all.elapsed().as_secs_f64();
     again
+}
+
+/// The phase-1 LP of the posed problem: min Σ (e⁺ + e⁻) subject to A_eq x + e⁺ − e⁻ = b_eq,
+/// the cone rows, e± ≥ 0. It is feasible (x = 0) and bounded below by 0, so Clarabel solves it
+/// to optimality instead of detecting infeasibility; its optimum is positive iff the problem
+/// is infeasible, and by the KKT conditions its dual on the balance rows, |z| ≤ 1, is a Farkas
+/// certificate with bᵀz = −optimum, checked as Clarabel's is ([`check_motion`], and exactly).
+/// `None` when Clarabel does not solve it.
+fn phase_one(
+    net: &ContactNetwork,
+    sys: &StabilitySystem,
+    model: Model,
+    p: &ConeParams,
+) -> Option<Certificate> {
+    let pr = pose(net, sys, model);
+    let (n0, nv, nrow) = (pr.n_zero, pr.nvar, pr.b.len());
+    let mut a = pr.a.clone();
+    for r in 0..n0 {
+        a.push((r, nv + r, 1.0));
+        a.push((r, nv + n0 + r, -1.0));
+    }
+    for i in 0..2 * n0 {
+        a.push((nrow + i, nv + i, -1.0));
+    }
+    let mut b = pr.b.clone();
+    b.extend(std::iter::repeat_n(0.0, 2 * n0));
+    let n = nv + 2 * n0;
+    let mut q = vec![0.0; n];
+    q[nv..].iter_mut().for_each(|v| *v = 1.0);
+    let amat = csc(b.len(), n, &a);
+    let pmat = csc(n, n, &[]);
+    let cones: Vec<SupportedConeT<f64>> = vec![ZeroConeT(n0), NonnegativeConeT(b.len() - n0)];
+    // Tight tolerances with iterative refinement: the certificate's excess is the solver's
+    // residual (measured on a 300-grain packing at μ = 10⁶: tolerance 10⁻⁸ excludes forces
+    // below 229 N, 10⁻¹⁰ below 7·10⁴ N, 10⁻¹² below 2.4·10⁶ N against a weight of 0.39 N).
+    let tol = 1e-12;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .time_limit(p.time_limit)
+        .tol_feas(tol)
+        .tol_gap_abs(tol)
+        .tol_gap_rel(tol)
+        .max_iter(400)
+        .iterative_refinement_reltol(1e-15)
+        .iterative_refinement_abstol(1e-15)
+        .iterative_refinement_max_iter(50)
+        .build()
+        .expect("valid Clarabel settings");
+    let mut solver = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, settings).ok()?;
+    solver.solve();
+    let sol = &solver.solution;
+    if !matches!(
+        sol.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
+        return None;
+    }
+    let mut cert = check_motion(&pr, &sol.z[..n0], net.k(), net.g);
+    cert.source = "phase-1";
+    Some(cert)
 }
 
 fn solve_once(

@@ -273,3 +273,26 @@ fn normal_forces_condition_grows_like_kappa_not_kappa_squared() {
         assert!((30.0..3e3).contains(&growth), "growth {growth}: {conds:?}");
     }
 }
+
+/// A 300-grain DEM stage settled at μ = 10⁶ (reproduce --quick, test 1): without moments it
+/// cannot stand. Clarabel calls it infeasible, but its certificate only excluded networks with
+/// forces below 4.7·10⁻³ N (a total weight of 0.39 N): `almost`. The dual of the bounded
+/// phase-1 LP decides it: its certificate excludes every network with forces below 10⁶ times
+/// the weight, so the verdict is `infeasible`, with the certificate's source named.
+#[test]
+fn phase_one_decides_an_infeasibility_clarabel_left_undecided() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/cone/almost-300-mu1e6.json");
+    let (p, _) = crate::scene::load(&path, None, &Default::default()).unwrap();
+    let a = analyze(p, None, &params(None)).unwrap();
+    let sys = crate::stability::assemble(&a.packing, &a.network);
+    let c = cone::check(&a.network, &sys, 1e6, None, &ConeParams::default());
+    assert_eq!(c.feasible, Feasibility::Infeasible, "{c:?}");
+    let cert = c.certificate.as_ref().unwrap();
+    assert_eq!(cert.source, "phase-1");
+    assert!(cert.verified);
+    assert!(
+        cert.excludes_forces_below >= cone::CERTIFICATE_FACTOR * cert.total_weight,
+        "{cert:?}"
+    );
+}
