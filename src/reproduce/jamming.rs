@@ -157,6 +157,14 @@ impl JammingParams {
             "seeds",
             || format!("1 to 100 seeds, got {}", self.seeds.len()),
         )?;
+        for &n in &self.sizes {
+            crate::error::require((2..=crate::dem::MAX_GRAINS).contains(&n), "sizes", || {
+                format!(
+                    "a cell needs 2 to {} disks, got {n}",
+                    crate::dem::MAX_GRAINS
+                )
+            })?;
+        }
         crate::error::require(!self.mus.is_empty(), "mus", || "no μ".into())
     }
 
@@ -1779,6 +1787,17 @@ mod tests {
         assert_eq!(m, 2.5);
         assert!((se - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-15);
         assert!(mean_se(&[1.0]).1.is_nan());
+    }
+
+    /// Bad sizes and seed counts are refused naming their flag.
+    #[test]
+    fn bad_sizes_and_seeds_are_refused_by_name() {
+        let mut p = params();
+        p.sizes = vec![100, 1];
+        assert!(p.validate().unwrap_err().to_string().contains("`sizes`"));
+        p.sizes = vec![100];
+        p.seeds.clear();
+        assert!(p.validate().unwrap_err().to_string().contains("`seeds`"));
     }
 
     /// With fresh starts the pressure ladders skip the μ ladder's pressure (the same run); with
