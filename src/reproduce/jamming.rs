@@ -1500,13 +1500,31 @@ fn report_md(
         p.kn(),
         if p.quick { " (quick)" } else { "" }
     );
+    // The command that makes this report: the flags that differ from the defaults.
+    let d = JammingParams::new(p.quick);
+    let mut cmd = String::from("hyperstat reproduce --jamming");
+    if p.quick {
+        cmd.push_str(" --quick");
+    }
+    if p.sizes != d.sizes {
+        let s: Vec<String> = p.sizes.iter().map(|n| n.to_string()).collect();
+        let _ = write!(cmd, " --sizes {}", s.join(","));
+    }
+    if p.seeds != d.seeds {
+        let _ = write!(cmd, " --seeds {}", p.seeds.len());
+    }
+    if p.start != d.start {
+        let _ = write!(cmd, " --start {}", p.start.name());
+    }
+    if p.jam.relax != d.jam.relax {
+        let _ = write!(cmd, " --relax {}", p.jam.relax.name());
+    }
     let _ = writeln!(
         s,
-        "Made by `hyperstat reproduce --jamming{}` in {seconds:.0} s (the ladders resume from their checkpoints: a second run only analyses). Every stage starts from {} and its final relaxation is {}; the stage files in `n*-seed*/*/` keep every packing, so any claim can be re-analysed.\n",
-        if p.quick { " --quick" } else { "" },
+        "Made by `{cmd}` in {seconds:.0} s (the ladders resume from their checkpoints: a second run only analyses). {} Its final relaxation is {}. The stage files in `n*-seed*/*/` keep every packing, so any claim can be re-analysed.\n",
         match p.start {
-            Start::Fresh => "its own fresh random state (the seed's placement at φ₀, compressed at the stage's μ to its pressure)".to_string(),
-            Start::Previous => "the previous stage's state — **history-dependent**: a stage carries the network of the one before".to_string(),
+            Start::Fresh => "Every stage starts from its own fresh random state (the seed's placement at φ₀, compressed at the stage's μ to its pressure).",
+            Start::Previous => "Every stage starts from the previous stage's state, so the results are **history-dependent**: a stage carries the network of the one before.",
         },
         match p.jam.relax {
             crate::dem::jam::Relax::Fire => "FIRE (Bitzek et al., PRL 97, 170201, 2006)",
