@@ -1087,7 +1087,12 @@ mod tests {
             "{p_file} vs {out:?}"
         );
         // Force balance of every grain from the written forces.
-        let sys = crate::stability::assemble(&pk, &net);
+        assert_forces_balance(&pk, &net);
+    }
+
+    /// Every grain's written forces balance, to 10⁻⁶ of the largest normal force.
+    fn assert_forces_balance(pk: &Packing, net: &crate::contact::ContactNetwork) {
+        let sys = crate::stability::assemble(pk, net);
         let mut res = vec![0.0; sys.a1.nrows];
         for &(row, col, v) in &sys.a1.entries {
             res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_n;
@@ -1122,21 +1127,7 @@ mod tests {
         let params = crate::contact::ContactParams::default();
         let c = crate::contact::from_listed(&pk, &params).unwrap();
         let net = crate::contact::ContactNetwork::build(&pk, &c, &params);
-        let sys = crate::stability::assemble(&pk, &net);
-        let mut res = vec![0.0; sys.a1.nrows];
-        for &(row, col, v) in &sys.a1.entries {
-            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_n;
-        }
-        for &(row, col, v) in &sys.a2.entries {
-            res[row as usize] += v * net.contacts[col as usize].force.unwrap().f_t;
-        }
-        let fmax = net
-            .contacts
-            .iter()
-            .map(|c| c.force.unwrap().f_n)
-            .fold(0.0, f64::max);
-        let worst = res.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        assert!(worst < 1e-6 * fmax, "force imbalance {worst} of {fmax}");
+        assert_forces_balance(&pk, &net);
         // The same network as the damped relaxation finds (phase C only differs).
         let mut d = Jam::new(small(0.5)).unwrap();
         let damped = d.run(0, |_| {});
