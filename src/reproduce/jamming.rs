@@ -1807,6 +1807,42 @@ mod tests {
         assert!(mean_se(&[1.0]).1.is_nan());
     }
 
+    /// The crossover claim holds when every seed's μ* lies well inside [0.1, 1] and does not
+    /// when they sit at 0.01; the Gibbs claim holds when the odd-loop R² matches a true Gibbs
+    /// sample's and does not when it is far below.
+    #[test]
+    fn crossover_and_gibbs_claims_hold_and_fail() {
+        let p = params();
+        let cross = |m: f64| {
+            let c = [(100, m), (100, m * 1.01), (100, m * 0.99)];
+            let st = [stage("mu-ladder", 1e-3, 1e-4, 4.0, true)];
+            let pts = aggregate(&st);
+            let c = claims(&p, &st, &pts, &[], &c, &[], &[]);
+            find(&c, "the crossover").verdict
+        };
+        assert_eq!(cross(0.3), Verdict::Holds);
+        assert_eq!(cross(0.01), Verdict::DoesNot);
+        let gibbs = |r2: f64| {
+            let st: Vec<JamStage> = (1..=3u64)
+                .map(|seed| JamStage {
+                    seed,
+                    gibbs_r2_odd: Some(r2 + 0.001 * seed as f64),
+                    gibbs_r2_expected: Some(0.98),
+                    gibbs_r2_sd: Some(0.01),
+                    ..stage("mu-ladder", 1e-3, 1e-4, 4.0, true)
+                })
+                .collect();
+            let pts = aggregate(&st);
+            find(
+                &claims(&p, &st, &pts, &[], &[], &[], &[]),
+                "the odd-loop sums",
+            )
+            .verdict
+        };
+        assert_eq!(gibbs(0.975), Verdict::Holds);
+        assert_eq!(gibbs(0.80), Verdict::DoesNot);
+    }
+
     /// Bad sizes and seed counts are refused naming their flag.
     #[test]
     fn bad_sizes_and_seeds_are_refused_by_name() {
