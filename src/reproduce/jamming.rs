@@ -1683,15 +1683,29 @@ mod tests {
     /// Three seeds of a pressure ladder at μ with ⟨Z⟩ = z_c + 5 p^½ and a seed scatter of
     /// `noise` (deterministic).
     fn ladder(mu: f64, z_c: f64, noise: f64) -> Vec<JamStage> {
+        ladder_with(mu, z_c, noise, 0.5, None)
+    }
+
+    /// `ladder` with ⟨Z⟩ = z_c + 5 p^β and, when `d` is given, the distance from generalized
+    /// isostaticity D = d(p) (plus the seed scatter) in place of ⟨Z⟩ − 3.
+    fn ladder_with(
+        mu: f64,
+        z_c: f64,
+        noise: f64,
+        beta: f64,
+        d: Option<fn(f64) -> f64>,
+    ) -> Vec<JamStage> {
         let name = format!("pressure-ladder-mu{mu:e}");
         let mut v = Vec::new();
         for seed in 1..=3u64 {
-            for (k, &p) in [1e-2, 1e-3, 1e-4, 1e-5].iter().enumerate() {
+            for (k, &p) in [1e-2f64, 1e-3, 1e-4, 1e-5].iter().enumerate() {
                 let e = noise * ((seed as f64) * 1.7 + k as f64 * 0.9).sin();
-                let z = z_c + 5.0 * f64::sqrt(p) + e;
+                let z = z_c + 5.0 * p.powf(beta) + e;
+                let gen = d.map_or(z - 3.0, |d| d(p) + e);
                 v.push(JamStage {
                     seed,
                     size: 10_000,
+                    above_generalized_isostatic: gen,
                     ..stage(&name, mu, p, z, true)
                 });
             }
@@ -1769,6 +1783,60 @@ mod tests {
         let bad = at(iso + 0.03);
         let c = find(&bad, "⟨Z⟩ → 4");
         assert_eq!(c.verdict, Verdict::DoesNot, "{}", c.measured);
+    }
+
+    /// β's claim does not hold on data made with β = 1; the loop-sum exponent holds at 1 and
+    /// not at ½; generalized isostaticity holds when D ≈ 0 at the lowest pressure of every
+    /// μ, is partly when D falls with p without reaching 0, and does not when D stays at 0.1.
+    #[test]
+    fn beta_loop_sum_and_generalized_isostaticity_claims_hold_and_fail() {
+        let mut p = params();
+        p.sizes = vec![10_000];
+        let both = |beta: f64, d: Option<fn(f64) -> f64>| {
+            let mut st = ladder_with(1e-3, 3.98, 1e-3, beta, d);
+            st.extend(ladder_with(10.0, 2.99, 1e-3, beta, d));
+            st
+        };
+        let st = both(1.0, None);
+        let c = claims_of(&p, &st);
+        let beta = find(&c, "⟨Z⟩ − Z_c");
+        assert_eq!(beta.verdict, Verdict::DoesNot, "{}", beta.measured);
+
+        let loop_sums = |e: f64| {
+            let st = both(0.5, None);
+            let pts = aggregate(&st);
+            let law = PowerLaw {
+                exponent: e,
+                exponent_se: 0.05,
+                prefactor: 1.0,
+                points: 5,
+            };
+            let c = claims(
+                &p,
+                &st,
+                &pts,
+                &[],
+                &[],
+                &[Some(law.clone()), Some(law)],
+                &["odd", "even"],
+            );
+            find(&c, "mean loop sums").verdict
+        };
+        assert_eq!(loop_sums(1.02), Verdict::Holds);
+        assert_eq!(loop_sums(0.5), Verdict::DoesNot);
+        assert_eq!(
+            find(&claims_of(&p, &both(0.5, None)), "mean loop sums").verdict,
+            Verdict::NoData
+        );
+
+        let gen =
+            |d: fn(f64) -> f64| find(&claims_of(&p, &both(0.5, Some(d))), "generalized").verdict;
+        // D ≈ 0 at the lowest pressure: holds.
+        assert_eq!(gen(|_| 0.0005), Verdict::Holds);
+        // D = 0.1 and rising as p falls: does not.
+        assert_eq!(gen(|p| 0.1 - 0.01 * p.log10()), Verdict::DoesNot);
+        // D falls with p (0.45 at 10⁻², 0.15 at 10⁻⁵) without reaching 0: partly.
+        assert_eq!(gen(|p| 0.05 + 0.1 * (p.log10() + 6.0)), Verdict::Partly);
     }
 
     /// Stages with p N² < 10 are marked and left out of the fit.
