@@ -53,7 +53,8 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
 /// The minimum cycle basis with the chosen method; with `Check`, all and whether they agree.
 /// `None` when the local method was asked for and a component of the network is not a cellular
 /// sphere (with `Check`, that counts as a disagreement). `Auto` runs Horton here; resolve it
-/// first with [`loops::memory::resolve`] (as [`analyze`] does).
+/// first with [`loops::memory::resolve`] and, where local declines,
+/// [`loops::memory::auto_fallback`] (as [`analyze`] does).
 pub fn minimum_cycle_basis(
     network: &ContactNetwork,
     faces: &Faces,
@@ -225,13 +226,18 @@ pub fn analyze_checked(
         report.loops = Some(face_loops);
     } else {
         stage("the minimum cycle basis")?;
-        let method = loops::memory::resolve(
-            params.mcb_method,
-            network.g,
-            network.k(),
-            loops::memory::available_bytes(),
-        )?;
-        let Some((m, agree, times)) = minimum_cycle_basis(&network, &faces, method) else {
+        let available = loops::memory::available_bytes();
+        let mut method =
+            loops::memory::resolve(params.mcb_method, network.g, network.k(), available)?;
+        let mut found = minimum_cycle_basis(&network, &faces, method);
+        if found.is_none() && params.mcb_method == McbMethod::Auto {
+            // The local method declined: Horton where it fits.
+            if let Some(h) = loops::memory::auto_fallback(network.g, network.k(), available) {
+                method = h;
+                found = minimum_cycle_basis(&network, &faces, h);
+            }
+        }
+        let Some((m, agree, times)) = found else {
             return Err(Error::BadParam {
                 name: "mcb-method",
                 reason: format!(
@@ -239,7 +245,7 @@ pub fn analyze_checked(
                     packing.source,
                     if params.mcb_method == McbMethod::Auto {
                         format!(
-                            "--mcb-method auto chose it because Horton's estimate ({:.1} GB) exceeds half the available memory",
+                            "--mcb-method auto cannot fall back to Horton: its estimate ({:.1} GB) exceeds half the available memory",
                             loops::memory::horton_bytes(network.g, network.k()) / 1e9
                         )
                     } else {

@@ -52,7 +52,7 @@ pub struct Args {
     /// Loops to report: faces, the minimum cycle basis (mcb), or both.
     #[arg(long, value_parser = super::named::<LoopsMode>(LoopsMode::NAMES), default_value = "faces")]
     pub loops: LoopsMode,
-    /// Minimum-cycle-basis algorithm: auto (Horton while its memory estimate fits in half the available memory, else local), horton, planar (Gomory–Hu of the dual), local (Horton's candidates in face coordinates: the fast one for large boxes), or check (all, compared). A method whose memory estimate exceeds the available memory is refused.
+    /// Minimum-cycle-basis algorithm: auto (Horton below 2000 grains while its memory estimate fits in half the available memory, else local; Horton where local declines and Horton fits), horton, planar (Gomory–Hu of the dual), local (Horton's candidates in face coordinates), or check (all, compared). A method whose memory estimate exceeds the available memory is refused.
     #[arg(long, value_parser = super::named::<McbMethod>(McbMethod::NAMES), default_value = "auto")]
     pub mcb_method: McbMethod,
     /// Skip the exact theorem checks (rank of A₃, augmented system, single-loop determinants).

@@ -106,24 +106,34 @@ pub fn available_bytes() -> Option<u64> {
     }
 }
 
-/// Auto picks Horton (the source paper's method and the old default) while its estimate is
-/// at most this fraction of the available memory, else the local method.
+/// When the local method declines (see [`resolve`]), auto falls back to Horton while Horton's
+/// estimate is at most this fraction of the available memory.
 pub const AUTO_FRACTION: f64 = 0.5;
 
+/// From this many grains auto runs the local method; below, Horton (the source paper's method,
+/// whose basis the fixtures' reports hold: where lengths tie, the two methods can pick other
+/// cycles of the same lengths). The local method is linear in memory and faster than Horton at
+/// every size measured (`--mcb-method check` on `hyperstat generate` packings, 2026-12-24:
+/// 1.6 against 2.4 ms at 300 grains, 12 against 61 ms at 5000, 130 against 648 ms at 2·10⁴),
+/// but below a few thousand grains both take milliseconds.
+pub const AUTO_LOCAL_FROM: usize = 2000;
+
 /// The method to run for `method` on a network of g grains and k contacts with `available`
-/// bytes: `auto` becomes Horton when [`horton_bytes`] ≤ [`AUTO_FRACTION`] × available (or
-/// when the memory is unknown), else local; an explicit Horton, planar or check whose estimate
+/// bytes: `auto` becomes local from [`AUTO_LOCAL_FROM`] grains, or where Horton's estimate is
+/// above [`AUTO_FRACTION`] of the available memory; else Horton. Where the local method
+/// declines, [`auto_fallback`] gives Horton. An explicit Horton, planar or check whose estimate
 /// exceeds the available memory is refused ([`Error::BadParam`] naming `--mcb-method`; local,
 /// linear, is never refused).
 pub fn resolve(method: McbMethod, g: usize, k: usize, available: Option<u64>) -> Result<McbMethod> {
     let gb = |b: f64| b / 1e9;
     match (method, available) {
-        (McbMethod::Auto, None) => Ok(McbMethod::Horton),
-        (McbMethod::Auto, Some(a)) => Ok(if horton_bytes(g, k) <= AUTO_FRACTION * a as f64 {
-            McbMethod::Horton
-        } else {
-            McbMethod::Local
-        }),
+        (McbMethod::Auto, a) => Ok(
+            if g >= AUTO_LOCAL_FROM || auto_fallback(g, k, a).is_none() {
+                McbMethod::Local
+            } else {
+                McbMethod::Horton
+            },
+        ),
         (m @ (McbMethod::Horton | McbMethod::Planar | McbMethod::Check), Some(a))
             if estimate(m, g, k) > a as f64 =>
         {
@@ -139,6 +149,16 @@ pub fn resolve(method: McbMethod, g: usize, k: usize, available: Option<u64>) ->
         }
         (m, _) => Ok(m),
     }
+}
+
+/// Auto's second choice where the local method declines (a component that is not a cellular
+/// sphere or torus, or a torus with a cycle around it shorter than the faces the local method
+/// needs): Horton when its estimate is at most [`AUTO_FRACTION`] of the available memory (or
+/// the memory is unknown), else none (the analysis then says why, naming `--mcb-method`).
+pub fn auto_fallback(g: usize, k: usize, available: Option<u64>) -> Option<McbMethod> {
+    available
+        .is_none_or(|a| horton_bytes(g, k) <= AUTO_FRACTION * a as f64)
+        .then_some(McbMethod::Horton)
 }
 
 #[cfg(test)]
@@ -164,22 +184,23 @@ mod tests {
         assert!(horton_bytes(1_000_000, 2_000_000) > 2e11);
     }
 
-    /// Auto keeps Horton where it fits in half the memory and switches to local past it;
-    /// an explicit Horton or planar that does not fit is refused naming the flag.
+    /// Auto runs Horton below 2000 grains where it fits in half the memory and the local
+    /// method past either; where local declines it falls back to Horton only where Horton fits.
+    /// An explicit Horton or planar that does not fit is refused naming the flag.
     #[test]
     fn auto_picks_what_fits_and_an_explicit_method_that_does_not_is_refused() {
         let gb = 1u64 << 30;
+        let auto = |g, k, a| resolve(McbMethod::Auto, g, k, a).unwrap();
+        assert_eq!(auto(1681, 3472, Some(gb)), McbMethod::Horton);
+        assert_eq!(auto(1681, 3472, None), McbMethod::Horton);
+        assert_eq!(auto(1681, 3472, Some(1000)), McbMethod::Local);
+        assert_eq!(auto(5000, 10_000, Some(gb)), McbMethod::Local);
+        assert_eq!(auto(1_000_000, 2_000_000, None), McbMethod::Local);
+        assert_eq!(auto_fallback(1681, 3472, Some(gb)), Some(McbMethod::Horton));
+        assert_eq!(auto_fallback(1_000_000, 2_000_000, Some(22 * gb)), None);
         assert_eq!(
-            resolve(McbMethod::Auto, 1681, 3472, Some(gb)).unwrap(),
-            McbMethod::Horton
-        );
-        assert_eq!(
-            resolve(McbMethod::Auto, 1_000_000, 2_000_000, Some(22 * gb)).unwrap(),
-            McbMethod::Local
-        );
-        assert_eq!(
-            resolve(McbMethod::Auto, 1_000_000, 2_000_000, None).unwrap(),
-            McbMethod::Horton
+            auto_fallback(1_000_000, 2_000_000, None),
+            Some(McbMethod::Horton)
         );
         let e = resolve(McbMethod::Horton, 1_000_000, 2_000_000, Some(22 * gb)).unwrap_err();
         assert!(e.to_string().contains("--mcb-method horton"), "{e}");

@@ -492,9 +492,11 @@ pub enum LoopsMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum McbMethod {
-    /// The default: Horton while its memory estimate fits in half the available memory, else
-    /// local ([`memory::resolve`]; Horton's dense basis needs about d·k/8 bytes, 2.8 GB at 10⁵
-    /// grains and some 300 GB at 10⁶). The report's `mcb.method` names the method that ran.
+    /// The default: Horton below 2000 grains while its memory estimate fits in half the
+    /// available memory, else local, and Horton where local declines and Horton fits
+    /// ([`memory::resolve`], [`memory::auto_fallback`]; Horton's dense basis needs about
+    /// d·k/8 bytes, 2.8 GB at 10⁵ grains and some 300 GB at 10⁶). The report's `mcb.method`
+    /// names the method that ran.
     #[default]
     Auto,
     /// Horton's algorithm, as the source paper used (windowed: no candidate longer than needed

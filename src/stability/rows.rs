@@ -434,8 +434,8 @@ pub struct Relation {
     /// Per loop, whether its coefficient in the one relation is certified nonzero (`None` when
     /// M = [A₃; loops] has rank below k, or several relations: then no single drop helps).
     pub nonzero: Option<Vec<bool>>,
-    /// When every relation was reconstructed over ℚ: per loop, whether some relation involves
-    /// it (exactly).
+    /// When every relation was reconstructed over ℚ, or the one relation is nonzero modulo p
+    /// at every loop: per loop, whether some relation involves it (exactly).
     pub involved: Option<Vec<bool>>,
     /// A null vector of M modulo 2⁶¹ − 1 when M has rank below k.
     pub kernel: Option<RelationKernel>,
@@ -449,9 +449,11 @@ pub struct Relation {
 /// row by back substitution through the multipliers), each reconstructed over ℚ and checked
 /// with big integers against Mᵀ; the free columns give M's null space, which lies in every
 /// augmented matrix's (M_f has M's rows but one), so the theorems need no elimination of their
-/// own when the rank is proved. When a relation does not reconstruct with one prime (entries
-/// past √(p/2)), or there are more than [`EXACT_KERNEL_MAX`], the relation is sought as before
-/// by eliminating Mᵀ modulo two primes ([`relation_by_transpose`]).
+/// own when the rank is proved. When the one relation of a rank-k M does not reconstruct with
+/// one prime (entries past √(p/2)) but has no zero modulo p, it needs no reconstruction: every
+/// coefficient is then nonzero over ℚ too (see the comment in the code). Otherwise, when a
+/// relation does not reconstruct, or there are more than [`EXACT_KERNEL_MAX`], the relation is
+/// sought by eliminating Mᵀ modulo two primes ([`relation_by_transpose`]).
 pub fn relation(p: &Packing, net: &ContactNetwork, loops: &[&Loop]) -> Relation {
     relation_on(p, net, loops, 1)
 }
@@ -470,13 +472,23 @@ pub fn relation_on(p: &Packing, net: &ContactNetwork, loops: &[&Loop], threads: 
     let (rank, d, nrows) = (e.rank(), e.dependent.len(), m.nrows());
     drop(m);
     let mut exact = Vec::new();
+    let ys = if d <= EXACT_KERNEL_MAX {
+        mult.left_kernel(&e, nrows)
+    } else {
+        Vec::new()
+    };
+    drop(mult);
     let all_exact = d <= EXACT_KERNEL_MAX
-        && mult.left_kernel(&e, nrows).iter().all(|y| {
+        && ys.iter().all(|y| {
             exact_null_vector(&t, y, field)
                 .map(|z| exact.push(z))
                 .is_some()
         });
-    drop(mult);
+    if !all_exact && rank == k && d == 1 {
+        if let Some(r) = one_relation_without_zeros(&ys[0][g..], k) {
+            return r;
+        }
+    }
     if !all_exact {
         drop(e);
         let (safe, nonzero, involved) = relation_by_transpose(p, net, loops, &t);
@@ -531,6 +543,33 @@ pub fn relation_on(p: &Packing, net: &ContactNetwork, loops: &[&Loop], threads: 
         involved: Some(involved),
         kernel,
     }
+}
+
+/// The relation of a rank-k M from its one left null vector modulo p, `y` its coefficients on
+/// the loop rows, when none of them is zero: M has rank k over ℚ (modulo p it has, and it has
+/// k columns), so its left null space over ℚ is one primitive integer vector, whose reduction
+/// modulo p is nonzero and spans the left null space modulo p. A coefficient nonzero modulo p
+/// is then nonzero over ℚ: every loop is a safe drop, and every loop is in the relation.
+/// `None` when some coefficient is zero modulo p (over ℚ it may not be).
+fn one_relation_without_zeros(y: &[u64], k: usize) -> Option<Relation> {
+    if y.iter().any(|&v| v == 0) {
+        return None;
+    }
+    let every = vec![true; y.len()];
+    Some(Relation {
+        safe: Some(SafeDrops {
+            count: y.len(),
+            of: y.len(),
+            unsafe_loops: Vec::new(),
+            zeros_exact: true,
+            rank_with_all_loops: k,
+            relations: 1,
+            rank_exact: true,
+        }),
+        nonzero: Some(every.clone()),
+        involved: Some(every),
+        kernel: None,
+    })
 }
 
 /// [`relation`] by eliminating `t` = Mᵀ (k × (g + L): its null space is M's left null space)
@@ -656,6 +695,45 @@ mod tests {
         assert_eq!(rows.augmented_rank_exact, Some(27));
         let direct = rows.matrix(&net).echelon(Field::new(P61), None).rank();
         assert_eq!(direct, 27);
+    }
+
+    /// The embedded scene's relation does not reconstruct with one prime; its coefficients are
+    /// all nonzero modulo p, which proves every face a safe drop without reconstruction: the
+    /// same verdicts as the elimination of Mᵀ, and an augmented rank (k) equal to the
+    /// augmented matrix's own elimination. A zero modulo p is not taken for a proof.
+    #[test]
+    fn a_relation_nonzero_modulo_p_at_every_face_needs_no_reconstruction() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/dense-1681.json");
+        let p = crate::scene::load(&path, None, &Default::default())
+            .unwrap()
+            .0;
+        let params = ContactParams::default();
+        let net = ContactNetwork::build(&p, &detect(&p, &params).unwrap(), &params);
+        let f = faces(&p, &net);
+        let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
+        let m = augmented(&net, &loops);
+        let (order, _) = crate::stability::column_order_halves(&p, &net, &m);
+        let field = Field::new(P61);
+        let (e, mult) = m.echelon_tracked_halves(field, Some(&order), None);
+        let y = mult.left_kernel(&e, m.nrows());
+        assert_eq!((e.rank(), y.len()), (net.k(), 1));
+        let t = m.transpose();
+        assert!(
+            exact_null_vector(&t, &y[0], field).is_none(),
+            "reconstructs with one prime"
+        );
+        let fast = relation(&p, &net, &loops);
+        let (safe, nonzero, _) = relation_by_transpose(&p, &net, &loops, &t);
+        assert_eq!(fast.safe, safe);
+        assert_eq!(fast.nonzero, nonzero);
+        let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
+        assert_eq!(rows.augmented_rank_exact, Some(net.k()));
+        let direct = rows.matrix(&net).echelon(field, None).rank();
+        assert_eq!(direct, net.k());
+        let mut with_zero = y[0][net.g..].to_vec();
+        with_zero[3] = 0;
+        assert!(one_relation_without_zeros(&with_zero, net.k()).is_none());
     }
 
     proptest! {

@@ -84,12 +84,14 @@ fn analyze_with_memory(memory: &str, args: &[&str]) -> std::process::Output {
         .expect("run hyperstat")
 }
 
-/// `--mcb-method auto` (the default) runs Horton while its memory estimate fits in half the
-/// available memory and the local method past it (`mcb.method` names the one that ran,
-/// `params.mcb_method` says `auto`); an explicit Horton, planar or check whose estimate exceeds
-/// the available memory is refused before the basis is built, in one line naming the flag,
-/// exit code 2; local is never refused. At 200 grains Horton's estimate is 16.2 MB
-/// (`src/loops/memory.rs`), so 10 MB is too little for it and 40 MB enough for auto to keep it.
+/// `--mcb-method auto` (the default) runs Horton below 2000 grains while its memory estimate
+/// fits in half the available memory and the local method past either (`mcb.method` names the
+/// one that ran, `params.mcb_method` says `auto`); where local declines (the 3 × 3 square
+/// torus, whose cycles around the cell are shorter than its faces) Horton while it fits, else
+/// one line naming the flag; an explicit Horton, planar or check whose estimate exceeds the
+/// available memory is refused before the basis is built, in one line naming the flag, exit
+/// code 2; local is never refused. At 200 grains Horton's estimate is 16.2 MB
+/// (`src/loops/memory.rs`), so 10 MB is too little for it and 40 MB enough.
 #[test]
 fn mcb_auto_picks_what_fits_and_an_explicit_method_that_does_not_fit_is_refused() {
     let f = "fixtures/dense-200.json";
@@ -118,6 +120,33 @@ fn mcb_auto_picks_what_fits_and_an_explicit_method_that_does_not_fit_is_refused(
     let large = json("40000000", &[]);
     assert_eq!(large["mcb"]["method"], "horton");
     assert_eq!(small["mcb"]["stats"], large["mcb"]["stats"]);
+    let torus = |memory: &str| {
+        analyze_with_memory(
+            memory,
+            &[
+                "fixtures/periodic/square-3x3.json",
+                "--no-theorems",
+                "--loops",
+                "mcb",
+                "--json",
+                "-",
+                "--quiet",
+            ],
+        )
+    };
+    let out = torus("40000000");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["mcb"]["method"], "horton");
+    let out = torus("1000");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("cannot fall back to Horton"), "{err}");
     assert_eq!(
         json("10000000", &["--mcb-method", "local"])["mcb"]["method"],
         "local"
