@@ -552,7 +552,7 @@ pub fn relation_on(p: &Packing, net: &ContactNetwork, loops: &[&Loop], threads: 
 /// is then nonzero over ℚ: every loop is a safe drop, and every loop is in the relation.
 /// `None` when some coefficient is zero modulo p (over ℚ it may not be).
 fn one_relation_without_zeros(y: &[u64], k: usize) -> Option<Relation> {
-    if y.iter().any(|&v| v == 0) {
+    if y.contains(&0) {
         return None;
     }
     let every = vec![true; y.len()];
