@@ -4,14 +4,14 @@
 # Needs the Rust toolchain and python3 (3.9 or newer) with venv; PyPI must be reachable.
 set -euo pipefail
 cd "$(dirname "$0")"
-# The profile test-release (Cargo.toml): release optimisations, no LTO, 16 codegen units.
-cargo test --profile test-release
+# The release profile (Cargo.toml), the build `cargo build --release` makes: one build for both.
+cargo test --release
 PY=${PYTHON:-python3}
 VENV=target/pyvenv
 rm -rf "$VENV"
 "$PY" -m venv "$VENV"
 "$VENV/bin/pip" install --quiet --upgrade pip
 "$VENV/bin/pip" install --quiet "maturin>=1.16,<2" pytest "numpy>=1.24" matplotlib
-MATURIN_PEP517_ARGS="--profile test-release" "$VENV/bin/pip" install --quiet ./python
+MATURIN_PEP517_ARGS="--release" "$VENV/bin/pip" install --quiet ./python
 # Imported from site-packages, not from the source folder.
-(cd python/tests && HYPERSTAT_BIN="$PWD/../../target/test-release/hyperstat" "../../$VENV/bin/python" -m pytest -q -p no:cacheprovider .)
+(cd python/tests && HYPERSTAT_BIN="$PWD/../../target/release/hyperstat" "../../$VENV/bin/python" -m pytest -q -p no:cacheprovider .)

@@ -18,8 +18,8 @@ LIMIT=${3:-900}
 # Horton's basis is dense (O(λk) bits: 2.8 GB at 10^5 grains, measured): not run above this.
 MCB_MAX=${MCB_MAX:-100000}
 mkdir -p "$DIR"
-cargo build --release --quiet
-B=target/release/hyperstat
+cargo build --profile dist --quiet
+B=target/dist/hyperstat
 echo "grains,stage,status,wall_s,peak_rss_mb,inner_ms,relation_ms" > "$DIR/scale.csv"
 for n in $SIZES; do
   g="$DIR/g$n.json"
