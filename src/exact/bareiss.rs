@@ -1,4 +1,5 @@
-//! Fraction-free determinants (Bareiss) with big integers, on sparse rows.
+//! Fraction-free determinants (Bareiss): in checked i128 on a dense copy while that fits, else
+//! with big integers on sparse rows.
 //!
 //! Step k replaces every row i > k by (a_kk · row_i − a_ik · row_k) / a_(k−1)(k−1); every
 //! division is exact, so the entries stay integers (minors of the input) and the last pivot is
@@ -13,10 +14,66 @@ use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use std::collections::BTreeMap;
 
-/// The determinant of a square integer matrix, exactly.
+/// Matrices up to this order try the fixed-width path first ([`determinant_i128`]).
+const SMALL: usize = 64;
+
+/// The determinant of a square integer matrix, exactly: in checked 128-bit arithmetic while it
+/// fits (a loop's matrix always does: its minors are at most 2^(G/2) in size), else with big
+/// integers.
 pub fn determinant(m: &IntMatrix) -> BigInt {
     let n = m.nrows();
     assert_eq!(n, m.ncols, "determinant of a non-square matrix");
+    if n <= SMALL {
+        if let Some(d) = determinant_i128(m) {
+            return BigInt::from(d);
+        }
+    }
+    determinant_big(m)
+}
+
+/// Bareiss on a dense n × n copy in i128, every product and difference checked: `None` on the
+/// first overflow (the caller then uses big integers), so a returned value is exact. O(n³)
+/// operations on n² words — for the small matrices it is meant for, far less than the sparse
+/// big-integer version's allocations.
+pub fn determinant_i128(m: &IntMatrix) -> Option<i128> {
+    let n = m.nrows();
+    let mut a = vec![0i128; n * n];
+    for (i, r) in m.rows.iter().enumerate() {
+        for &(c, v) in r {
+            a[i * n + c as usize] = v as i128;
+        }
+    }
+    let mut sign = 1i128;
+    let mut prev = 1i128;
+    for k in 0..n {
+        let Some(p) = (k..n).find(|&i| a[i * n + k] != 0) else {
+            return Some(0);
+        };
+        if p != k {
+            for c in 0..n {
+                a.swap(p * n + c, k * n + c);
+            }
+            sign = -sign;
+        }
+        let akk = a[k * n + k];
+        for i in k + 1..n {
+            let aik = a[i * n + k];
+            for c in k + 1..n {
+                let x = akk
+                    .checked_mul(a[i * n + c])?
+                    .checked_sub(aik.checked_mul(a[k * n + c])?)?;
+                a[i * n + c] = x / prev;
+            }
+            a[i * n + k] = 0;
+        }
+        prev = akk;
+    }
+    Some(sign * prev)
+}
+
+/// Bareiss with big integers on sparse rows (the module docs).
+fn determinant_big(m: &IntMatrix) -> BigInt {
+    let n = m.nrows();
     let mut rows: Vec<BTreeMap<u32, BigInt>> = m
         .rows
         .iter()
@@ -103,6 +160,44 @@ mod tests {
             ])),
             BigInt::from(98)
         );
+    }
+
+    /// The fixed-width path gives the big-integer path's determinant wherever it gives one, and
+    /// declines (`None`) where a minor overflows i128 instead of wrapping.
+    #[test]
+    fn fixed_width_path_equals_big_integer_bareiss_or_declines() {
+        let mut rng = crate::rng::Rng::new(7);
+        for _ in 0..300 {
+            let n = 1 + rng.below(9) as usize;
+            let zeros = rng.below(3) as u64;
+            let a: Vec<Vec<i64>> = (0..n)
+                .map(|_| {
+                    (0..n)
+                        .map(|_| {
+                            if rng.below(4) < zeros {
+                                0
+                            } else {
+                                rng.below(7) as i64 - 3
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let m = IntMatrix::from_dense(&a);
+            assert_eq!(
+                BigInt::from(determinant_i128(&m).unwrap()),
+                determinant_big(&m)
+            );
+        }
+        // 2⁴⁰ on a diagonal of 4: det 2¹⁶⁰, past i128.
+        let big = dense(&[
+            &[1 << 40, 0, 0, 0],
+            &[0, 1 << 40, 0, 0],
+            &[0, 0, 1 << 40, 0],
+            &[0, 0, 0, 1 << 40],
+        ]);
+        assert_eq!(determinant_i128(&big), None);
+        assert_eq!(determinant(&big), BigInt::from(1u8) << 160);
     }
 
     #[test]
