@@ -169,7 +169,7 @@ mod tests {
         let mut rng = crate::rng::Rng::new(7);
         for _ in 0..300 {
             let n = 1 + rng.below(9) as usize;
-            let zeros = rng.below(3) as u64;
+            let zeros = rng.below(3);
             let a: Vec<Vec<i64>> = (0..n)
                 .map(|_| {
                     (0..n)
