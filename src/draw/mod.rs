@@ -5,6 +5,7 @@
 pub mod chart;
 pub mod packing;
 pub mod rigidity;
+pub mod ring;
 
 /// Escape text for XML.
 pub fn xml_escape(s: &str) -> String {
