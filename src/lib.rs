@@ -51,6 +51,7 @@ pub mod exact;
 #[doc(hidden)]
 pub mod harness;
 pub mod ids;
+pub mod lesson;
 pub mod loops;
 pub mod names;
 pub mod output;
@@ -61,6 +62,8 @@ pub mod rigidity;
 pub mod rng;
 pub mod scene;
 pub mod series;
+#[cfg(feature = "serve")]
+pub mod serve;
 pub mod solve;
 pub mod stability;
 pub mod stats;

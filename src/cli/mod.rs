@@ -32,6 +32,7 @@ mod jam;
 mod reproduce;
 mod rigidity;
 mod ring;
+mod serve;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -76,6 +77,10 @@ enum Command {
     Rigidity(rigidity::Args),
     /// Make a rolling-deposition packing of N disks (the fixtures' and benchmarks' scene).
     Generate(generate::Args),
+    /// The lesson on odd and even loops on a local web server (pages and a JSON API).
+    Serve(serve::Args),
+    /// The lesson's pages as static files with their data computed ahead (works offline).
+    Lesson(serve::LessonArgs),
 }
 
 /// A clap parser for one of the library's named enums (its names listed in `--help`).
@@ -115,6 +120,8 @@ pub fn run() -> ExitCode {
         Command::Ensemble(a) => ensemble::run(a),
         Command::Generate(a) => generate::run(a),
         Command::Rigidity(a) => rigidity::run(a),
+        Command::Serve(a) => serve::run(a),
+        Command::Lesson(a) => serve::run_lesson(a),
     };
     match result {
         Ok(code) => code,

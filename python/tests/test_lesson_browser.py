@@ -1,0 +1,334 @@
+"""The lesson in a real headless Chromium (Debian's `chromium`, driven by Playwright).
+
+Opens the served lesson (`hyperstat serve`) and the static export (`hyperstat lesson --out`),
+operates every control with the keyboard or the mouse, reads the numbers off the page and
+compares them with the command line's JSON for the same input (`hyperstat loop G --json -`,
+`hyperstat analyze --json -`). Every test also checks that no request left this machine and
+that the console logged no error. One screenshot a page and mode goes to
+`target/lesson-screenshots/` (kept by CI, never compared).
+
+Needs /usr/bin/chromium (CI installs it: `.ci/run`); without it the tests fail, unless
+HYPERSTAT_SKIP_BROWSER=1 says to skip them.
+"""
+
+import json
+import os
+import pathlib
+import re
+import socket
+import subprocess
+import urllib.parse
+
+import pytest
+
+CHROMIUM = os.environ.get("HYPERSTAT_CHROMIUM", "/usr/bin/chromium")
+if os.environ.get("HYPERSTAT_SKIP_BROWSER") == "1":
+    pytest.skip("HYPERSTAT_SKIP_BROWSER=1", allow_module_level=True)
+
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SHOTS = ROOT / "target" / "lesson-screenshots"
+
+
+def run_json(cli, *args):
+    out = subprocess.run([cli, *args, "--json", "-", "-q"] if args[0] == "analyze" else [cli, *args, "--json", "-"],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def server(cli):
+    p = subprocess.Popen([cli, "serve", "--port", "0", str(ROOT / "fixtures" / "ring4.json")],
+                         stdout=subprocess.PIPE, text=True)
+    line = p.stdout.readline()
+    m = re.search(r"http://([\d.]+):(\d+)/", line)
+    assert m, line
+    yield f"http://{m.group(1)}:{m.group(2)}/"
+    p.terminate()
+    p.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def export(cli, tmp_path_factory):
+    d = tmp_path_factory.mktemp("lesson")
+    subprocess.run([cli, "lesson", "--out", str(d)], check=True, capture_output=True)
+    return (d / "index.html").as_uri()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    assert os.path.exists(CHROMIUM), f"{CHROMIUM} is missing: apt-get install chromium (or HYPERSTAT_SKIP_BROWSER=1)"
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        yield b
+        b.close()
+
+
+class Watched:
+    """A page whose console errors and requests are recorded."""
+
+    def __init__(self, page, allowed_errors=()):
+        self.page = page
+        self.errors = []
+        self.requests = []
+        self.allowed = allowed_errors
+        page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        page.on("pageerror", lambda e: self.errors.append(str(e)))
+        page.on("request", lambda r: self.requests.append(r.url))
+
+    def check(self):
+        for u in self.requests:
+            p = urllib.parse.urlparse(u)
+            assert p.scheme in ("file", "data") or p.hostname in ("127.0.0.1", "localhost"), f"request left localhost: {u}"
+        bad = [e for e in self.errors if not any(a in e for a in self.allowed)]
+        assert not bad, f"console errors: {bad}"
+
+
+@pytest.fixture(params=["served", "static"])
+def lesson(request, browser):
+    url = request.getfixturevalue("server" if request.param == "served" else "export")
+    ctx = browser.new_context(viewport={"width": 1600, "height": 1100}, bypass_csp=True)
+    page = ctx.new_page()
+    w = Watched(page, allowed_errors=getattr(request, "allowed", ()))
+    page.goto(url)
+    page.wait_for_selector("body[data-ready=yes]", timeout=60000)
+    w.mode = request.param
+    yield w
+    w.check()
+    ctx.close()
+
+
+def text(page, sel):
+    return page.inner_text(sel).strip()
+
+
+def set_range(page, sel, value):
+    """Move a range input to `value` with the keyboard (Home, then ArrowRight)."""
+    page.focus(sel)
+    page.keyboard.press("Home")
+    lo = int(page.get_attribute(sel, "min"))
+    for _ in range(value - lo):
+        page.keyboard.press("ArrowRight")
+
+
+def shot(page, mode, name):
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / f"{mode}-{name}.png"), full_page=True)
+
+
+def test_gears_page_shows_the_clis_matrix_det_and_null_vector(lesson, cli):
+    page = lesson.page
+    for g in (3, 4, 7, 16):
+        set_range(page, "#g", g)
+        page.wait_for_function(f"document.getElementById('g-out').textContent == '{g}'")
+        page.wait_for_function(f"document.querySelectorAll('#matrix tr').length == {g}")
+        want = run_json(cli, "loop", str(g))
+        assert text(page, "#det") == want["det"]
+        assert int(text(page, "#rank")) == want["rank"]
+        cells = page.eval_on_selector_all("#matrix td", "ts => ts.map(t => [+t.dataset.i, +t.dataset.j, +t.textContent])")
+        assert len(cells) == g * g
+        for i, j, v in cells:
+            assert v == want["matrix"][i][j], (g, i, j)
+        null = text(page, "#null")
+        if want["null_space"]:
+            assert null == "(" + ", ".join(str(v) for v in want["null_space"]) + ")"
+        else:
+            assert null.startswith("none")
+        page.focus("#turn")
+        page.keyboard.press("Enter")
+        page.wait_for_function("document.getElementById('turn-status').textContent.length > 0", timeout=10000)
+        status = text(page, "#turn-status")
+        if g % 2 == 0:
+            assert status.startswith("turns")
+        else:
+            assert status.startswith("jams")
+            mark = page.get_attribute("#frustrated-mark", "data-contact")
+            assert int(mark) == want["frustrated_contact"] == g - 1
+        if g == 7:
+            shot(page, lesson.mode, "1-gears")
+
+
+def read_forces(page, g):
+    return [text(page, f"#f-{n}") for n in range(g)]
+
+
+def test_loads_page_shows_the_clis_exact_forces_alpha_and_beta(lesson, cli):
+    page = lesson.page
+    page.click("#tab-loads")
+    # Odd ring, load set 2.
+    set_range(page, "#loads-g", 5)
+    page.select_option("#seed", "2")
+    page.wait_for_function("document.querySelectorAll('#forces td').length == 5")
+    want = run_json(cli, "loop", "5", "--seed", "2")
+    page.wait_for_function(f"document.getElementById('alpha').textContent == '{want['alpha']}'")
+    assert read_forces(page, 5) == want["f_t"]
+    assert text(page, "#halfsum") == want["half_sum_of_loads"]
+    assert text(page, "#beta") == want["beta"]
+    # Even ring: β from the slider (0 → 3 by keyboard).
+    set_range(page, "#loads-g", 6)
+    page.focus("#beta-slider")
+    page.keyboard.press("Home")
+    for _ in range(15):
+        page.keyboard.press("ArrowRight")
+    page.wait_for_function("document.getElementById('beta').textContent == '3'")
+    want = run_json(cli, "loop", "6", "--seed", "2", "--beta", "3")
+    page.wait_for_function(f"document.querySelectorAll('#forces td').length == 6")
+    assert read_forces(page, 6) == want["f_t"]
+    assert text(page, "#alpha") == want["alpha"] == want["half_sum_of_loads"]
+    assert text(page, "#altsum") == want["alternating_sum_of_loads"] == "0"
+    shot(page, lesson.mode, "2-loads")
+    # Unbalanced: the condition fails, no forces; the loads on the page are the CLI's input.
+    page.check("#unbalance")
+    page.wait_for_function("document.getElementById('solvable').textContent.startsWith('fails')")
+    loads = [page.input_value(f"#e-{n}") for n in range(6)]
+    want = run_json(cli, "loop", "6", "--loads", ",".join(loads))
+    assert want["solvable"] is False
+    assert text(page, "#altsum") == want["alternating_sum_of_loads"] != "0"
+    assert page.eval_on_selector_all("#forces td", "ts => ts.length") == 0
+    page.uncheck("#unbalance")
+    if lesson.mode == "served":
+        # Typed loads: any rationals, solved by the server.
+        page.wait_for_function("document.getElementById('solvable').textContent.startsWith('holds')")
+        page.fill("#e-0", "7/3")
+        page.press("#e-0", "Enter")
+        page.wait_for_function("document.getElementById('e-0').value == '7/3'")
+        loads = [page.input_value(f"#e-{n}") for n in range(6)]
+        want = run_json(cli, "loop", "6", "--loads", ",".join(loads))
+        page.wait_for_function(f"document.getElementById('altsum').textContent == '{want['alternating_sum_of_loads']}'")
+        assert want["solvable"] is False
+    else:
+        assert page.get_attribute("#e-0", "readonly") is not None
+
+
+def euler_on_page(page):
+    return {k: int(text(page, "#" + i)) for k, i in [("k", "k"), ("g", "eg"), ("lambda", "lambda"), ("epsilon", "eps")]}
+
+
+def test_packing_page_shows_the_clis_euler_count_and_certified_rank(lesson, cli):
+    page = lesson.page
+    page.click("#tab-packing")
+    want = run_json(cli, "analyze")
+    page.wait_for_function("document.getElementById('k').textContent.length > 0")
+    assert euler_on_page(page) == {k: want["euler"][k] for k in ("k", "g", "lambda", "epsilon")}
+    assert int(text(page, "#odd")) == want["loops"]["odd"]
+    assert int(text(page, "#even")) == want["loops"]["even"]
+    assert text(page, "#euler-holds") == "holds"
+    g, k = want["euler"]["g"], want["euler"]["k"]
+    # Rows: +1, +100, then until square.
+    page.click("#rows-plus1")
+    page.wait_for_function(f"document.getElementById('rank-rows').textContent == '{g + 1}'")
+    assert int(text(page, "#rank-value")) == g + 1
+    page.click("#rows-plus100")
+    page.wait_for_function(f"document.getElementById('rank-rows').textContent == '{g + 101}'")
+    page.focus("#rows-all")
+    page.keyboard.press("Enter")
+    page.wait_for_function(f"document.getElementById('rank-rows').textContent == '{k}'")
+    aug = want["theorems"]["augmented_rank"]
+    assert int(text(page, "#rank-value")) == aug["rank"] == k
+    assert int(text(page, "#rank-cols")) == aug["cols"]
+    assert text(page, "#rank-square") == "square, full rank"
+    # A face by click: its grains and G; by keyboard: the next one.
+    poly = page.locator("#packing-svg polygon.odd").first
+    i = int(poly.get_attribute("data-loop"))
+    poly.click()
+    page.wait_for_function(f"document.getElementById('face').value == '{i}'")
+    grains = text(page, "#face-grains").split(", ")
+    assert int(text(page, "#face-g")) == len(grains)
+    assert int(text(page, "#face-g")) % 2 == 1
+    assert "α" in text(page, "#face-row")
+    page.wait_for_function("document.getElementById('face-sums') !== null", timeout=30000)
+    page.click("#face-next")
+    page.wait_for_function(f"document.getElementById('face').value == '{i + 1}'")
+    shot(page, lesson.mode, "3-packing")
+    # Another scene: the 200-grain fixture.
+    page.select_option("#scene", "dense-200")
+    want = run_json(cli, "analyze", str(ROOT / "fixtures" / "dense-200.json"))
+    page.wait_for_function(f"document.getElementById('eg').textContent == '{want['euler']['g']}'")
+    assert euler_on_page(page) == {k: want["euler"][k] for k in ("k", "g", "lambda", "epsilon")}
+
+
+def test_friction_page_shows_the_clis_cone_verdict_and_mu_min(lesson, cli):
+    page = lesson.page
+    page.click("#tab-friction")
+    for step, mu in ((10, "0.50"), (4, "0.20")):
+        set_range(page, "#mu", step)
+        page.wait_for_function(f"document.getElementById('mu-out').textContent == '{mu}'")
+        want = run_json(cli, "analyze", "--mu", mu)["forces"]
+        page.wait_for_function(f"document.getElementById('verdict').textContent == '{want['feasible']}'", timeout=60000)
+        if want["at_cone_edge"] is not None:
+            page.wait_for_function(f"document.getElementById('at-edge').textContent == '{want['at_cone_edge']}'")
+            assert page.eval_on_selector_all("#cone-svg line.edge", "e => e.length") == want["at_cone_edge"]
+        else:
+            assert text(page, "#at-edge") == "—"
+        if mu == "0.50":
+            shot(page, lesson.mode, "4-friction")
+    mm = run_json(cli, "analyze", "--mu", "0.5", "--mu-min")["forces"]["mu_min"]["mu_min"]
+    page.wait_for_function("document.getElementById('mu-min').textContent != ''", timeout=60000)
+    assert float(text(page, "#mu-min")) == pytest.approx(mm, rel=1e-5)
+
+
+@pytest.fixture
+def served_page(browser, server):
+    ctx = browser.new_context(viewport={"width": 1600, "height": 1100}, bypass_csp=True)
+    page = ctx.new_page()
+    # The bad upload's 400 is the one error the console may log.
+    w = Watched(page, allowed_errors=("400 (Bad Request)",))
+    page.goto(server)
+    page.wait_for_selector("body[data-ready=yes]", timeout=60000)
+    yield w
+    w.check()
+    ctx.close()
+
+
+def test_a_bad_upload_shows_the_readers_one_line_error_and_a_good_one_is_analysed(served_page, cli):
+    page = served_page.page
+    page.click("#tab-packing")
+    bad = ROOT / "fixtures" / "bad" / "invalid-json.json"
+    page.set_input_files("#upload", str(bad))
+    page.wait_for_function("document.getElementById('upload-error').textContent.length > 0")
+    shown = text(page, "#upload-error")
+    cli_err = subprocess.run([cli, "analyze", str(bad)], capture_output=True, text=True)
+    assert cli_err.returncode == 2
+    want = cli_err.stderr.strip().removeprefix("hyperstat: error: ").replace(str(bad), bad.name)
+    assert shown == want and "\n" not in shown
+    good = ROOT / "fixtures" / "ring5.json"
+    page.set_input_files("#upload", str(good))
+    want = run_json(cli, "analyze", str(good))
+    page.wait_for_function(f"document.getElementById('k').textContent == '{want['euler']['k']}'")
+    assert euler_on_page(page) == {k: want["euler"][k] for k in ("k", "g", "lambda", "epsilon")}
+    assert text(page, "#upload-error") == ""
+    # The file given on the command line is offered too.
+    assert "ring4.json" in page.inner_text("#scene")
+
+
+def raw_get(url, path):
+    u = urllib.parse.urlparse(url)
+    with socket.create_connection((u.hostname, u.port)) as s:
+        s.sendall(f"GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode())
+        data = b""
+        while chunk := s.recv(65536):
+            data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    return int(head.split()[1]), body
+
+
+def test_no_file_outside_the_given_ones_is_served(server):
+    for path in ["/../Cargo.toml", "/../../etc/passwd", "/etc/passwd", "/api/../Cargo.toml",
+                 "/%2e%2e/Cargo.toml", "/fixtures/ring4.json", "/lesson.js/../../Cargo.toml"]:
+        status, body = raw_get(server, path)
+        assert status == 404, path
+        assert b"[package]" not in body and b"root:" not in body
+    status, body = raw_get(server, "/lesson.js")
+    assert status == 200 and b"LESSON_DATA" in body
+
+
+def test_a_huge_upload_is_refused_with_a_one_line_error(server):
+    u = urllib.parse.urlparse(server)
+    with socket.create_connection((u.hostname, u.port)) as s:
+        s.sendall(b"POST /api/upload?name=big.json HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\nConnection: close\r\n\r\n{")
+        data = s.recv(65536)
+    head, _, body = data.partition(b"\r\n\r\n")
+    assert int(head.split()[1]) == 413
+    err = json.loads(body)["error"]
+    assert err.startswith("big.json: 999999999 bytes is larger than the 8 MiB") and "\n" not in err

@@ -1,0 +1,120 @@
+//! Requests to responses: the embedded pages, the JSON API and uploads.
+//!
+//! Only the embedded assets ([`crate::lesson::asset`]) and the API are answered; no path is
+//! ever mapped to the file system (the files given on the command line are read once at the
+//! start and offered by id), so `..` or an absolute path reaches nothing: 404.
+
+use super::state::State;
+use crate::lesson::scene::Scene;
+use crate::lesson::upload::{clean_name, read_upload, MAX_UPLOAD_BYTES};
+use crate::lesson::Query;
+use serde_json::{json, Value};
+use std::io::Read;
+
+/// A response: status, content type, body.
+pub struct Reply {
+    pub status: u16,
+    pub content_type: &'static str,
+    pub body: String,
+}
+
+impl Reply {
+    fn json(status: u16, v: &Value) -> Reply {
+        Reply {
+            status,
+            content_type: "application/json",
+            body: v.to_string(),
+        }
+    }
+
+    /// An error: `{"error": line}`.
+    pub fn error(status: u16, line: impl Into<String>) -> Reply {
+        Reply::json(status, &json!({ "error": line.into() }))
+    }
+}
+
+/// Answer `GET path?query`.
+pub fn get(state: &State, url: &str) -> Reply {
+    let (path, query) = url.split_once('?').unwrap_or((url, ""));
+    if let Some((ct, body)) = crate::lesson::asset(path) {
+        return Reply {
+            status: 200,
+            content_type: ct,
+            body: body.to_string(),
+        };
+    }
+    let Some(what) = path.strip_prefix("/api/") else {
+        return Reply::error(404, format!("not found: {}", clip(path)));
+    };
+    match what {
+        "scenes" => Reply::json(200, &state.list()),
+        "ring" => match Query::parse(query).and_then(|q| crate::lesson::ring(&q)) {
+            Ok(v) => Reply::json(200, &v),
+            Err(e) => Reply::error(400, e.to_string()),
+        },
+        "scene" | "rank" | "cone" | "mu_min" => {
+            let id = match Query::parse(query) {
+                Ok(q) => q.get("id").unwrap_or("").to_string(),
+                Err(e) => return Reply::error(400, e.to_string()),
+            };
+            let Some(entry) = state.get(&id) else {
+                return Reply::error(404, format!("parameter `id`: no scene {:?}", clip(&id)));
+            };
+            match entry.answer(what, query) {
+                Ok(v) => Reply::json(200, &v),
+                Err(e) => Reply::error(400, e),
+            }
+        }
+        _ => Reply::error(404, format!("not found: {}", clip(path))),
+    }
+}
+
+/// Answer `POST /api/upload?name=FILE` with the file's bytes as the body (at most
+/// [`MAX_UPLOAD_BYTES`]; `declared` is the request's Content-Length).
+pub fn upload(state: &State, url: &str, declared: Option<usize>, body: &mut dyn Read) -> Reply {
+    let (path, query) = url.split_once('?').unwrap_or((url, ""));
+    if path != "/api/upload" {
+        return Reply::error(404, format!("not found: {}", clip(path)));
+    }
+    let name = match Query::parse(query) {
+        Ok(q) => clean_name(q.get("name").unwrap_or("upload")),
+        Err(e) => return Reply::error(400, e.to_string()),
+    };
+    let too_large = |n: String| {
+        Reply::error(
+            413,
+            format!(
+                "{name}: {n} bytes is larger than the {} MiB an upload may have",
+                MAX_UPLOAD_BYTES >> 20
+            ),
+        )
+    };
+    if let Some(n) = declared.filter(|&n| n > MAX_UPLOAD_BYTES) {
+        return too_large(n.to_string());
+    }
+    let mut bytes = Vec::new();
+    if let Err(e) = body
+        .take(MAX_UPLOAD_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+    {
+        return Reply::error(400, format!("{name}: cannot read the upload: {e}"));
+    }
+    if bytes.len() > MAX_UPLOAD_BYTES {
+        return too_large(format!("more than {MAX_UPLOAD_BYTES}"));
+    }
+    match read_upload(&name, &bytes).and_then(|(p, f)| Scene::new(&name, p, Some(f))) {
+        Ok(scene) => {
+            let entry = crate::lesson::export::scene_entry("", &scene);
+            let id = state.add_upload(scene);
+            let mut v = entry;
+            v["id"] = json!(id);
+            Reply::json(200, &v)
+        }
+        Err(e) => Reply::error(400, e.to_string()),
+    }
+}
+
+/// At most 60 characters of a path, for a message.
+fn clip(s: &str) -> String {
+    s.chars().take(60).collect()
+}
