@@ -34,13 +34,10 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let g = a.g as usize;
     let beta = match &a.beta {
-        Some(b) => Some(
-            parse_rational(b)
-                .ok_or_else(|| hyperstat::Error::BadParam {
-                    name: "beta",
-                    reason: format!("{b:?} is not a rational (p, p/q or a decimal)"),
-                })?,
-        ),
+        Some(b) => Some(parse_rational(b).ok_or_else(|| hyperstat::Error::BadParam {
+            name: "beta",
+            reason: format!("{b:?} is not a rational (p, p/q or a decimal)"),
+        })?),
         None => None,
     };
     let lesson = match &a.loads {
