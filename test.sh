@@ -11,7 +11,7 @@ VENV=target/pyvenv
 rm -rf "$VENV"
 "$PY" -m venv "$VENV"
 "$VENV/bin/pip" install --quiet --upgrade pip
-"$VENV/bin/pip" install --quiet "maturin>=1.16,<2" pytest "numpy>=1.24" matplotlib
+"$VENV/bin/pip" install --quiet "maturin>=1.16,<2" pytest "numpy>=1.24" matplotlib playwright
 MATURIN_PEP517_ARGS="--profile test-release" "$VENV/bin/pip" install --quiet ./python
 # Imported from site-packages, not from the source folder.
 (cd python/tests && HYPERSTAT_BIN="$PWD/../../target/test-release/hyperstat" "../../$VENV/bin/python" -m pytest -q -p no:cacheprovider .)
