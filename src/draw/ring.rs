@@ -58,7 +58,7 @@ fn panel(out: &mut String, l: &Lesson, cx: f64) {
     };
     // The rotation tried: the allowed one for even G, the alternation for odd G (which fails).
     let signs: &[i64] = if even { &l.rotation } else { &l.alternating };
-    for n in 0..g {
+    for (n, &sign) in signs.iter().enumerate().take(g) {
         let (x, y) = centre(n);
         let _ = writeln!(
             out,
@@ -66,7 +66,7 @@ fn panel(out: &mut String, l: &Lesson, cx: f64) {
         );
         // A curved arrow of 3/4 turn at 0.6 r: counter-clockwise for +1, clockwise for −1.
         let ra = 0.6 * r;
-        let ccw = signs[n] > 0;
+        let ccw = sign > 0;
         let (a0, a1) = if ccw { (-0.6, 0.9) } else { (0.9, -0.6) };
         let p = |a: f64| (x + ra * (a * PI).cos(), y - ra * (a * PI).sin());
         let (x0, y0) = p(a0);

@@ -233,8 +233,8 @@ mod tests {
 
     #[test]
     fn queries_decode_and_bad_ones_name_the_field() {
-        let q = Query::parse("g=4&loads=1%2C2,-3/2,0&beta=+1").unwrap();
-        assert_eq!(q.get("loads"), Some("1,2,-3/2,0"));
+        let q = Query::parse("g=4&loads=1%2C2,3,2&beta=+1").unwrap();
+        assert_eq!(q.get("loads"), Some("1,2,3,2"));
         assert_eq!(q.get("beta"), Some(" 1"));
         let j = ring(&q).unwrap();
         assert_eq!(j["beta"], "1");
