@@ -2,10 +2,20 @@
 # Every test: the Rust suite, then the Python package built from this checkout and its pytest
 # suite (which runs the examples) in a fresh virtual environment under target/pyvenv.
 # Needs the Rust toolchain and python3 (3.9 or newer) with venv; PyPI must be reachable.
+# The lesson's browser tests drive Debian's Chromium (/usr/bin/chromium, or $HYPERSTAT_CHROMIUM):
+# installed here when missing and apt-get is usable (as root, or with sudo); else they fail.
 set -euo pipefail
 cd "$(dirname "$0")"
 # The profile test-release (Cargo.toml): release optimisations, no LTO, 16 codegen units.
 cargo test --profile test-release
+CHROMIUM=${HYPERSTAT_CHROMIUM:-/usr/bin/chromium}
+if [ ! -x "$CHROMIUM" ] && command -v apt-get >/dev/null; then
+  SUDO=$([ "$(id -u)" = 0 ] || echo sudo)
+  if [ -z "$SUDO" ] || command -v sudo >/dev/null; then
+    { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq chromium >/dev/null; } ||
+      echo "test.sh: could not install chromium; the browser tests will fail" >&2
+  fi
+fi
 PY=${PYTHON:-python3}
 VENV=target/pyvenv
 rm -rf "$VENV"

@@ -7,8 +7,9 @@ compares them with the command line's JSON for the same input (`hyperstat loop G
 that the console logged no error. One screenshot a page and mode goes to
 `target/lesson-screenshots/` (kept by CI, never compared).
 
-Needs /usr/bin/chromium (CI installs it: `.ci/run`); without it the tests fail, unless
-HYPERSTAT_SKIP_BROWSER=1 says to skip them.
+Needs /usr/bin/chromium (or the path in HYPERSTAT_CHROMIUM); `test.sh` installs Debian's
+`chromium` when it is missing and apt-get can be used. Without it every browser test fails
+with one line saying so (nothing is skipped).
 """
 
 import json
@@ -21,11 +22,9 @@ import urllib.parse
 
 import pytest
 
-CHROMIUM = os.environ.get("HYPERSTAT_CHROMIUM", "/usr/bin/chromium")
-if os.environ.get("HYPERSTAT_SKIP_BROWSER") == "1":
-    pytest.skip("HYPERSTAT_SKIP_BROWSER=1", allow_module_level=True)
+from playwright.sync_api import sync_playwright
 
-from playwright.sync_api import sync_playwright  # noqa: E402
+CHROMIUM = os.environ.get("HYPERSTAT_CHROMIUM", "/usr/bin/chromium")
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SHOTS = ROOT / "target" / "lesson-screenshots"
@@ -58,7 +57,9 @@ def export(cli, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def browser():
-    assert os.path.exists(CHROMIUM), f"{CHROMIUM} is missing: apt-get install chromium (or HYPERSTAT_SKIP_BROWSER=1)"
+    if not os.access(CHROMIUM, os.X_OK):
+        pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (apt-get install chromium; test.sh does)",
+                    pytrace=False)
     with sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
         yield b
