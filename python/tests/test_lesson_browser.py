@@ -305,7 +305,7 @@ def test_a_bad_upload_shows_the_readers_one_line_error_and_a_good_one_is_analyse
 
 def raw_get(url, path):
     u = urllib.parse.urlparse(url)
-    with socket.create_connection((u.hostname, u.port)) as s:
+    with socket.create_connection((u.hostname, u.port), timeout=60) as s:
         s.sendall(f"GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode())
         data = b""
         while chunk := s.recv(65536):
@@ -326,7 +326,8 @@ def test_no_file_outside_the_given_ones_is_served(server):
 
 def test_a_huge_upload_is_refused_with_a_one_line_error(server):
     u = urllib.parse.urlparse(server)
-    with socket.create_connection((u.hostname, u.port)) as s:
+    # Refused from its Content-Length, at once: a server that waited for the body would time out.
+    with socket.create_connection((u.hostname, u.port), timeout=20) as s:
         s.sendall(b"POST /api/upload?name=big.json HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\nConnection: close\r\n\r\n{")
         data = s.recv(65536)
     head, _, body = data.partition(b"\r\n\r\n")

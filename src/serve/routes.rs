@@ -118,3 +118,66 @@ pub fn upload(state: &State, url: &str, declared: Option<usize>, body: &mut dyn 
 fn clip(s: &str) -> String {
     s.chars().take(60).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error_of(r: &Reply) -> String {
+        let v: Value = serde_json::from_str(&r.body).unwrap();
+        v["error"].as_str().unwrap().to_string()
+    }
+
+    #[test]
+    fn serve_answers_only_the_assets_and_the_api() {
+        let state = State::default();
+        for p in [
+            "/../Cargo.toml",
+            "/etc/passwd",
+            "/fixtures/ring4.json",
+            "/api/../Cargo.toml",
+            "/%2e%2e/Cargo.toml",
+            "/src/lib.rs",
+            "/lesson.js/../../Cargo.toml",
+        ] {
+            let r = get(&state, p);
+            assert_eq!(r.status, 404, "{p}");
+            assert!(!r.body.contains("[package]"), "{p}");
+        }
+        let r = get(&state, "/lesson.js");
+        assert_eq!((r.status, r.body.contains("LESSON_DATA")), (200, true));
+        let r = get(&state, "/api/ring?g=3");
+        let v: Value = serde_json::from_str(&r.body).unwrap();
+        assert_eq!((r.status, &v["det"]), (200, &json!("2")));
+        let r = get(&state, "/api/ring?g=x");
+        assert_eq!(r.status, 400);
+        assert!(error_of(&r).contains("`g`"));
+        assert_eq!(get(&state, "/api/scene?id=nope").status, 404);
+    }
+
+    #[test]
+    fn serve_bounds_uploads_and_gives_the_readers_one_line_errors() {
+        let state = State::default();
+        let url = "/api/upload?name=big.json";
+        // Declared too large: refused before reading.
+        let r = upload(&state, url, Some(MAX_UPLOAD_BYTES + 1), &mut &b"{"[..]);
+        assert_eq!(r.status, 413);
+        assert!(error_of(&r).starts_with("big.json: 8388609 bytes is larger than the 8 MiB"));
+        // Not declared (chunked): reading stops past the bound.
+        let big = vec![b' '; MAX_UPLOAD_BYTES + 10];
+        let r = upload(&state, url, None, &mut &big[..]);
+        assert_eq!(r.status, 413, "{}", r.body);
+        // A bad file: the reader's one line, naming it.
+        let r = upload(&state, "/api/upload?name=d/bad.json", None, &mut &b"{\"a\": "[..]);
+        assert_eq!(r.status, 400);
+        let e = error_of(&r);
+        assert!(e.starts_with("bad.json:") && !e.contains('\n'), "{e}");
+        // A good one is offered by id.
+        let hex = include_bytes!("../../fixtures/hex.json");
+        let r = upload(&state, "/api/upload?name=hex.json", None, &mut &hex[..]);
+        assert_eq!(r.status, 200, "{}", r.body);
+        let v: Value = serde_json::from_str(&r.body).unwrap();
+        assert_eq!((&v["id"], &v["grains"]), (&json!("upload-1"), &json!(11)));
+        assert_eq!(get(&state, "/api/scene?id=upload-1").status, 200);
+    }
+}
