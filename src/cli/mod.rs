@@ -99,6 +99,18 @@ pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
+            // A flag's bad value is one line naming the flag, as the library's errors are
+            // (clap's first line: "invalid value '99999' for '--port <PORT>': …").
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::InvalidValue | ErrorKind::ValueValidation
+            ) {
+                let text = e.render().to_string();
+                let line = text.lines().next().unwrap_or_default();
+                note!("hyperstat: error: {}", line.trim_start_matches("error: "));
+                return ExitCode::from(2);
+            }
             let _ = e.print();
             return if e.use_stderr() {
                 ExitCode::from(2)

@@ -48,7 +48,14 @@ pub struct LessonArgs {
 /// Run `lesson`.
 pub fn run_lesson(a: LessonArgs) -> anyhow::Result<ExitCode> {
     let t = std::time::Instant::now();
-    let e = hyperstat::lesson::export::export(&a.out, &mut |s| note!("lesson: {s}"))?;
+    // A folder that cannot be written is named with its flag: "--out /proc/x: cannot write: …".
+    let e =
+        hyperstat::lesson::export::export(&a.out, &mut |s| note!("lesson: {s}")).map_err(|e| {
+            match e {
+                hyperstat::Error::Write { .. } => anyhow::anyhow!("--out {e}"),
+                e => e.into(),
+            }
+        })?;
     outln!(
         "wrote {} ({} answers ahead, data.js {:.1} MB, {:.1} s); open {}",
         a.out.display(),

@@ -168,7 +168,12 @@ mod tests {
         let r = upload(&state, url, None, &mut &big[..]);
         assert_eq!(r.status, 413, "{}", r.body);
         // A bad file: the reader's one line, naming it.
-        let r = upload(&state, "/api/upload?name=d/bad.json", None, &mut &b"{\"a\": "[..]);
+        let r = upload(
+            &state,
+            "/api/upload?name=d/bad.json",
+            None,
+            &mut &b"{\"a\": "[..],
+        );
         assert_eq!(r.status, 400);
         let e = error_of(&r);
         assert!(e.starts_with("bad.json:") && !e.contains('\n'), "{e}");
