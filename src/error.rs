@@ -192,6 +192,9 @@ pub enum Error {
     /// A checkpoint that cannot be resumed from.
     #[error("{file}: inconsistent checkpoint: {reason}")]
     BadCheckpoint { file: Source, reason: String },
+    /// A shard's output that does not fit the others at the merge (`crate::shard`).
+    #[error("{file}: inconsistent shard output: {reason}")]
+    BadShard { file: Source, reason: String },
     /// A parameter is out of range.
     #[error("parameter `{name}`: {reason}")]
     BadParam { name: &'static str, reason: String },

@@ -61,6 +61,7 @@ pub mod rigidity;
 pub mod rng;
 pub mod scene;
 pub mod series;
+pub mod shard;
 pub mod solve;
 pub mod stability;
 pub mod stats;

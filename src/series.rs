@@ -263,6 +263,29 @@ pub fn run<I>(
 where
     I: Iterator<Item = Result<Packing>>,
 {
+    let read = std::cell::Cell::new(0usize);
+    let chosen = frames
+        .enumerate()
+        .take_while(|(k, _)| !spec.done(*k))
+        .inspect(|(k, _)| read.set(k + 1))
+        .filter(|(k, item)| item.is_err() || spec.contains(*k));
+    run_frames(chosen, format, params, jobs, emit)?;
+    Ok(read.get())
+}
+
+/// [`run`] on frames already chosen, each with its frame number (the frames of a shard,
+/// [`crate::shard`]): every frame of `frames` is analysed; a read error stops the run (the
+/// frames before it delivered). Returns the number of frames analysed.
+pub fn run_frames<I>(
+    frames: I,
+    format: Format,
+    params: &AnalyzeParams,
+    jobs: usize,
+    emit: &mut dyn FnMut(FrameResult) -> Result<()>,
+) -> Result<usize>
+where
+    I: Iterator<Item = (usize, Result<Packing>)>,
+{
     params.validate()?;
     crate::error::require((1..=256).contains(&jobs), "jobs", || {
         format!("1 to 256 workers, got {jobs}")
@@ -306,7 +329,7 @@ where
         // The reader: this thread feeds frames and delivers results in order.
         let mut waiting: BTreeMap<usize, FrameResult> = BTreeMap::new();
         let mut order: std::collections::VecDeque<usize> = Default::default();
-        let mut read = 0usize;
+        let mut analysed = 0usize;
         let mut failure: Option<Error> = None;
         let mut deliver = |r: FrameResult,
                            waiting: &mut BTreeMap<usize, FrameResult>,
@@ -323,11 +346,7 @@ where
             Ok(())
         };
         let mut in_flight = 0usize;
-        for (k, item) in frames.enumerate() {
-            if spec.done(k) {
-                break;
-            }
-            read = k + 1;
+        for (k, item) in frames {
             let p = match item {
                 Ok(p) => p,
                 Err(e) => {
@@ -335,9 +354,7 @@ where
                     break;
                 }
             };
-            if !spec.contains(k) {
-                continue;
-            }
+            analysed += 1;
             order.push_back(k);
             // At most 2 · jobs frames held: queued, being analysed, or analysed and waiting
             // for an earlier one.
@@ -370,7 +387,7 @@ where
         }
         match failure {
             Some(e) => Err(e),
-            None => Ok(read),
+            None => Ok(analysed),
         }
     })
 }

@@ -89,6 +89,15 @@ pub struct Args {
     /// With --frames --series: continue a killed run after the last frame in the series file.
     #[arg(long)]
     pub resume: bool,
+    /// With --frames --series (a LAMMPS dump): analyse only shard I of N (0 <= I < N: the
+    /// chosen frames whose place among them is I modulo N, read by seeking), for a job array;
+    /// writes SERIES.shard.json beside the series for --merge.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// With --frames --series OUT: merge the series files of every shard of one run (given in
+    /// any order) into OUT, checked against their manifests; nothing is analysed.
+    #[arg(long, value_name = "SHARD_SERIES", num_args = 1..)]
+    pub merge: Option<Vec<PathBuf>>,
     /// With forces in the file: also the balanced network in the friction cone nearest to them (`measured.nearest`).
     #[arg(long)]
     pub nearest: bool,
@@ -243,7 +252,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         format!("must be 1 to {}, got 0", hyperstat::params::MAX_THREADS)
     })?;
     params.validate()?;
-    if a.frames.is_some() || a.series.is_some() || a.series_svg.is_some() || a.resume || a.jobs != 1
+    if a.frames.is_some()
+        || a.series.is_some()
+        || a.series_svg.is_some()
+        || a.resume
+        || a.jobs != 1
+        || a.shard.is_some()
+        || a.merge.is_some()
     {
         return super::frames::run(&a, &opts, &params);
     }

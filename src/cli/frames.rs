@@ -99,6 +99,31 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         anyhow::bail!("--write-forces and --svg are for one packing, not --frames");
     }
     let name = hyperstat::error::source_of(file);
+    let shard = a
+        .shard
+        .as_deref()
+        .map(hyperstat::shard::Shard::parse)
+        .transpose()?;
+    if let Some(inputs) = &a.merge {
+        if shard.is_some() || a.resume || a.json.is_some() || a.series_svg.is_some() {
+            anyhow::bail!("--merge only merges shard series: without --shard, --resume, --json and --series-svg");
+        }
+        let Some(out) = &a.series else {
+            anyhow::bail!("--merge writes the merged series to --series PATH");
+        };
+        let m = hyperstat::shard::merge_series(inputs, out, &name, &spec, params)?;
+        outln!(
+            "{name}: {} shards merged, {} rows of {} frames in the file; series in {}",
+            m.shards,
+            m.rows,
+            m.frames_in_file,
+            out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if shard.is_some() && a.series.is_none() {
+        anyhow::bail!("--shard writes its rows to --series PATH (and PATH.shard.json for --merge)");
+    }
     // A lab series (PeGS layout), else a LAMMPS dump.
     let lab = match a.input.format {
         None | Some(Format::Pegs) => {
@@ -107,6 +132,9 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         Some(_) => None,
     };
     let (frames, format): (Box<dyn Iterator<Item = _> + Send>, Format) = match lab {
+        Some(_) if shard.is_some() => {
+            anyhow::bail!("--shard splits LAMMPS dumps (a lab series: one task per folder)")
+        }
         Some(list) => {
             if opts.pegs.frame.is_some() {
                 anyhow::bail!("--frame reads one frame; --frames chooses among the series");
@@ -119,6 +147,7 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
                 "--frames reads LAMMPS dumps (--format lammps) and lab series (--format pegs)"
             )
         }
+        None if shard.is_some() => (Box::new(std::iter::empty()), Format::Lammps),
         None => {
             let content = hyperstat::scene::read_text_stream(file)?;
             (
@@ -144,7 +173,36 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         Some(p) if p.as_os_str() == "-" => Some(Box::new(std::io::stdout())),
         Some(p) => Some(Box::new(open_output(p, resume_after.is_some())?)),
     };
+    // A shard: the frames it owns, each read by seeking to it; its manifest once it is done.
+    let sharded = match shard {
+        Some(sh) => {
+            let mp = hyperstat::shard::manifest_path(a.series.as_deref().unwrap_or(file));
+            // A manifest from an earlier run must not outlive the rows it described.
+            let _ = std::fs::remove_file(&mp);
+            let starts = hyperstat::shard::frame_starts(file)?;
+            let m = hyperstat::shard::SeriesManifest::new(&name, &spec, sh, starts.len(), params);
+            let own: Vec<usize> = m
+                .rows
+                .iter()
+                .copied()
+                .filter(|&k| resume_after.is_none_or(|l| k > l))
+                .collect();
+            note!(
+                "{name}: shard {sh}: {} of the {} frames in the file{}",
+                m.rows.len(),
+                starts.len(),
+                if own.len() < m.rows.len() {
+                    format!(", {} left after the series' last frame", own.len())
+                } else {
+                    String::new()
+                }
+            );
+            Some((m, mp, own, starts))
+        }
+        None => None,
+    };
     let spec = match resume_after {
+        _ if sharded.is_some() => spec,
         Some(last) if spec.stop.is_some_and(|b| last + 1 >= b) => {
             note!("{}: every chosen frame is in the series already", name);
             return Ok(ExitCode::SUCCESS);
@@ -165,7 +223,7 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
     let mut last_note = std::time::Instant::now();
     let series_path = a.series.clone();
     let mut points: Vec<SeriesRow> = Vec::new();
-    let read = series::run(frames, spec, format, params, a.jobs, &mut |r| {
+    let mut emit = |r: series::FrameResult| -> hyperstat::Result<()> {
         let mut row = SeriesRow::of(r.frame, r.timestep, r.grains_in_file, &r.report);
         row.source = r.label.clone();
         if a.series_svg.is_some() {
@@ -209,11 +267,24 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
             last_note = std::time::Instant::now();
         }
         Ok(())
-    })?;
+    };
+    let read = match &sharded {
+        Some((_, _, own, starts)) => {
+            let frames = own
+                .iter()
+                .map(|&k| (k, hyperstat::shard::read_frame(file, starts[k], opts)));
+            series::run_frames(frames, format, params, a.jobs, &mut emit)?;
+            starts.len()
+        }
+        None => series::run(frames, spec, format, params, a.jobs, &mut emit)?,
+    };
     if let Some(w) = &mut jsonl {
         w.flush()?;
     }
     drop(series);
+    if let Some((m, mp, _, _)) = &sharded {
+        hyperstat::output::write_atomic(mp, &serde_json::to_string_pretty(m)?)?;
+    }
     if let Some(svg) = &a.series_svg {
         // Resuming: the frames of the earlier run are in the series file, not in memory.
         let rows = match (&a.series, resume_after) {

@@ -115,6 +115,23 @@ impl<R: BufRead> FrameReader<R> {
         }
     }
 
+    /// Count lines from `line` (the lines before the input's start: a reader that starts
+    /// inside a file, at a snapshot found by [`crate::shard::frame_starts`]).
+    pub fn starting_at_line(mut self, line: usize) -> Self {
+        self.line = line;
+        self
+    }
+
+    /// The number of lines read so far (plus the start of [`Self::starting_at_line`]).
+    pub fn lines_read(&self) -> usize {
+        self.line
+    }
+
+    /// The input.
+    pub fn get_ref(&self) -> &R {
+        &self.input
+    }
+
     /// The next line (without its end), or `None` at the end of the input. A line longer than
     /// [`MAX_LINE_BYTES`] is an error (memory stays bounded on a file without newlines).
     fn next_line(&mut self) -> Result<Option<(usize, &str)>> {
@@ -450,6 +467,14 @@ impl<R: BufRead> Trajectory<R> {
             opts: opts.clone(),
             done: false,
         })
+    }
+
+    /// The snapshots of `input`, which starts at line `line` + 1 of `file` (error messages
+    /// give the file's line numbers).
+    pub fn starting_at_line(file: &str, input: R, opts: &ReadOptions, line: usize) -> Result<Self> {
+        let mut t = Self::new(file, input, opts)?;
+        t.reader = t.reader.starting_at_line(line);
+        Ok(t)
     }
 }
 

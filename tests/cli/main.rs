@@ -12,6 +12,7 @@ mod generate;
 mod periodic;
 mod rigidity;
 mod scale;
+mod shard;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
