@@ -43,11 +43,27 @@ pub struct Args {
     /// With --jamming: the final relaxation, `fire` (default) or `damped`.
     #[arg(long, value_parser = super::named::<hyperstat::dem::jam::Relax>(hyperstat::dem::jam::Relax::NAMES), requires = "jamming")]
     pub relax: Option<hyperstat::dem::jam::Relax>,
+    /// Run only shard I of N (0 <= I < N) of the seed's protocol: its share of the sweeps (by
+    /// expected time), each in its usual folder, without the figures (a job array's task).
+    #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+    pub shard: Option<String>,
+    /// After every shard: check that all sweeps are finished (else an error naming the first
+    /// unfinished one's checkpoint), then write the tables, figures and claims from them.
+    #[arg(long)]
+    pub merge: bool,
 }
 
 /// Run `reproduce`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let shard = a
+        .shard
+        .as_deref()
+        .map(hyperstat::shard::Shard::parse)
+        .transpose()?;
     if a.jamming {
+        if shard.is_some() || a.merge {
+            anyhow::bail!("--shard and --merge split the seed's protocol, not --jamming");
+        }
         if a.kn_tests.is_some() || a.no_test7 || a.jobs != 1 {
             anyhow::bail!("--kn-tests, --no-test7 and --jobs are options of the seed's protocol, not of --jamming");
         }
@@ -82,6 +98,24 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     p.test7 &= !a.no_test7;
     p.jobs = a.jobs;
+    if let Some(sh) = shard {
+        if a.jobs != 1 {
+            anyhow::bail!("--jobs runs sweeps side by side in one process; a --shard task runs its sweeps one after another (give the array more tasks)");
+        }
+        let t0 = std::time::Instant::now();
+        let names = reproduce::run_shard(&a.out, &p, sh, &|m| note!("{m}"))?;
+        outln!(
+            "reproduce shard {sh}: {} sweep(s) in {:.0} s ({}) in {}; then `reproduce --merge` with the same options",
+            names.len(),
+            t0.elapsed().as_secs_f64(),
+            names.join(", "),
+            a.out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.merge {
+        reproduce::check_complete(&a.out, &p)?;
+    }
     let s = reproduce::run(&a.out, &p, &|m| note!("{m}"))?;
     outln!("{}", s.report.split("\n## ").next().unwrap_or(""));
     outln!(

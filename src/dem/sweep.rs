@@ -261,6 +261,51 @@ fn stage_file(stage: usize, mu: f64) -> String {
     format!("stage-{stage:02}-mu{mu:e}.json")
 }
 
+fn read_checkpoint(cp_path: &Path) -> Result<Checkpoint> {
+    let text = std::fs::read_to_string(cp_path).map_err(|source| Error::Io {
+        file: cp_path.display().to_string(),
+        source,
+    })?;
+    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
+        file: cp_path.display().to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    cp.validate().map_err(|reason| Error::BadCheckpoint {
+        file: cp_path.display().to_string(),
+        reason,
+    })?;
+    Ok(cp)
+}
+
+/// The stages a sweep in `dir` has finished, from its checkpoint (`None`: no checkpoint); an
+/// error when the checkpoint is of another sweep (test, disks, seed or ladder), naming it.
+pub fn stages_done(dir: &Path, sp: &SweepParams) -> Result<Option<usize>> {
+    let cp_path = dir.join("checkpoint.json");
+    if !cp_path.exists() {
+        return Ok(None);
+    }
+    let cp = read_checkpoint(&cp_path)?;
+    if cp.params.test != sp.test
+        || cp.params.n != sp.n
+        || cp.params.seed != sp.seed
+        || cp.params.ladder != sp.ladder
+    {
+        return Err(Error::BadCheckpoint {
+            file: cp_path.display().to_string(),
+            reason: format!(
+                "of another sweep (test {}, n {}, seed {}, {} stages)",
+                cp.params.test,
+                cp.params.n,
+                cp.params.seed,
+                cp.params.ladder.len()
+            ),
+        });
+    }
+    Ok(Some(cp.records.len()))
+}
+
 /// Run (or resume) a sweep in `dir`. `progress(msg)` is called with one-line reports.
 pub fn sweep(
     dir: &Path,
@@ -275,20 +320,7 @@ pub fn sweep(
     })?;
     let cp_path: PathBuf = dir.join("checkpoint.json");
     let mut cp = if resume && cp_path.exists() {
-        let text = std::fs::read_to_string(&cp_path).map_err(|source| Error::Io {
-            file: cp_path.display().to_string(),
-            source,
-        })?;
-        let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
-            file: cp_path.display().to_string(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
-        cp.validate().map_err(|reason| Error::BadCheckpoint {
-            file: cp_path.display().to_string(),
-            reason,
-        })?;
+        let cp = read_checkpoint(&cp_path)?;
         if cp.params.test != sp.test || cp.params.n != sp.n || cp.params.seed != sp.seed {
             return Err(Error::BadParam {
                 name: "resume",

@@ -420,6 +420,55 @@ fn jobs(p: &ReproduceParams) -> Vec<Job> {
     jobs_in(Path::new("."), p)
 }
 
+/// The sweeps of the protocol that shard `shard` owns (by expected cost,
+/// [`crate::shard::balance`]), run into `out` as [`run`] would run them (the same folders, each
+/// resumable), without the figures: a job array runs one shard per task, then [`run`] with
+/// [`check_complete`] (`reproduce --merge`) reads the finished sweeps and writes the rest.
+/// Returns the names of the sweeps run.
+pub fn run_shard(
+    out: &Path,
+    p: &ReproduceParams,
+    shard: crate::shard::Shard,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<String>> {
+    p.validate()?;
+    let all = jobs_in(out, p);
+    let owner = crate::shard::balance(&all.iter().map(|j| j.cost).collect::<Vec<_>>(), shard.count);
+    let mut names = Vec::new();
+    for (job, _) in all.into_iter().zip(owner).filter(|(_, s)| *s == shard.index) {
+        let name = job.name.clone();
+        progress(&format!("reproduce shard {shard}: {name} in {}", job.dir.display()));
+        sweep::sweep(&job.dir, &job.sp, true, |m| {
+            progress(&format!("  {name}: {m}"));
+            std::ops::ControlFlow::Continue(())
+        })?;
+        names.push(name);
+    }
+    Ok(names)
+}
+
+/// Whether every sweep of the protocol in `out` is finished (the shards of a job array all
+/// done): an error naming the first unfinished sweep's checkpoint.
+pub fn check_complete(out: &Path, p: &ReproduceParams) -> Result<()> {
+    for job in jobs_in(out, p) {
+        let cp = job.dir.join("checkpoint.json");
+        let reason = match sweep::stages_done(&job.dir, &job.sp)? {
+            Some(n) if n == job.sp.ladder.len() => continue,
+            Some(n) => format!(
+                "{}: {n} of {} stages done (its shard did not finish)",
+                job.name,
+                job.sp.ladder.len()
+            ),
+            None => format!("{}: not run (its shard did not run)", job.name),
+        };
+        return Err(Error::BadShard {
+            file: cp.display().to_string(),
+            reason,
+        });
+    }
+    Ok(())
+}
+
 /// Run the protocol, writing everything into `out`. `progress` gets one-line reports (from
 /// several threads when `jobs > 1`).
 pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) -> Result<Summary> {
