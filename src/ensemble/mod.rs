@@ -166,6 +166,11 @@ pub struct EnsembleParams {
     /// Kept samples per chain between checks.
     pub batch: usize,
     pub seed: u64,
+    /// A part of a run split over machines: `Some(c)` runs chains c to c + chains − 1 of the
+    /// whole run (their own random streams; 1 chain allowed), so one task per chain
+    /// (`chains` 1, `first_chain` `Some(c)`) gives chain c of the one-machine run, bit for bit.
+    /// `None`: a whole run, chains 0 to chains − 1.
+    pub first_chain: Option<u64>,
     /// Chains run side by side (the samples do not depend on it).
     pub threads: usize,
     /// Newton steps towards the analytic centre before rounding (the `chrr` walk).
@@ -201,6 +206,7 @@ impl EnsembleParams {
             ess: None,
             batch: 100,
             seed: 1,
+            first_chain: None,
             threads: 1,
             max_newton: 60,
             walk: Walk::default(),
@@ -216,9 +222,21 @@ impl EnsembleParams {
         if let Some(mr) = self.mu_roll {
             crate::error::in_range_open("mu-roll", mr, 0.0, 1e12)?;
         }
-        require((2..=64).contains(&self.chains), "chains", || {
-            format!("2 to 64 chains (R̂ needs two), got {}", self.chains)
-        })?;
+        match self.first_chain {
+            None => require((2..=64).contains(&self.chains), "chains", || {
+                format!("2 to 64 chains (R̂ needs two), got {}", self.chains)
+            })?,
+            Some(c) => require(
+                self.chains >= 1 && c + self.chains as u64 <= 64,
+                "first-chain",
+                || {
+                    format!(
+                        "chains {c} to {} of a split run: at most chain 63",
+                        (c + self.chains as u64).saturating_sub(1)
+                    )
+                },
+            )?,
+        }
         require((4..=10_000_000).contains(&self.samples), "samples", || {
             format!("4 to 10⁷ samples per chain, got {}", self.samples)
         })?;
@@ -837,7 +855,8 @@ pub fn sample(
     let (mut chains, mut samples, mut empty, mut sweeps, resumed, mut max_eq, mut max_cone) =
         match resume {
             None => (
-                (0..params.chains as u64)
+                (params.first_chain.unwrap_or(0)
+                    ..params.first_chain.unwrap_or(0) + params.chains as u64)
                     .map(|c| match &walker {
                         Walker::Chrr(r) => AnyChain::Chrr(chrr::Chain::start(r, params.seed, c)),
                         Walker::Local(_) => {
