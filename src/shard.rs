@@ -349,7 +349,8 @@ pub fn merge_series(
             ),
         ));
     }
-    let spec = FrameSpec::parse(&m0.frames).map_err(|e| merge_err(&manifests[0].0, e.to_string()))?;
+    let spec =
+        FrameSpec::parse(&m0.frames).map_err(|e| merge_err(&manifests[0].0, e.to_string()))?;
     // Each shard's rows, checked against the frames it owns.
     let mut header: Option<csv::StringRecord> = None;
     let mut rows: Vec<(usize, csv::StringRecord)> = Vec::new();
@@ -370,7 +371,10 @@ pub fn merge_series(
         match &header {
             None => header = Some(h),
             Some(h0) if *h0 != h => {
-                return Err(merge_err(p, "its header differs from the first shard's".into()))
+                return Err(merge_err(
+                    p,
+                    "its header differs from the first shard's".into(),
+                ))
             }
             Some(_) => {}
         }
@@ -462,7 +466,14 @@ pub fn series_line(row: &SeriesRow) -> Result<String> {
 
 /// The header line of the series CSV.
 pub fn series_header() -> Result<String> {
-    let row = SeriesRow::of(0, None, 0, &Err(Error::Interrupted { what: String::new() }));
+    let row = SeriesRow::of(
+        0,
+        None,
+        0,
+        &Err(Error::Interrupted {
+            what: String::new(),
+        }),
+    );
     let mut w = csv::Writer::from_writer(Vec::new());
     let fail = |e: String| Error::Write {
         file: "series".into(),
@@ -508,7 +519,8 @@ mod tests {
 
     #[test]
     fn frame_starts_find_every_snapshot_and_read_frame_reads_it() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/trajectory/settle-300.dump");
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/trajectory/settle-300.dump");
         let starts = frame_starts(&path).unwrap();
         let opts = ReadOptions::default();
         let text = crate::scene::read_text_stream(&path).unwrap();

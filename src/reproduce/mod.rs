@@ -435,9 +435,16 @@ pub fn run_shard(
     let all = jobs_in(out, p);
     let owner = crate::shard::balance(&all.iter().map(|j| j.cost).collect::<Vec<_>>(), shard.count);
     let mut names = Vec::new();
-    for (job, _) in all.into_iter().zip(owner).filter(|(_, s)| *s == shard.index) {
+    for (job, _) in all
+        .into_iter()
+        .zip(owner)
+        .filter(|(_, s)| *s == shard.index)
+    {
         let name = job.name.clone();
-        progress(&format!("reproduce shard {shard}: {name} in {}", job.dir.display()));
+        progress(&format!(
+            "reproduce shard {shard}: {name} in {}",
+            job.dir.display()
+        ));
         sweep::sweep(&job.dir, &job.sp, true, |m| {
             progress(&format!("  {name}: {m}"));
             std::ops::ControlFlow::Continue(())

@@ -129,7 +129,13 @@ fn bad_shard_flags_are_one_line_naming_the_flag() {
     for bad in ["3/2", "2/2", "0/0", "x", "1", "-1/3", "1/2/3", ""] {
         let flag = format!("--shard={bad}");
         let line = fails(&[
-            "analyze", DUMP, "--frames", "all", "--series", "/dev/null", &flag,
+            "analyze",
+            DUMP,
+            "--frames",
+            "all",
+            "--series",
+            "/dev/null",
+            &flag,
         ]);
         assert!(line.contains("parameter `shard`"), "{bad}: {line}");
         let line = fails(&["reproduce", "--quick", "--out", "/nonexistent", &flag]);
@@ -152,18 +158,30 @@ fn inconsistent_shards_are_one_line_naming_the_file() {
     };
     let m = |p: &std::path::Path| ::hyperstat::shard::manifest_path(p).display().to_string();
     let line = run(&[&s[0], &s[1]], &[]);
-    assert!(line.contains("shard 2/3 is missing") && line.contains(&m(&s[0])), "{line}");
+    assert!(
+        line.contains("shard 2/3 is missing") && line.contains(&m(&s[0])),
+        "{line}"
+    );
     let line = run(&[&s[0], &s[1], &s[1]], &[]);
-    assert!(line.contains("given twice") && line.contains(&m(&s[1])), "{line}");
+    assert!(
+        line.contains("given twice") && line.contains(&m(&s[1])),
+        "{line}"
+    );
     // Other options than the shards were run with.
     let line = run(&[&s[0], &s[1], &s[2]], &["--mu", "0.5"]);
-    assert!(line.contains("analysis parameters") && line.contains(&m(&s[0])), "{line}");
+    assert!(
+        line.contains("analysis parameters") && line.contains(&m(&s[0])),
+        "{line}"
+    );
     // A shard of another run (other options) among them.
     let other = d.join("other");
     std::fs::create_dir_all(&other).unwrap();
     let o = shard(&other, 1, 3, &["--no-theorems"]);
     let line = run(&[&s[0], &o, &s[2]], &[]);
-    assert!(line.contains("not a shard of the same run") && line.contains(&m(&o)), "{line}");
+    assert!(
+        line.contains("not a shard of the same run") && line.contains(&m(&o)),
+        "{line}"
+    );
     // An unfinished shard: a row lost.
     let text = std::fs::read_to_string(&s[2]).unwrap();
     let short: Vec<&str> = text.lines().collect();
@@ -179,7 +197,10 @@ fn inconsistent_shards_are_one_line_naming_the_file() {
     // A series that no shard wrote.
     std::fs::remove_file(::hyperstat::shard::manifest_path(&s[1])).unwrap();
     let line = run(&[&s[0], &s[1], &s[2]], &[]);
-    assert!(line.contains("no shard manifest") && line.contains(&m(&s[1])), "{line}");
+    assert!(
+        line.contains("no shard manifest") && line.contains(&m(&s[1])),
+        "{line}"
+    );
 }
 
 /// `reproduce --merge` before every shard finished names the first unfinished sweep's
@@ -187,7 +208,13 @@ fn inconsistent_shards_are_one_line_naming_the_file() {
 #[test]
 fn reproduce_merge_names_the_unfinished_sweep() {
     let d = tmp("reproduce");
-    let line = fails(&["reproduce", "--quick", "--out", d.to_str().unwrap(), "--merge"]);
+    let line = fails(&[
+        "reproduce",
+        "--quick",
+        "--out",
+        d.to_str().unwrap(),
+        "--merge",
+    ]);
     assert!(
         line.contains("inconsistent shard output")
             && line.contains("checkpoint.json")
@@ -195,7 +222,14 @@ fn reproduce_merge_names_the_unfinished_sweep() {
         "{line}"
     );
     let line = fails(&[
-        "reproduce", "--quick", "--out", d.to_str().unwrap(), "--shard", "0/2", "--jobs", "2",
+        "reproduce",
+        "--quick",
+        "--out",
+        d.to_str().unwrap(),
+        "--shard",
+        "0/2",
+        "--jobs",
+        "2",
     ]);
     assert!(line.contains("--jobs"), "{line}");
 }
