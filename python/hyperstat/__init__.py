@@ -197,6 +197,7 @@ def ensemble(
     billiard_length: float = 3.0,
     max_reflections: float = 20.0,
     billiard_cache_mb: float = 4096.0,
+    first_chain: Optional[int] = None,
 ) -> dict:
     """``hyperstat ensemble``: uniform samples of every force network the contact network admits.
 
@@ -211,7 +212,9 @@ def ensemble(
     and, when sampled, ``forces`` (chains × samples × 2k: f_n then f_t; 3k with ``mu_roll``:
     then the rolling moments M, |M| ≤ μ_r R_eff f_n), ``observables`` (with
     ``observable_names``) and ``loop_sums`` (α of every loop, then β of every even loop).
-    ``out`` also writes the command line's files there.
+    ``out`` also writes the command line's files there. ``first_chain=c`` runs chains c to
+    c + chains − 1 of a run split over machines (1 chain allowed): each chain's samples are those
+    of the same chain of the whole run (``hyperstat.dask.ensemble`` runs one task per chain).
     """
     if not isinstance(packing, Packing):
         packing = read(packing)
@@ -234,6 +237,7 @@ def ensemble(
         billiard_length=billiard_length,
         max_reflections=max_reflections,
         billiard_cache_mb=billiard_cache_mb,
+        first_chain=first_chain,
     )
     d["summary"] = _json.loads(d.pop("summary_json"))
     return d

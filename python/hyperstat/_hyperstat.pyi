@@ -229,4 +229,30 @@ def ensemble(
     billiard_length: float = 3.0,
     max_reflections: float = 20.0,
     billiard_cache_mb: float = 4096.0,
+    first_chain: Optional[int] = None,
 ) -> dict[str, Any]: ...
+
+# The tasks of hyperstat.dask: (index, ok, series CSV row, error message, JSON report).
+_Row = tuple[int, bool, str, Optional[str], Optional[str]]
+
+def frame_starts(path: _Path) -> list[tuple[int, int]]: ...
+def series_header() -> str: ...
+def chosen_frames(spec: str, frames_in_file: int) -> list[int]: ...
+def analyze_frames(
+    path: _Path,
+    frames: Sequence[tuple[int, int, int]],
+    *,
+    full: bool = False,
+    fixed_types: Optional[Sequence[int]] = None,
+    box: Optional[Sequence[Optional[float]]] = None,
+    **kwargs: Any,
+) -> list[_Row]: ...
+def analyze_rows(
+    items: Sequence[Union[_Path, Packing]],
+    *,
+    first: int = 0,
+    full: bool = False,
+    format: Optional[str] = None,
+    **kwargs: Any,
+) -> list[_Row]: ...
+def packing_from_json(text: str, source: str, format: Optional[str] = None) -> Packing: ...

@@ -7,6 +7,7 @@
 //! Ctrl-C interrupts it (`KeyboardInterrupt`).
 
 mod arrays;
+mod cluster;
 mod packing;
 mod report;
 mod work;
@@ -47,5 +48,11 @@ fn _hyperstat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(work::settle, m)?)?;
     m.add_function(wrap_pyfunction!(work::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(work::ensemble, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::frame_starts, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::series_header, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::analyze_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::analyze_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::packing_from_json, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::chosen_frames, m)?)?;
     Ok(())
 }

@@ -376,6 +376,24 @@ impl PyPacking {
         self.inner.meta.to_string()
     }
 
+    /// Pickling (to Dask workers, to processes): the packing's JSON, its source and format.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, String, Option<String>))> {
+        let f = py
+            .import("hyperstat._hyperstat")?
+            .getattr("packing_from_json")?;
+        Ok((
+            f,
+            (
+                scene::json::to_string(&self.inner),
+                self.inner.source.clone(),
+                self.format.map(|f| hyperstat::names::name_of(&f)),
+            ),
+        ))
+    }
+
     /// The packing in hyperstat's JSON format: written to `path`, or returned when `path` is None.
     #[pyo3(signature = (path=None))]
     fn to_json(&self, path: Option<PathBuf>) -> PyResult<Option<String>> {

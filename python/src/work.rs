@@ -601,7 +601,7 @@ pub fn sweep(
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
 #[pyfunction]
-#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="billiard", patch_radius=2, billiard_length=3.0, max_reflections=20.0, billiard_cache_mb=4096.0))]
+#[pyo3(signature = (packing, mu, *, samples=1000, chains=4, thin=1, burn=20, ess=None, seed=1, threads=1, total_fn=None, out=None, progress=None, mu_roll=None, walk="billiard", patch_radius=2, billiard_length=3.0, max_reflections=20.0, billiard_cache_mb=4096.0, first_chain=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble<'py>(
     py: Python<'py>,
@@ -623,6 +623,7 @@ pub fn ensemble<'py>(
     billiard_length: f64,
     max_reflections: f64,
     billiard_cache_mb: f64,
+    first_chain: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hyperstat::ensemble::{self as ens, EnsembleParams, Walk};
     let mut p = EnsembleParams::new(mu);
@@ -648,6 +649,7 @@ pub fn ensemble<'py>(
     p.burn = burn;
     p.ess = ess;
     p.seed = seed;
+    p.first_chain = first_chain;
     p.threads = threads;
     p.batch = ens::EnsembleParams::batch_for(samples);
     p.validate().map_err(input_err)?;
