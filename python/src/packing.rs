@@ -11,6 +11,9 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
+/// What `Packing.__reduce__` returns: the function that rebuilds it and its arguments.
+type Reduced<'py> = (Bound<'py, PyAny>, (String, String, Option<String>));
+
 /// Where arrays come from, in messages and reports.
 pub const ARRAYS: &str = "<arrays>";
 
@@ -377,10 +380,7 @@ impl PyPacking {
     }
 
     /// Pickling (to Dask workers, to processes): the packing's JSON, its source and format.
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String, String, Option<String>))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
         let f = py
             .import("hyperstat._hyperstat")?
             .getattr("packing_from_json")?;
