@@ -517,6 +517,32 @@ mod tests {
         assert!(balance(&costs, 8).iter().all(|&s| s < 8));
     }
 
+    /// A bad value in a frame read by seeking is reported at the file's line, as when the whole
+    /// trajectory is read.
+    #[test]
+    fn a_frame_read_by_seeking_names_the_files_line() {
+        let frame = |t: u32, x: &str| {
+            format!("ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff pp\n0 1\n0 2\n-1 1\nITEM: ATOMS id type x y radius\n1 1 0.25 0.1 0.1\n2 1 {x} 0.1 0.1\n")
+        };
+        let text = frame(0, "0.45") + &frame(5, "0.4x5");
+        let path =
+            std::env::temp_dir().join(format!("hyperstat-shard-{}.dump", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let starts = frame_starts(&path).unwrap();
+        assert_eq!(starts.len(), 2);
+        assert_eq!(starts[1].line, 11);
+        let opts = ReadOptions::default();
+        let whole: Vec<Result<Packing>> =
+            lammps::Trajectory::new(&crate::error::source_of(&path), text.as_bytes(), &opts)
+                .unwrap()
+                .collect();
+        let want = whole[1].as_ref().unwrap_err().to_string();
+        let got = read_frame(&path, starts[1], &opts).unwrap_err().to_string();
+        assert!(want.contains(":22:"), "{want}");
+        assert_eq!(got, want);
+        std::fs::remove_file(&path).unwrap();
+    }
+
     #[test]
     fn frame_starts_find_every_snapshot_and_read_frame_reads_it() {
         let path =
