@@ -7,6 +7,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -179,3 +180,21 @@ def test_sweeps_one_task_per_preset_equal_the_local_sweeps(client, tmp_path):
             g = json.loads(f.read_text())
             l = json.loads((tmp_path / f"local-{t}" / f.name).read_text())
             assert unclocked(g) == unclocked(l), f.name
+
+
+def test_the_guides_dask_recipe_runs(root):
+    """The recipe of docs/guide/src/cluster.md, run as it is from the repository's root."""
+    text = (root / "docs/guide/src/cluster.md").read_text()
+    block = text.split("<!-- dask-recipe -->\n```python\n", 1)[1].split("```", 1)[0]
+    p = subprocess.run([sys.executable, "-c", block], cwd=root, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.strip().splitlines()
+    assert lines[0].split() == ["frame", "timestep", "z_mean", "odd_loops", "status"]
+    assert [l.split()[0] for l in lines[1:]] == ["23", "24", "25"]
+    assert all(l.split()[-1] == "ok" for l in lines[1:])
+
+
+def test_the_guides_sbatch_script_is_the_one_the_tests_run(root):
+    text = (root / "docs/guide/src/cluster.md").read_text()
+    script = (root / "examples/slurm/frames.sbatch").read_text()
+    assert f"```sh\n{script}```" in text
