@@ -6,7 +6,8 @@ Writes a LAMMPS trajectory of FRAMES snapshots of one deposition packing of GRAI
 (`hyperstat.generate`, seed 1; every snapshot the same disks, so every task has the same work),
 then times, as whole calls:
 
-1. `hyperstat.analyze_many([the packing's JSON] * FRAMES, threads=1)`: one machine, one core;
+1. `hyperstat.analyze_many([the packing's JSON] * 10, threads=1)`, FRAMES / 10 times: one
+   machine, one core (in calls of 10: 200 reports of 10^5 grains held at once take 15 GB);
 2. `hyperstat.dask.frames(DUMP, client, chunk=1)` (one task a frame) on a LocalCluster of 1 and
    of 2 worker processes (one thread each), after the workers have imported hyperstat.
 
@@ -69,7 +70,13 @@ def main() -> None:
     print(f"{a.frames} frames of {a.grains} grains: {dump} ({dump.stat().st_size / 1e9:.2f} GB)", flush=True)
     results = {}
     if not a.skip_many:
-        results["many"], _ = timed("analyze_many, 1 thread", lambda: hyperstat.analyze_many([js] * a.frames, threads=1))
+        # In calls of 10 snapshots: the reports of 200 frames of 10^5 grains held at once take
+        # about 15 GB (a report keeps its analysis); 20 calls add nothing measurable.
+        def many():
+            for k in range(0, a.frames, 10):
+                hyperstat.analyze_many([js] * min(10, a.frames - k), threads=1)
+
+        results["many"], _ = timed("analyze_many, 1 thread (calls of 10)", many)
     tables = {}
     for w in (1, 2):
         with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
