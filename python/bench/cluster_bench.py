@@ -1,6 +1,6 @@
 """The Dask benchmark of the guide's page "running on a cluster" (figures, not a timed test).
 
-    python python/bench/cluster_bench.py [--grains 100000] [--frames 200] [--dir DIR] [--skip-many]
+    python python/bench/cluster_bench.py [--grains 100000] [--frames 200] [--dir DIR] [--skip-many] [--workers 1,2]
 
 Writes a LAMMPS trajectory of FRAMES snapshots of one deposition packing of GRAINS disks
 (`hyperstat.generate`, seed 1; every snapshot the same disks, so every task has the same work),
@@ -57,6 +57,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--dir", default="target/cluster-bench")
     ap.add_argument("--skip-many", action="store_true", help="leave out the analyze_many run")
+    ap.add_argument("--workers", default="1,2", help="the worker counts to time (comma-separated)")
     a = ap.parse_args()
     from dask.distributed import Client, LocalCluster
 
@@ -78,13 +79,14 @@ def main() -> None:
 
         results["many"], _ = timed("analyze_many, 1 thread (calls of 10)", many)
     tables = {}
-    for w in (1, 2):
+    for w in [int(w) for w in a.workers.split(",")]:
         with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
             client.run(lambda: __import__("hyperstat.dask"))
             results[w], tables[w] = timed(f"hyperstat.dask.frames, {w} worker process(es), one task a frame", lambda: hd.frames(dump, client, chunk=1))
-    assert tables[1].equals(tables[2]), "1 and 2 workers gave different tables"
-    print(f"speed-up 2 workers / 1: {results[1] / results[2]:.3f}")
-    if "many" in results:
+    if 1 in tables and 2 in tables:
+        assert tables[1].equals(tables[2]), "1 and 2 workers gave different tables"
+        print(f"speed-up 2 workers / 1: {results[1] / results[2]:.3f}")
+    if "many" in results and 1 in results:
         print(f"overhead per task, 1 worker against analyze_many: {(results[1] - results['many']) / a.frames * 1e3:.1f} ms "
               f"({(results[1] / results['many'] - 1) * 100:.1f} %)")
 
