@@ -14,7 +14,8 @@ export SLURM_CONF="$conf"
 case "$cmd" in
 start)
   host=$(hostname -s)
-  cpus=$(nproc)
+  # nproc --all: not lowered by OMP_NUM_THREADS or an affinity mask (a test runner may set them).
+  cpus=$(nproc --all)
   mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 / 2 ))
   mkdir -p "$dir/ctld" "$dir/slurmd" "$dir/munge"
   cat > "$conf" <<CONF
