@@ -64,6 +64,7 @@ pub mod scene;
 pub mod series;
 #[cfg(feature = "serve")]
 pub mod serve;
+pub mod shard;
 pub mod solve;
 pub mod stability;
 pub mod stats;
