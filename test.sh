@@ -24,6 +24,6 @@ rm -rf "$VENV"
 "$VENV/bin/pip" install --quiet "maturin>=1.16,<2" pytest "numpy>=1.24" matplotlib playwright
 # hyperstat.dask's tests: a LocalCluster of worker processes; dask-jobqueue on the Slurm test cluster.
 "$VENV/bin/pip" install --quiet "dask[distributed]" pandas dask-jobqueue
-MATURIN_PEP517_ARGS="--release" "$VENV/bin/pip" install --quiet ./python
+MATURIN_PEP517_ARGS="--profile release" "$VENV/bin/pip" install --quiet ./python
 # Imported from site-packages, not from the source folder.
 (cd python/tests && HYPERSTAT_BIN="$PWD/../../target/release/hyperstat" "../../$VENV/bin/python" -m pytest -q -p no:cacheprovider .)

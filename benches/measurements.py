@@ -6,8 +6,9 @@ both alike).
 
     python3 benches/measurements.py [--build] [--runs N] [--out docs/guide/src/measurements.md]
 
-Needs a release build (`cargo build --release`; the script runs it), python3 with numpy (the
-MCB peer in ../shared/peers/mcb/ uses it). `--build` also times a first build: a fresh clone of
+Needs a release build (`cargo build --release`; the script runs it) and python3; the MCB peer
+in ../shared/peers/mcb/ needs numpy (a virtual environment target/peervenv is made for it when
+this python has none). `--build` also times a first build: a fresh clone of
 this checkout built with `cargo build --release` into an empty target folder (crates already
 downloaded), then `cargo test --release --no-run` after it (what the test command adds).
 Times are wall-clock medians of whole processes; the machine is named by /proc/cpuinfo and its
@@ -92,6 +93,18 @@ print(len(B))
 """
 
 
+def peer_python():
+    """A python with numpy for the peer: this one, else a virtual environment made for it."""
+    if subprocess.run([sys.executable, "-c", "import numpy"], capture_output=True).returncode == 0:
+        return sys.executable
+    venv = ROOT / "target" / "peervenv"
+    py = venv / "bin" / "python"
+    if not py.exists():
+        subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+        subprocess.run([py, "-m", "pip", "install", "--quiet", "numpy"], check=True)
+    return str(py)
+
+
 def mcb_figures(work, runs):
     rows = []
     for n in (5000, 20000):
@@ -104,7 +117,7 @@ def mcb_figures(work, runs):
         # The same graph and basis size on both sides.
         r = json.loads(subprocess.run(ours + ["--json", "-", "--quiet"], check=True,
                                       capture_output=True).stdout)
-        peer = [sys.executable, "-c", PEER_SNIPPET.format(peer=str(PEER), path=str(txt))]
+        peer = [peer_python(), "-c", PEER_SNIPPET.format(peer=str(PEER), path=str(txt))]
         pb = int(subprocess.run(peer, check=True, capture_output=True).stdout)
         if pb != r["mcb"]["dimension"]:
             sys.exit(f"g{n}: the peer's basis has {pb} cycles, ours {r['mcb']['dimension']}")
@@ -118,9 +131,9 @@ def cone_figure():
     out = subprocess.run(["cargo", "bench", "--bench", "forces", "--", "clarabel_cone_check_1681"],
                          cwd=ROOT, capture_output=True, text=True, check=True).stdout
     line = next(l for l in out.splitlines() if "clarabel_cone_check_1681" in l)
-    # divan: name  fastest │ slowest │ median │ mean │ samples │ iters
+    # divan: "name  fastest │ slowest │ median │ mean │ samples │ iters" (name and fastest in one cell)
     cells = [c.strip() for c in re.split(r"[│|]", line)]
-    med = cells[3] if len(cells) > 3 else cells[-1]
+    med = cells[2]
     m = re.match(r"([\d.]+)\s*(ns|µs|us|ms|s)", med)
     scale = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}[m.group(2)]
     return float(m.group(1)) * scale
