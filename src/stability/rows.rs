@@ -675,17 +675,25 @@ mod tests {
         (p, net, f)
     }
 
-    /// The hexagonal patch (`fixtures/hex.json`): singular for every drop, with two exact
-    /// relations; the augmented rank inferred from them (27 of 28) is its elimination's.
-    #[test]
-    fn the_hex_patch_rank_is_inferred_from_its_exact_relations() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hex.json");
+    /// A fixture's packing, its contact network and faces (default contact rule).
+    fn fixture(name: &str) -> (Packing, ContactNetwork, Faces) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures")
+            .join(name);
         let p = crate::scene::load(&path, None, &Default::default())
             .unwrap()
             .0;
         let params = ContactParams::default();
         let net = ContactNetwork::build(&p, &detect(&p, &params).unwrap(), &params);
         let f = faces(&p, &net);
+        (p, net, f)
+    }
+
+    /// The hexagonal patch (`fixtures/hex.json`): singular for every drop, with two exact
+    /// relations; the augmented rank inferred from them (27 of 28) is its elimination's.
+    #[test]
+    fn the_hex_patch_rank_is_inferred_from_its_exact_relations() {
+        let (p, net, f) = fixture("hex.json");
         let rows = LoopRows::build(&p, &net, &f, LoopChoice::Faces(None));
         let sd = rows.safe_drops.as_ref().unwrap();
         assert_eq!(
@@ -703,14 +711,7 @@ mod tests {
     /// augmented matrix's own elimination. A zero modulo p is not taken for a proof.
     #[test]
     fn a_relation_nonzero_modulo_p_at_every_face_needs_no_reconstruction() {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/dense-1681.json");
-        let p = crate::scene::load(&path, None, &Default::default())
-            .unwrap()
-            .0;
-        let params = ContactParams::default();
-        let net = ContactNetwork::build(&p, &detect(&p, &params).unwrap(), &params);
-        let f = faces(&p, &net);
+        let (p, net, f) = fixture("dense-1681.json");
         let loops: Vec<&Loop> = f.loops().into_iter().map(|(_, l)| l).collect();
         let m = augmented(&net, &loops);
         let (order, _) = crate::stability::column_order_halves(&p, &net, &m);
