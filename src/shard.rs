@@ -79,6 +79,20 @@ impl Shard {
             .map(|(_, t)| t)
             .collect()
     }
+
+    /// This shard's items, in order, when the items are shared out by their expected work
+    /// ([`balance`] of `cost(item)`) rather than by ordinal: the rule of the job arrays whose
+    /// items are unequal (a reproduction's sweeps, the jamming ladders). Every shard computes
+    /// the same assignment from the same items.
+    pub fn balanced<T>(&self, items: Vec<T>, cost: impl Fn(&T) -> f64) -> Vec<T> {
+        let owner = balance(&items.iter().map(cost).collect::<Vec<_>>(), self.count);
+        items
+            .into_iter()
+            .zip(owner)
+            .filter(|(_, s)| *s == self.index)
+            .map(|(t, _)| t)
+            .collect()
+    }
 }
 
 impl std::fmt::Display for Shard {
@@ -524,6 +538,30 @@ mod tests {
         assert_eq!((load(0), load(1)), (12.0, 12.0));
         assert_eq!(balance(&costs, 1), vec![0; 6]);
         assert!(balance(&costs, 8).iter().all(|&s| s < 8));
+    }
+
+    /// The balanced shards of a job array, put together, are the items once each, in order
+    /// within each shard, with the loads of [`balance`].
+    #[test]
+    fn balanced_shards_partition_the_items_in_order() {
+        let costs = [10.0, 1.0, 1.0, 1.0, 9.0, 2.0];
+        let items: Vec<usize> = (0..costs.len()).collect();
+        for count in 1..=7 {
+            let mut seen = Vec::new();
+            for index in 0..count {
+                let mine = Shard { index, count }.balanced(items.clone(), |&j| costs[j]);
+                assert!(
+                    mine.windows(2).all(|w| w[0] < w[1]),
+                    "shard {index}/{count}: {mine:?}"
+                );
+                seen.extend(mine);
+            }
+            seen.sort_unstable();
+            assert_eq!(seen, items, "{count} shards");
+        }
+        let half = |index| Shard { index, count: 2 }.balanced(items.clone(), |&j| costs[j]);
+        let load = |v: Vec<usize>| -> f64 { v.iter().map(|&j| costs[j]).sum() };
+        assert_eq!((load(half(0)), load(half(1))), (12.0, 12.0));
     }
 
     /// A bad value in a frame read by seeking is reported at the file's line, as when the whole

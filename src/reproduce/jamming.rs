@@ -806,18 +806,9 @@ pub fn run_shard(
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<String>> {
     p.validate()?;
-    let ladders = p.ladders();
-    let costs: Vec<f64> = ladders
-        .iter()
-        .map(|(_, n, _, _, sp)| (sp.stages.len() * n) as f64)
-        .collect();
-    let owner = crate::shard::balance(&costs, shard.count);
     let mut done = Vec::new();
-    for ((folder, _, _, _, sp), _) in ladders
-        .into_iter()
-        .zip(owner)
-        .filter(|(_, s)| *s == shard.index)
-    {
+    let mine = shard.balanced(p.ladders(), |(_, n, _, _, sp)| (sp.stages.len() * n) as f64);
+    for (folder, _, _, _, sp) in mine {
         progress(&format!("jamming shard {shard}: {folder}"));
         jam_sweep(&out.join(&folder), &sp, true, |m| {
             progress(&format!("  {folder}: {m}"))

@@ -461,14 +461,8 @@ pub fn run_shard(
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<String>> {
     p.validate()?;
-    let all = jobs_in(out, p);
-    let owner = crate::shard::balance(&all.iter().map(|j| j.cost).collect::<Vec<_>>(), shard.count);
     let mut names = Vec::new();
-    for (job, _) in all
-        .into_iter()
-        .zip(owner)
-        .filter(|(_, s)| *s == shard.index)
-    {
+    for job in shard.balanced(jobs_in(out, p), |j| j.cost) {
         let name = job.name.clone();
         progress(&format!(
             "reproduce shard {shard}: {name} in {}",
