@@ -15,24 +15,7 @@ use crate::report::Report;
 use crate::scene::{Format, Packing};
 use serde::Serialize;
 
-/// The loops a report was built on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LoopSet {
-    /// The faces of the planar embedding.
-    Faces,
-    /// The minimum cycle basis.
-    Mcb,
-}
-
-impl std::fmt::Display for LoopSet {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            LoopSet::Faces => "faces",
-            LoopSet::Mcb => "mcb",
-        })
-    }
-}
+pub use crate::stability::rows::LoopSet;
 
 /// One failed check; its `Display` is the words `verify` prints.
 #[derive(Clone, Debug, PartialEq, Eq)]

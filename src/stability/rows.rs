@@ -120,11 +120,30 @@ pub enum LoopChoice<'a> {
     Basis(&'a [Loop]),
 }
 
+/// Which loops give the rows of the augmented system (the report's `theorems.loop_set`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoopSet {
+    /// The faces of the planar embedding.
+    Faces,
+    /// The minimum cycle basis.
+    Mcb,
+}
+
+impl std::fmt::Display for LoopSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LoopSet::Faces => "faces",
+            LoopSet::Mcb => "mcb",
+        })
+    }
+}
+
 /// The loop rows of the augmented system.
 #[derive(Clone, Debug)]
 pub struct LoopRows<'a> {
     /// `faces` or `mcb`.
-    pub set: &'static str,
+    pub set: LoopSet,
     /// The loops the rows come from (face loops, or the basis).
     pub loops: Vec<&'a Loop>,
     /// Cycles winding around a periodic cell, then paths between boundary bodies, added after
@@ -187,7 +206,7 @@ impl<'a> LoopRows<'a> {
                 Self::greedy_basis(net, ls.iter().collect(), t0)
             }
             LoopChoice::Basis(ls) => LoopRows {
-                set: "mcb",
+                set: LoopSet::Mcb,
                 loops: ls.iter().collect(),
                 extra: Vec::new(),
                 windings: 0,
@@ -235,7 +254,7 @@ impl<'a> LoopRows<'a> {
                     _ => DropSafety::Unsafe,
                 };
                 LoopRows {
-                    set: "faces",
+                    set: LoopSet::Faces,
                     extra: Vec::new(),
                     windings: 0,
                     dropped_faces: pick.into_iter().collect(),
@@ -292,7 +311,7 @@ impl<'a> LoopRows<'a> {
         let (kept, e) = m.greedy_rows(Field::new(P61), None);
         let full = e.rank() == net.k();
         LoopRows {
-            set: "mcb",
+            set: LoopSet::Mcb,
             rows: (0..loops.len()).filter(|&i| kept[g + i]).collect(),
             dropped_faces: Vec::new(),
             torque_rows_dropped: (0..g).filter(|&i| !kept[i]).collect(),
@@ -355,7 +374,7 @@ impl<'a> LoopRows<'a> {
         let full = e.rank() == net.k();
         LoopRows {
             torque_rows_dropped,
-            set: "faces",
+            set: LoopSet::Faces,
             dropped: dropped_faces.first().map(|&i| Dropped {
                 index: i,
                 length: loops[i].len(),

@@ -98,7 +98,7 @@ pub struct Theorems {
     /// rank A₃ = g.
     pub a3_rank: RankCheck,
     /// `faces` or `mcb`: which loops give the rows.
-    pub loop_set: &'static str,
+    pub loop_set: super::rows::LoopSet,
     /// Loop rows in the augmented matrix.
     pub loop_rows: usize,
     /// With `faces`: the dropped loop.
@@ -418,7 +418,7 @@ pub fn theorems(p: &Packing, net: &ContactNetwork, faces: &Faces, rows: &LoopRow
         None::<()>
     });
     time.insert("a3_rank".into(), t.elapsed().as_secs_f64() * 1e3);
-    if rows.set == "faces" {
+    if rows.set == super::rows::LoopSet::Faces {
         time.insert("relation".into(), rows.time_ms);
     }
     let row_loops = rows.row_loops();
