@@ -74,6 +74,7 @@ pub mod series;
 pub mod serve;
 pub mod shard;
 pub mod solve;
+pub mod speed_accuracy;
 pub mod stability;
 pub mod stats;
 pub mod verify;
