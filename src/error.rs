@@ -14,6 +14,15 @@ use std::path::PathBuf;
 /// Where an input came from: a path, or a name such as `<embedded dense-1681>`.
 pub type Source = String;
 
+/// `file:line`, or `file` alone when `line` is 0 (a thing missing from the whole file).
+fn at_line(file: &str, line: usize) -> String {
+    if line == 0 {
+        file.to_string()
+    } else {
+        format!("{file}:{line}")
+    }
+}
+
 /// Display a path as a [`Source`].
 pub fn source_of(path: &std::path::Path) -> Source {
     PathBuf::from(path).display().to_string()
@@ -98,8 +107,9 @@ pub enum Error {
         /// The values this build reads.
         expected: &'static str,
     },
-    /// A column or field that the format needs is not there.
-    #[error("{file}:{line}: missing {what} `{name}`")]
+    /// A column or field that the format needs is not there (`line` 0: not at a line of the
+    /// file, such as a header the whole file lacks; the message then names the file alone).
+    #[error("{}: missing {what} `{name}`", at_line(file, *line))]
     Missing {
         /// The file.
         file: Source,

@@ -180,8 +180,8 @@ pub fn parse(file: &str, content: &str, opts: &ReadOptions) -> Result<Packing> {
     let b = boxed.or(opts.boxed).ok_or_else(|| Error::Missing {
         file: file.into(),
         line: 0,
-        what: "box",
-        name: "`# box xmin xmax ymin ymax` line (or --box xmin,xmax,ymin,ymax)".into(),
+        what: "box line (or --box xmin,xmax,ymin,ymax)",
+        name: "# box xmin xmax ymin ymax".into(),
     })?;
     Ok(Packing {
         source: file.into(),

@@ -233,7 +233,10 @@ fn bad_values_in_files() {
         "boxed.csv",
         "# boxed in by hand\n0.002 0.001 0.001\n0.004 0.001 0.001\n",
     );
-    rejects(&analyze(&p, &[]), &["boxed.csv", "missing box"]);
+    let out = analyze(&p, &[]);
+    rejects(&out, &["boxed.csv: missing box line", "--box"]);
+    // Missing from the whole file: no line number (there is no line 0).
+    assert!(!String::from_utf8_lossy(&out.stderr).contains(":0:"));
     let p = write(
         "j.json",
         &TRIANGLE.replace("]}", "], \"contacts\": [{\"i\": 1, \"j\": 1.5}]}"),
