@@ -303,6 +303,26 @@ def test_a_bad_upload_shows_the_readers_one_line_error_and_a_good_one_is_analyse
     assert "ring4.json" in page.inner_text("#scene")
 
 
+def test_every_face_of_a_periodic_packing_is_drawn_across_the_cells_edge(served_page, cli):
+    page = served_page.page
+    page.click("#tab-packing")
+    torus = ROOT / "fixtures" / "periodic" / "torus-500.json"
+    want = run_json(cli, "analyze", str(torus))
+    page.set_input_files("#upload", str(torus))
+    page.wait_for_function(f"document.getElementById('k').textContent == '{want['euler']['k']}'")
+    drawn = page.evaluate("""() => {
+        const ps = [...document.querySelectorAll('#packing-svg polygon')];
+        const loops = new Set(ps.map((p) => p.getAttribute('data-loop')));
+        const clipped = ps.filter((p) => p.getAttribute('clip-path')).length;
+        return { loops: loops.size, clipped };
+    }""")
+    # One face a loop of the report, each drawn (a face crossing the cell's edge also at its
+    # images one period over, clipped to the cell).
+    assert drawn["loops"] == want["euler"]["lambda"]
+    assert drawn["clipped"] > 0
+    shot(page, "served", "periodic")
+
+
 def raw_get(url, path):
     u = urllib.parse.urlparse(url)
     with socket.create_connection((u.hostname, u.port), timeout=60) as s:

@@ -127,6 +127,83 @@ impl Scene {
         (a, b)
     }
 
+    /// The polygon of a face loop in the plane: its grains' centres and, at a boundary body,
+    /// the contact points of the walk's two contacts. In a periodic cell the walk is unwrapped:
+    /// each step along a contact moves to the image of the next grain that the contact touches
+    /// (x_b + shift·L from a, x_a − shift·L from b), and past a body to the image of the next
+    /// grain nearest the point where the walk left the body; so a face that crosses the cell's
+    /// edge is one polygon sticking out of the cell, drawn again one period over by the page.
+    /// `None` when the walk does not close (a loop that winds around the torus) or steps along a
+    /// grain's contact with its own image (no direction to step in). O(length).
+    fn face_polygon(&self, l: &crate::loops::Loop) -> Option<Vec<[f64; 2]>> {
+        let (p, net) = (&self.analysis.packing, &self.analysis.network);
+        let g = net.g as u32;
+        let len = p.boundary.cell().map_or([0.0, 0.0], |c| [c.lx, c.ly]);
+        let centre = |v: u32| {
+            let d = &p.disks[net.grain[v as usize].idx()];
+            [d.x, d.y]
+        };
+        // Whole periods (an image) and the point of a position at an image.
+        let nearest = |from: [f64; 2], to: [f64; 2]| -> [i64; 2] {
+            std::array::from_fn(|i| {
+                if len[i] > 0.0 {
+                    ((from[i] - to[i]) / len[i]).round() as i64
+                } else {
+                    0
+                }
+            })
+        };
+        let at = |x: [f64; 2], img: [i64; 2]| -> [f64; 2] {
+            [x[0] + img[0] as f64 * len[0], x[1] + img[1] as f64 * len[1]]
+        };
+        // Where a grain touches a body: its centre plus r along the contact's normal.
+        let on_body = |k: &crate::contact::NetContact| {
+            let x = centre(k.a);
+            let nrm = k.normal.unwrap_or([0.0, 0.0]);
+            let r = p.disks[net.grain[k.a as usize].idx()].r;
+            [x[0] + r * nrm[0], x[1] + r * nrm[1]]
+        };
+        let n = l.len();
+        let first = (0..n).find(|&m| l.vertices[m] < g)?;
+        let mut img = [0i64; 2];
+        let mut pts = Vec::with_capacity(n + 2);
+        // The point where the walk last left a body (the next grain's image is the nearest).
+        let mut left_body: Option<[f64; 2]> = None;
+        for step in 0..n {
+            let m = (first + step) % n;
+            let v = l.vertices[m];
+            let c = &net.contacts[l.contacts[m].idx()];
+            if v < g {
+                let x = centre(v);
+                if let Some(b) = left_body.take() {
+                    img = nearest(b, x);
+                }
+                pts.push(at(x, img));
+                if l.vertices[(m + 1) % n] < g {
+                    if c.a == c.b {
+                        return None;
+                    }
+                    let sign = if c.a == v { 1 } else { -1 };
+                    img = [
+                        img[0] + sign * c.shift[0] as i64,
+                        img[1] + sign * c.shift[1] as i64,
+                    ];
+                }
+            } else {
+                let into = &net.contacts[l.contacts[(m + n - 1) % n].idx()];
+                let a = at(on_body(into), img);
+                pts.push(a);
+                let b = on_body(c);
+                let b = at(b, nearest(a, b));
+                pts.push(b);
+                left_body = Some(b);
+            }
+        }
+        // Closed: back at the first grain's own image.
+        let back = left_body.map_or(img, |b| nearest(b, centre(l.vertices[first])));
+        (back == [0, 0]).then_some(pts)
+    }
+
     /// The data of page 3 (and the drawing of page 4): the report, disks, contacts, loops with
     /// their polygons, parities and rows, and the loop sums of the file's forces if it has them.
     pub fn page_json(&self) -> Value {
@@ -165,27 +242,13 @@ impl Scene {
             .iter()
             .enumerate()
             .map(|(i, (face, l))| {
-                let shifted = l
+                // Polygon: grain centres, unwrapped across a periodic cell (the images that touch
+                // along the walk); at a body, the contact points of the walk's two contacts.
+                let polygon = self.face_polygon(l);
+                let wrapped = l
                     .contacts
                     .iter()
                     .any(|c| net.contacts[c.idx()].shift != [0, 0]);
-                // Polygon: grain centres; at a body, the contact points of the walk's two contacts.
-                let polygon: Option<Vec<[f64; 2]>> = (!shifted).then(|| {
-                    let n = l.len();
-                    let mut pts = Vec::with_capacity(n + 2);
-                    for m in 0..n {
-                        let v = l.vertices[m];
-                        if v < g {
-                            let d = &p.disks[net.grain[v as usize].idx()];
-                            pts.push([d.x, d.y]);
-                        } else {
-                            for c in [l.contacts[(m + n - 1) % n], l.contacts[m]] {
-                                pts.push(self.contact_ends(c.idx()).1);
-                            }
-                        }
-                    }
-                    pts
-                });
                 let grains: Vec<Value> = l
                     .vertices
                     .iter()
@@ -212,6 +275,7 @@ impl Scene {
                     "dropped": self.dropped == Some(i),
                     "row_entries": row,
                     "polygon": polygon,
+                    "wrapped": wrapped,
                     "file_alpha": sums.map(|s| s.0),
                     "file_beta": sums.map(|s| s.1),
                 })
@@ -229,6 +293,9 @@ impl Scene {
             "loop_rows": self.loop_rows(),
             "columns": net.k(),
             "has_file_forces": file_ft.is_some(),
+            "cell": p.boundary.cell().map(|c| json!({
+                "x0": c.x0, "y0": c.y0, "lx": c.lx, "ly": c.ly, "periodic": c.periodic,
+            })),
         })
     }
 
@@ -397,6 +464,53 @@ mod tests {
         assert!(loops
             .iter()
             .any(|l| l["dropped"] == true && l["outer"] == true));
+    }
+
+    /// The face polygons of a periodic packing, unwrapped across the cell's edges, are drawn
+    /// for every face, and their areas add up to the cell's (the faces of a cellular embedding
+    /// tile the torus); faces that cross the edge are marked `wrapped`.
+    #[test]
+    fn every_face_of_a_torus_is_drawn_and_the_faces_tile_the_cell() {
+        for (name, text) in [
+            (
+                "torus-500",
+                include_str!("../../fixtures/periodic/torus-500.json"),
+            ),
+            (
+                "square-4x4",
+                include_str!("../../fixtures/periodic/square-4x4.json"),
+            ),
+        ] {
+            let p = crate::scene::parse(name, text, Format::Json, &Default::default()).unwrap();
+            let cell = *p.boundary.cell().unwrap();
+            let s = Scene::new(name, p, Some(Format::Json)).unwrap();
+            let j = s.page_json();
+            let loops = j["loops"].as_array().unwrap();
+            let mut area = 0.0;
+            let mut wrapped = 0;
+            for l in loops {
+                let poly = l["polygon"]
+                    .as_array()
+                    .unwrap_or_else(|| panic!("{name}: a face without a polygon: {l}"));
+                let pts: Vec<[f64; 2]> = poly
+                    .iter()
+                    .map(|q| [q[0].as_f64().unwrap(), q[1].as_f64().unwrap()])
+                    .collect();
+                let n = pts.len();
+                let twice: f64 = (0..n)
+                    .map(|i| pts[i][0] * pts[(i + 1) % n][1] - pts[(i + 1) % n][0] * pts[i][1])
+                    .sum();
+                area += twice.abs() / 2.0;
+                wrapped += usize::from(l["wrapped"] == true);
+            }
+            let cell_area = cell.lx * cell.ly;
+            assert!(
+                ((area - cell_area) / cell_area).abs() < 1e-9,
+                "{name}: faces {area} against the cell {cell_area}"
+            );
+            assert!(wrapped > 0, "{name}: no face crosses the cell's edge");
+            assert_eq!(j["cell"]["lx"].as_f64(), Some(cell.lx));
+        }
     }
 
     #[test]

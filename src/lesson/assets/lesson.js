@@ -279,14 +279,35 @@ function frame(svg) {
   return el("g", { transform: "scale(1,-1)" }, svg);
 }
 
+// The translations at which a face is drawn: itself, and for a face that crosses a periodic
+// cell's edge (unwrapped by the server) its images one period over, clipped to the cell.
+function images(l) {
+  const c = scene.cell;
+  if (!c || !l.wrapped) return [[0, 0]];
+  const xs = c.periodic[0] ? [-c.lx, 0, c.lx] : [0];
+  const ys = c.periodic[1] ? [-c.ly, 0, c.ly] : [0];
+  const out = [];
+  for (const dx of xs) for (const dy of ys) out.push([dx, dy]);
+  return out;
+}
+
 function drawPacking() {
   const root = frame($("packing-svg"));
+  const c = scene.cell;
+  if (c) {
+    const clip = el("clipPath", { id: "cell-clip" }, root);
+    el("rect", { x: c.x0, y: c.y0, width: c.lx, height: c.ly }, clip);
+  }
   scene.loops.forEach((l, i) => {
     if (!l.polygon) return;
-    const pts = l.polygon.map((p) => p[0] + "," + p[1]).join(" ");
     const cls = "face " + l.parity + (l.outer ? " outer" : "") + (i === selected ? " selected" : "");
-    const p = el("polygon", { points: pts, class: cls, "data-loop": i, "vector-effect": "non-scaling-stroke", "stroke-width": 0.5 }, root);
-    p.addEventListener("click", () => selectFace(i));
+    for (const [dx, dy] of images(l)) {
+      const pts = l.polygon.map((p) => (p[0] + dx) + "," + (p[1] + dy)).join(" ");
+      const attrs = { points: pts, class: cls, "data-loop": i, "vector-effect": "non-scaling-stroke", "stroke-width": 0.5 };
+      if (c && l.wrapped) attrs["clip-path"] = "url(#cell-clip)";
+      const p = el("polygon", attrs, root);
+      p.addEventListener("click", () => selectFace(i));
+    }
   });
   for (const d of scene.disks) {
     el("circle", { cx: d[0], cy: d[1], r: d[2], class: "disk" + (d[4] ? "" : " rattler"), "vector-effect": "non-scaling-stroke", "stroke-width": 0.5 }, root);
@@ -299,8 +320,7 @@ async function selectFace(i) {
   selected = ((i % n) + n) % n;
   $("face").value = selected;
   for (const p of $("packing-svg").querySelectorAll("polygon.selected")) p.classList.remove("selected");
-  const poly = $("packing-svg").querySelector('polygon[data-loop="' + selected + '"]');
-  if (poly) poly.classList.add("selected");
+  for (const poly of $("packing-svg").querySelectorAll('polygon[data-loop="' + selected + '"]')) poly.classList.add("selected");
   const l = scene.loops[selected];
   const current = ticket("face");
   if (!scene.has_file_forces) await ensureCone();
