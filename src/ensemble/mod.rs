@@ -790,6 +790,174 @@ pub fn sample(
     let t0 = std::time::Instant::now();
     let net = &pr.network;
     let (g, k) = (net.g, net.k());
+    let (sys, sigma) = stressed_system(pr, params)?;
+    // The billiard walk needs no dense null basis: its set is built with the sparse factor.
+    let null = if params.walk == Walk::Billiard {
+        polytope::Null::Sparse
+    } else {
+        polytope::Null::Dense
+    };
+    let built = polytope::build_with(net, &sys, params.mu, params.mu_roll, params.total_fn, null)?;
+    let unknowns = if params.mu_roll.is_some() { 3 } else { 2 };
+    let mut summary = initial_summary(params, g, k, unknowns, sigma);
+    let poly = match built {
+        polytope::Built::Ready(p) => p,
+        polytope::Built::NoInterior { depth } => {
+            // Below zero: no network in the cone at all; at zero: the set is flat (some contact
+            // must sit on the cone's edge or carry nothing).
+            summary.status = if depth < -1e-6 {
+                Status::Infeasible
+            } else {
+                Status::NoInterior
+            };
+            summary.depth = depth;
+            summary.time_s = t0.elapsed().as_secs_f64();
+            return Ok((summary, None));
+        }
+        polytope::Built::SolverFailed { stage, status } => {
+            summary.status = Status::SolverFailed { stage, status };
+            summary.time_s = t0.elapsed().as_secs_f64();
+            return Ok((summary, None));
+        }
+    };
+    summary.dimension = poly.dim();
+    summary.bounded = poly.bounded;
+    summary.scale = poly.scale;
+    summary.depth = poly.depth;
+    summary.rank = poly.rank;
+    summary.rank_gap = poly.rank_gap;
+    if !poly.bounded {
+        summary.status = Status::Unbounded;
+        summary.time_s = t0.elapsed().as_secs_f64();
+        return Ok((summary, None));
+    }
+    let Some(walker) = prepare_walker(&poly, params, &mut summary) else {
+        summary.time_s = t0.elapsed().as_secs_f64();
+        return Ok((summary, None));
+    };
+    summary.time_setup_s = t0.elapsed().as_secs_f64();
+    progress(&setup_line(&poly, params, &walker, &summary));
+    let loops = observed_loops(pr);
+    let RunState {
+        mut chains,
+        mut samples,
+        mut empty,
+        mut sweeps,
+        resumed,
+        mut max_eq,
+        mut max_cone,
+    } = match resume {
+        None => fresh_state(&walker, &poly, params),
+        Some((cp, s)) => resumed_state(&walker, &poly, params, g, k, cp, s, progress)?,
+    };
+    // Burn-in.
+    if !resumed {
+        run_sweeps(
+            &walker,
+            &poly,
+            params.threads,
+            &mut chains,
+            &mut empty,
+            params.burn,
+        );
+        sweeps += params.burn;
+    }
+    // Whether the last check met the `--ess` target (after a resume: the check at the
+    // checkpoint, recomputed from its samples, so a resumed run stops where one run would).
+    let mut crossed_before = resumed
+        && params.ess.is_some_and(|e| {
+            let m = rank_ess_min(&observable_stats(&samples.observables));
+            m.is_finite() && m >= e
+        });
+    loop {
+        let want = params.batch.min(params.samples - samples.forces[0].len());
+        for _ in 0..want {
+            run_sweeps(
+                &walker,
+                &poly,
+                params.threads,
+                &mut chains,
+                &mut empty,
+                params.thin,
+            );
+            sweeps += params.thin;
+            for (c, ch) in chains.iter().enumerate() {
+                let x = ch.x(&walker);
+                max_eq = max_eq.max(poly.residual(&x));
+                max_cone = max_cone.max(cone_violation(&poly, &x, k));
+                let f = physical_forces(&x, k, &sys.r_eff, poly.scale);
+                let (obs, per) = observe(pr, params.mu, &f, &loops);
+                samples.forces[c].push(f);
+                samples.observables[c].push(obs);
+                samples.loop_alpha[c].push(per);
+            }
+        }
+        let n = samples.forces[0].len();
+        let (stats, ess_min, rank_min) = batch_convergence(&mut summary, pr, &samples, k);
+        progress(&format!(
+            "  {n} samples per chain ({sweeps} sweeps): min bulk/tail ESS {rank_min:.0}, max rank R̂ {:.3}, max R̂ of a contact's f_n {:.3}",
+            summary.rhat_rank_max, summary.rhat_fn_max
+        ));
+        let crossed = params
+            .ess
+            .is_some_and(|e| rank_min.is_finite() && rank_min >= e);
+        let done = n >= params.samples || (crossed && crossed_before);
+        crossed_before = crossed;
+        summary.ess = stats;
+        summary.ess_min = ess_min;
+        summary.samples = n;
+        summary.sweeps = sweeps;
+        summary.status = if done {
+            Status::Sampled
+        } else {
+            Status::Running
+        };
+        summary.time_s = t0.elapsed().as_secs_f64();
+        let cp = checkpoint(
+            params,
+            (g, k, poly.dim()),
+            n,
+            sweeps,
+            &empty,
+            (max_eq, max_cone),
+            &chains,
+        );
+        summary.billiard_update(&chains);
+        on_batch(&summary, &samples, &cp)?;
+        if done {
+            break;
+        }
+    }
+    summary.status = Status::Sampled;
+    summary.samples = samples.forces[0].len();
+    summary.sweeps = sweeps;
+    summary.empty_chords = empty.iter().sum();
+    final_convergence(&mut summary, pr, &samples, params);
+    summary.max_eq_residual = max_eq;
+    summary.max_cone_violation = max_cone;
+    summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
+    // The packing's own forces, when the file has them.
+    if net.contacts.iter().all(|c| c.force.is_some()) {
+        summary.own = Some(own_comparison(
+            pr,
+            params,
+            unknowns as usize,
+            &loops,
+            &samples,
+        ));
+    }
+    summary.gibbs_odd = gibbs_odd(net, &loops, &samples, summary.own.is_some());
+    summary.time_s = t0.elapsed().as_secs_f64();
+    Ok((summary, Some(samples)))
+}
+
+/// The stability system of the packing, with the stress rows of `--stress full` and the
+/// stress they fix.
+fn stressed_system(
+    pr: &Prepared,
+    params: &EnsembleParams,
+) -> Result<(crate::stability::StabilitySystem, Option<[f64; 3]>)> {
+    let net = &pr.network;
     let mut sys = crate::stability::assemble_at(&pr.packing, net, None);
     let sigma = match params.stress {
         Stress::Pressure => None,
@@ -804,15 +972,18 @@ pub fn sample(
             Some(sigma)
         }
     };
-    // The billiard walk needs no dense null basis: its set is built with the sparse factor.
-    let null = if params.walk == Walk::Billiard {
-        polytope::Null::Sparse
-    } else {
-        polytope::Null::Dense
-    };
-    let built = polytope::build_with(net, &sys, params.mu, params.mu_roll, params.total_fn, null)?;
-    let unknowns = if params.mu_roll.is_some() { 3 } else { 2 };
-    let mut summary = Summary {
+    Ok((sys, sigma))
+}
+
+/// The summary before the admissible set is built: the run's parameters, nothing measured.
+fn initial_summary(
+    params: &EnsembleParams,
+    g: usize,
+    k: usize,
+    unknowns: i64,
+    sigma: Option<[f64; 3]>,
+) -> Summary {
+    Summary {
         status: Status::Running,
         dimension: 0,
         dimension_expected: unknowns * k as i64 - 3 * g as i64,
@@ -863,47 +1034,25 @@ pub fn sample(
         time_s: 0.0,
         time_setup_s: 0.0,
         params: params.clone(),
-    };
-    let poly = match built {
-        polytope::Built::Ready(p) => p,
-        polytope::Built::NoInterior { depth } => {
-            // Below zero: no network in the cone at all; at zero: the set is flat (some contact
-            // must sit on the cone's edge or carry nothing).
-            summary.status = if depth < -1e-6 {
-                Status::Infeasible
-            } else {
-                Status::NoInterior
-            };
-            summary.depth = depth;
-            summary.time_s = t0.elapsed().as_secs_f64();
-            return Ok((summary, None));
-        }
-        polytope::Built::SolverFailed { stage, status } => {
-            summary.status = Status::SolverFailed { stage, status };
-            summary.time_s = t0.elapsed().as_secs_f64();
-            return Ok((summary, None));
-        }
-    };
-    summary.dimension = poly.dim();
-    summary.bounded = poly.bounded;
-    summary.scale = poly.scale;
-    summary.depth = poly.depth;
-    summary.rank = poly.rank;
-    summary.rank_gap = poly.rank_gap;
-    if !poly.bounded {
-        summary.status = Status::Unbounded;
-        summary.time_s = t0.elapsed().as_secs_f64();
-        return Ok((summary, None));
     }
-    let walker = match params.walk {
+}
+
+/// The walk's preparation (rounding, patch directions or billiard frame), its figures written
+/// into `summary`; `None` (the status set) when the billiard frame cannot be built.
+fn prepare_walker(
+    poly: &polytope::Polytope,
+    params: &EnsembleParams,
+    summary: &mut Summary,
+) -> Option<Walker> {
+    Some(match params.walk {
         Walk::Chrr => {
-            let r = chrr::round(&poly, params.max_newton);
+            let r = chrr::round(poly, params.max_newton);
             summary.newton_steps = r.newton_steps;
             summary.ellipsoid_axes = (r.axes.0 * poly.scale, r.axes.1 * poly.scale);
             Walker::Chrr(r)
         }
         Walk::Local => {
-            let dirs = local::directions(&poly, params.patch_radius);
+            let dirs = local::directions(poly, params.patch_radius);
             summary.ellipsoid_axes = (f64::NAN, f64::NAN);
             summary.local = Some(LocalSummary {
                 patch_radius: dirs.radius,
@@ -916,7 +1065,7 @@ pub fn sample(
             Walker::Local(dirs)
         }
         Walk::Billiard => {
-            match billiard::Billiard::new(&poly, params.billiard, params.max_newton, params.threads)
+            match billiard::Billiard::new(poly, params.billiard, params.max_newton, params.threads)
             {
                 Ok(b) => {
                     summary.newton_steps = b.newton_steps;
@@ -936,14 +1085,21 @@ pub fn sample(
                 }
                 Err(e) => {
                     summary.status = Status::BilliardFrame(e);
-                    summary.time_s = t0.elapsed().as_secs_f64();
-                    return Ok((summary, None));
+                    return None;
                 }
             }
         }
-    };
-    summary.time_setup_s = t0.elapsed().as_secs_f64();
-    progress(&format!(
+    })
+}
+
+/// The progress line once the admissible set and the walk are ready.
+fn setup_line(
+    poly: &polytope::Polytope,
+    params: &EnsembleParams,
+    walker: &Walker,
+    summary: &Summary,
+) -> String {
+    format!(
         "admissible set: dimension {} ({} = {}), rank gap {:.1e}/{:.1e}, {}, {:.1} s",
         poly.dim(),
         if params.mu_roll.is_some() {
@@ -954,7 +1110,7 @@ pub fn sample(
         summary.dimension_expected,
         poly.rank_gap.0,
         poly.rank_gap.1,
-        match (&walker, &summary.local) {
+        match (walker, &summary.local) {
             (Walker::Local(_), Some(l)) => format!(
                 "local walk: {} patch self-stresses of {:.0} unknowns on average (radius {})",
                 l.directions, l.mean_support, l.patch_radius
@@ -966,239 +1122,259 @@ pub fn sample(
             _ => format!("coordinate walk: {} Newton steps", summary.newton_steps),
         },
         summary.time_setup_s
-    ));
-    let loops = observed_loops(pr);
+    )
+}
+
+/// Where the chains stand: their states, the samples kept, the counters of a run.
+struct RunState {
+    chains: Vec<AnyChain>,
+    samples: Samples,
+    empty: Vec<usize>,
+    sweeps: usize,
+    resumed: bool,
+    max_eq: f64,
+    max_cone: f64,
+}
+
+/// The chains of a new run, at their starting points, with no samples.
+fn fresh_state(walker: &Walker, poly: &polytope::Polytope, params: &EnsembleParams) -> RunState {
+    let first = params.first_chain.unwrap_or(0);
+    RunState {
+        chains: (first..first + params.chains as u64)
+            .map(|c| match walker {
+                Walker::Chrr(r) => AnyChain::Chrr(chrr::Chain::start(r, params.seed, c)),
+                Walker::Local(_) => AnyChain::Local(local::Chain::start(poly, params.seed, c)),
+                Walker::Billiard(b) => {
+                    AnyChain::Billiard(billiard::Chain::start(b, params.seed, c))
+                }
+            })
+            .collect(),
+        samples: Samples {
+            forces: vec![Vec::new(); params.chains],
+            observables: vec![Vec::new(); params.chains],
+            loop_alpha: vec![Vec::new(); params.chains],
+        },
+        empty: vec![0usize; params.chains],
+        sweeps: 0,
+        resumed: false,
+        max_eq: 0.0,
+        max_cone: 0.0,
+    }
+}
+
+/// The chains of a checkpoint, checked against this run (a mismatch is an error naming the
+/// field), with the samples written so far.
+#[allow(clippy::too_many_arguments)]
+fn resumed_state(
+    walker: &Walker,
+    poly: &polytope::Polytope,
+    params: &EnsembleParams,
+    g: usize,
+    k: usize,
+    cp: Checkpoint,
+    s: Samples,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<RunState> {
     let bad = |field: String| crate::error::Error::BadCheckpoint {
         file: "checkpoint.json".into(),
         reason: format!(
             "field `{field}` does not match this run (another packing or other parameters)"
         ),
     };
-    let (mut chains, mut samples, mut empty, mut sweeps, resumed, mut max_eq, mut max_cone) =
-        match resume {
-            None => (
-                (params.first_chain.unwrap_or(0)
-                    ..params.first_chain.unwrap_or(0) + params.chains as u64)
-                    .map(|c| match &walker {
-                        Walker::Chrr(r) => AnyChain::Chrr(chrr::Chain::start(r, params.seed, c)),
-                        Walker::Local(_) => {
-                            AnyChain::Local(local::Chain::start(&poly, params.seed, c))
-                        }
-                        Walker::Billiard(b) => {
-                            AnyChain::Billiard(billiard::Chain::start(b, params.seed, c))
-                        }
-                    })
-                    .collect::<Vec<_>>(),
-                Samples {
-                    forces: vec![Vec::new(); params.chains],
-                    observables: vec![Vec::new(); params.chains],
-                    loop_alpha: vec![Vec::new(); params.chains],
-                },
-                vec![0usize; params.chains],
-                0usize,
-                false,
-                0.0f64,
-                0.0f64,
-            ),
-            Some((cp, s)) => {
-                if let Some(f) = cp.mismatch(params, g, k, poly.dim()) {
-                    return Err(bad(f));
-                }
-                if s.forces.len() != params.chains
-                    || s.forces.iter().any(|c| c.len() != cp.kept)
-                    || s.observables.iter().any(|c| c.len() != cp.kept)
-                    || s.loop_alpha.iter().any(|c| c.len() != cp.kept)
-                {
-                    return Err(bad("kept (the sample files hold fewer rows)".into()));
-                }
-                let mut states = Vec::with_capacity(params.chains);
-                match &walker {
-                    Walker::Chrr(r) => {
-                        for c in cp.states {
-                            let c = c.restored(r).ok_or_else(|| bad("states".into()))?;
-                            states.push(AnyChain::Chrr(c));
-                        }
-                    }
-                    Walker::Local(_) => {
-                        for c in cp.local_states {
-                            let c = c
-                                .restored(&poly)
-                                .ok_or_else(|| bad("local_states".into()))?;
-                            states.push(AnyChain::Local(c));
-                        }
-                    }
-                    Walker::Billiard(b) => {
-                        for c in cp.billiard_states {
-                            let c = c.restored(b).ok_or_else(|| bad("billiard_states".into()))?;
-                            states.push(AnyChain::Billiard(c));
-                        }
-                    }
-                }
-                progress(&format!(
-                    "resuming at {} samples per chain ({} sweeps)",
-                    cp.kept, cp.sweeps
-                ));
-                (states, s, cp.empty, cp.sweeps, true, cp.max_eq, cp.max_cone)
-            }
-        };
-    // Burn-in.
-    let run_sweeps = |chains: &mut [AnyChain], empty: &mut [usize], n: usize| {
-        let per = chains.len().div_ceil(params.threads);
-        std::thread::scope(|s| {
-            for (cs, es) in chains.chunks_mut(per).zip(empty.chunks_mut(per)) {
-                let (w, p) = (&walker, &poly);
-                s.spawn(move || {
-                    for (c, e) in cs.iter_mut().zip(es.iter_mut()) {
-                        for _ in 0..n {
-                            *e += c.sweep(w, p);
-                        }
-                    }
-                });
-            }
-        });
-    };
-    if !resumed {
-        run_sweeps(&mut chains, &mut empty, params.burn);
-        sweeps += params.burn;
+    if let Some(f) = cp.mismatch(params, g, k, poly.dim()) {
+        return Err(bad(f));
     }
-    // Whether the last check met the `--ess` target (after a resume: the check at the
-    // checkpoint, recomputed from its samples, so a resumed run stops where one run would).
-    let mut crossed_before = resumed
-        && params.ess.is_some_and(|e| {
-            let m = rank_ess_min(&observable_stats(&samples.observables));
-            m.is_finite() && m >= e
-        });
-    loop {
-        let want = params.batch.min(params.samples - samples.forces[0].len());
-        for _ in 0..want {
-            run_sweeps(&mut chains, &mut empty, params.thin);
-            sweeps += params.thin;
-            for (c, ch) in chains.iter().enumerate() {
-                let x = ch.x(&walker);
-                max_eq = max_eq.max(poly.residual(&x));
-                let fmax = x[..k].iter().fold(0.0f64, |m, v| m.max(*v));
-                let viol = poly
-                    .slacks(&x)
-                    .iter()
-                    .fold(0.0f64, |m, s| m.max(-s))
-                    .max(0.0);
-                max_cone = max_cone.max(viol / fmax.max(f64::MIN_POSITIVE));
-                // Physical units: N for f_n and f_t, N m for M = m F₀ R_eff.
-                let f: Vec<f64> = x
-                    .iter()
-                    .enumerate()
-                    .map(|(j, v)| {
-                        let lever = if j >= 2 * k {
-                            sys.r_eff[j - 2 * k]
-                        } else {
-                            1.0
-                        };
-                        v * poly.scale * lever
-                    })
-                    .collect();
-                let (obs, per) = observe(pr, params.mu, &f, &loops);
-                samples.forces[c].push(f);
-                samples.observables[c].push(obs);
-                samples.loop_alpha[c].push(per);
+    if s.forces.len() != params.chains
+        || s.forces.iter().any(|c| c.len() != cp.kept)
+        || s.observables.iter().any(|c| c.len() != cp.kept)
+        || s.loop_alpha.iter().any(|c| c.len() != cp.kept)
+    {
+        return Err(bad("kept (the sample files hold fewer rows)".into()));
+    }
+    let mut states = Vec::with_capacity(params.chains);
+    match walker {
+        Walker::Chrr(r) => {
+            for c in cp.states {
+                let c = c.restored(r).ok_or_else(|| bad("states".into()))?;
+                states.push(AnyChain::Chrr(c));
             }
         }
-        let n = samples.forces[0].len();
-        let stats = observable_stats(&samples.observables);
-        let (rf, rc) = contact_rhat(&samples.forces, k);
-        summary.rhat_fn_max = rf;
-        summary.rhat_fn_contact = rc;
-        summary.rhat_fn_contact_name = rc.map(|c| pr.network.contact_names(&pr.packing)[c].clone());
-        let ess_min = stats
+        Walker::Local(_) => {
+            for c in cp.local_states {
+                let c = c.restored(poly).ok_or_else(|| bad("local_states".into()))?;
+                states.push(AnyChain::Local(c));
+            }
+        }
+        Walker::Billiard(b) => {
+            for c in cp.billiard_states {
+                let c = c.restored(b).ok_or_else(|| bad("billiard_states".into()))?;
+                states.push(AnyChain::Billiard(c));
+            }
+        }
+    }
+    progress(&format!(
+        "resuming at {} samples per chain ({} sweeps)",
+        cp.kept, cp.sweeps
+    ));
+    Ok(RunState {
+        chains: states,
+        samples: s,
+        empty: cp.empty,
+        sweeps: cp.sweeps,
+        resumed: true,
+        max_eq: cp.max_eq,
+        max_cone: cp.max_cone,
+    })
+}
+
+/// `n` sweeps of every chain, the chains shared out over `threads` threads; `empty` counts
+/// each chain's empty chords.
+fn run_sweeps(
+    walker: &Walker,
+    poly: &polytope::Polytope,
+    threads: usize,
+    chains: &mut [AnyChain],
+    empty: &mut [usize],
+    n: usize,
+) {
+    let per = chains.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        for (cs, es) in chains.chunks_mut(per).zip(empty.chunks_mut(per)) {
+            s.spawn(move || {
+                for (c, e) in cs.iter_mut().zip(es.iter_mut()) {
+                    for _ in 0..n {
+                        *e += c.sweep(walker, poly);
+                    }
+                }
+            });
+        }
+    });
+}
+
+/// How far a point leaves the cones, relative to its largest normal force.
+fn cone_violation(poly: &polytope::Polytope, x: &[f64], k: usize) -> f64 {
+    let fmax = x[..k].iter().fold(0.0f64, |m, v| m.max(*v));
+    let viol = poly
+        .slacks(x)
+        .iter()
+        .fold(0.0f64, |m, s| m.max(-s))
+        .max(0.0);
+    viol / fmax.max(f64::MIN_POSITIVE)
+}
+
+/// A point of the set in physical units: N for f_n and f_t, N m for M = m F₀ R_eff.
+fn physical_forces(x: &[f64], k: usize, r_eff: &[f64], scale: f64) -> Vec<f64> {
+    x.iter()
+        .enumerate()
+        .map(|(j, v)| {
+            let lever = if j >= 2 * k { r_eff[j - 2 * k] } else { 1.0 };
+            v * scale * lever
+        })
+        .collect()
+}
+
+/// The convergence figures after a batch, written into `summary` (contact R̂, bulk and tail
+/// ESS, rank R̂); returns the observables' statistics, their least ESS (0 when none is
+/// finite) and their least bulk/tail ESS.
+fn batch_convergence(
+    summary: &mut Summary,
+    pr: &Prepared,
+    samples: &Samples,
+    k: usize,
+) -> (Vec<ObservableStats>, f64, f64) {
+    let stats = observable_stats(&samples.observables);
+    let (rf, rc) = contact_rhat(&samples.forces, k);
+    summary.rhat_fn_max = rf;
+    summary.rhat_fn_contact = rc;
+    summary.rhat_fn_contact_name = rc.map(|c| pr.network.contact_names(&pr.packing)[c].clone());
+    let ess_min = stats
+        .iter()
+        .map(|s| s.convergence.ess)
+        .filter(|e| e.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let ess_min = if ess_min.is_finite() { ess_min } else { 0.0 };
+    let fin_min = |f: &dyn Fn(&Convergence) -> f64| {
+        stats
             .iter()
-            .map(|s| s.convergence.ess)
+            .map(|s| f(&s.convergence))
             .filter(|e| e.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        let ess_min = if ess_min.is_finite() { ess_min } else { 0.0 };
-        let fin_min = |f: &dyn Fn(&Convergence) -> f64| {
-            stats
-                .iter()
-                .map(|s| f(&s.convergence))
-                .filter(|e| e.is_finite())
-                .fold(f64::INFINITY, f64::min)
-        };
-        summary.ess_bulk_min = fin_min(&|c| c.ess_bulk);
-        summary.ess_tail_min = fin_min(&|c| c.ess_tail);
-        summary.rhat_rank_max = stats
+            .fold(f64::INFINITY, f64::min)
+    };
+    summary.ess_bulk_min = fin_min(&|c| c.ess_bulk);
+    summary.ess_tail_min = fin_min(&|c| c.ess_tail);
+    summary.rhat_rank_max = stats
+        .iter()
+        .map(|s| s.convergence.rhat_rank)
+        .filter(|r| r.is_finite())
+        .fold(f64::NAN, f64::max);
+    let rank_min = rank_ess_min(&stats);
+    (stats, ess_min, rank_min)
+}
+
+/// The checkpoint after a batch: what the run is of (`gkd`: grains, contacts, dimension),
+/// its counters (`eq_cone`: the largest equilibrium residual and cone violation) and the
+/// chains' states.
+fn checkpoint(
+    params: &EnsembleParams,
+    gkd: (usize, usize, usize),
+    kept: usize,
+    sweeps: usize,
+    empty: &[usize],
+    eq_cone: (f64, f64),
+    chains: &[AnyChain],
+) -> Checkpoint {
+    Checkpoint {
+        grains: gkd.0,
+        contacts: gkd.1,
+        dimension: gkd.2,
+        mu: params.mu,
+        mu_roll: params.mu_roll,
+        total_fn: params.total_fn,
+        stress: params.stress,
+        seed: params.seed,
+        chains: params.chains,
+        thin: params.thin,
+        burn: params.burn,
+        kept,
+        sweeps,
+        empty: empty.to_vec(),
+        max_eq: eq_cone.0,
+        max_cone: eq_cone.1,
+        states: chains
             .iter()
-            .map(|s| s.convergence.rhat_rank)
-            .filter(|r| r.is_finite())
-            .fold(f64::NAN, f64::max);
-        let rank_min = rank_ess_min(&stats);
-        progress(&format!(
-            "  {n} samples per chain ({sweeps} sweeps): min bulk/tail ESS {rank_min:.0}, max rank R̂ {:.3}, max R̂ of a contact's f_n {rf:.3}",
-            summary.rhat_rank_max
-        ));
-        let crossed = params
-            .ess
-            .is_some_and(|e| rank_min.is_finite() && rank_min >= e);
-        let done = n >= params.samples || (crossed && crossed_before);
-        crossed_before = crossed;
-        summary.ess = stats;
-        summary.ess_min = ess_min;
-        summary.samples = n;
-        summary.sweeps = sweeps;
-        summary.status = if done {
-            Status::Sampled
-        } else {
-            Status::Running
-        };
-        summary.time_s = t0.elapsed().as_secs_f64();
-        let cp = Checkpoint {
-            grains: g,
-            contacts: k,
-            dimension: poly.dim(),
-            mu: params.mu,
-            mu_roll: params.mu_roll,
-            total_fn: params.total_fn,
-            stress: params.stress,
-            seed: params.seed,
-            chains: params.chains,
-            thin: params.thin,
-            burn: params.burn,
-            kept: n,
-            sweeps,
-            empty: empty.clone(),
-            max_eq,
-            max_cone,
-            states: chains
-                .iter()
-                .filter_map(|c| match c {
-                    AnyChain::Chrr(c) => Some(c.clone()),
-                    _ => None,
-                })
-                .collect(),
-            walk: params.walk,
-            patch_radius: params.patch_radius,
-            local_states: chains
-                .iter()
-                .filter_map(|c| match c {
-                    AnyChain::Local(c) => Some(c.clone()),
-                    _ => None,
-                })
-                .collect(),
-            billiard_states: chains
-                .iter()
-                .filter_map(|c| match c {
-                    AnyChain::Billiard(c) => Some(c.clone()),
-                    _ => None,
-                })
-                .collect(),
-        };
-        summary.billiard_update(&chains);
-        on_batch(&summary, &samples, &cp)?;
-        if done {
-            break;
-        }
+            .filter_map(|c| match c {
+                AnyChain::Chrr(c) => Some(c.clone()),
+                _ => None,
+            })
+            .collect(),
+        walk: params.walk,
+        patch_radius: params.patch_radius,
+        local_states: chains
+            .iter()
+            .filter_map(|c| match c {
+                AnyChain::Local(c) => Some(c.clone()),
+                _ => None,
+            })
+            .collect(),
+        billiard_states: chains
+            .iter()
+            .filter_map(|c| match c {
+                AnyChain::Billiard(c) => Some(c.clone()),
+                _ => None,
+            })
+            .collect(),
     }
-    summary.status = Status::Sampled;
-    summary.samples = samples.forces[0].len();
-    summary.sweeps = sweeps;
-    summary.empty_chords = empty.iter().sum();
+}
+
+/// The convergence verdict of the finished run, written into `summary`: R̂, the `--ess`
+/// target, the contacts' convergence and their worst R̂ and ESS.
+fn final_convergence(
+    summary: &mut Summary,
+    pr: &Prepared,
+    samples: &Samples,
+    params: &EnsembleParams,
+) {
+    let k = pr.network.k();
     summary.rhat_max = summary
         .ess
         .iter()
@@ -1208,26 +1384,25 @@ pub fn sample(
     summary.ess_reached = params.ess.map(|e| rank_ess_min(&summary.ess) >= e);
     summary.contact_convergence = contact_convergence(&samples.forces, k, params.threads);
     let names = pr.network.contact_names(&pr.packing);
-    let worst = |key: &dyn Fn(&ContactConvergence) -> f64, largest: bool| {
-        summary
-            .contact_convergence
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| key(c).is_finite())
-            .fold(None, |best: Option<(usize, f64)>, (i, c)| match best {
-                Some((_, b)) if (largest && key(c) <= b) || (!largest && key(c) >= b) => best,
-                _ => Some((i, key(c))),
-            })
-    };
-    if let Some((i, v)) = worst(&|c| c.rhat_rank, true) {
+    let worst =
+        |cc: &[ContactConvergence], key: &dyn Fn(&ContactConvergence) -> f64, largest: bool| {
+            cc.iter()
+                .enumerate()
+                .filter(|(_, c)| key(c).is_finite())
+                .fold(None, |best: Option<(usize, f64)>, (i, c)| match best {
+                    Some((_, b)) if (largest && key(c) <= b) || (!largest && key(c) >= b) => best,
+                    _ => Some((i, key(c))),
+                })
+        };
+    if let Some((i, v)) = worst(&summary.contact_convergence, &|c| c.rhat_rank, true) {
         summary.rhat_rank_fn_max = v;
         summary.rhat_rank_fn_contact_name = names.get(i).cloned();
     }
-    if let Some((i, v)) = worst(&|c| c.ess_bulk, false) {
+    if let Some((i, v)) = worst(&summary.contact_convergence, &|c| c.ess_bulk, false) {
         summary.ess_bulk_fn_min = v;
         summary.ess_bulk_fn_contact_name = names.get(i).cloned();
     }
-    if let Some((_, v)) = worst(&|c| c.ess_tail, false) {
+    if let Some((_, v)) = worst(&summary.contact_convergence, &|c| c.ess_tail, false) {
         summary.ess_tail_fn_min = v;
     }
     summary.converged = (summary.rhat_rank_max.is_finite() && summary.rhat_rank_fn_max.is_finite())
@@ -1235,55 +1410,72 @@ pub fn sample(
             summary.rhat_rank_max < diagnostics::RHAT_RANK_MAX
                 && summary.rhat_rank_fn_max < diagnostics::RHAT_RANK_MAX,
         );
-    summary.max_eq_residual = max_eq;
-    summary.max_cone_violation = max_cone;
-    summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
-    // The packing's own forces, when the file has them.
-    if net.contacts.iter().all(|c| c.force.is_some()) {
-        let mut own = vec![0.0; unknowns as usize * k];
-        for (c, con) in net.contacts.iter().enumerate() {
-            let f = con.force.expect("checked");
-            own[c] = f.f_n;
-            own[k + c] = f.f_t;
-            if params.mu_roll.is_some() {
-                own[2 * k + c] = f.moment;
-            }
+}
+
+/// The packing's own forces (every contact has one) against the samples: each loop's
+/// percentile and the Kolmogorov–Smirnov distance of the odd loops' |α|, with its null.
+fn own_comparison(
+    pr: &Prepared,
+    params: &EnsembleParams,
+    unknowns: usize,
+    loops: &[&crate::loops::Loop],
+    samples: &Samples,
+) -> OwnComparison {
+    let net = &pr.network;
+    let k = net.k();
+    let mut own = vec![0.0; unknowns * k];
+    for (c, con) in net.contacts.iter().enumerate() {
+        let f = con.force.expect("checked");
+        own[c] = f.f_n;
+        own[k + c] = f.f_t;
+        if params.mu_roll.is_some() {
+            own[2 * k + c] = f.moment;
         }
-        let (obs, per) = observe(pr, params.mu, &own, &loops);
-        let all: Vec<&Vec<f64>> = samples.loop_alpha.iter().flatten().collect();
-        let loop_percentiles: Vec<f64> = (0..loops.len())
-            .map(|l| {
-                all.iter().filter(|s| s[l].abs() < per[l].abs()).count() as f64 / all.len() as f64
-            })
-            .collect();
-        let odd_idx = odd_loops(&loops);
-        let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l].abs()).collect() };
-        let own_odd = pick(&per);
-        let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
-        let half = all.len() / 2;
-        let null: Vec<f64> = (0..half)
-            .map(|i| ks(&pick(all[i]), &pick(all[half + i])))
-            .collect();
-        let dm = d.iter().sum::<f64>() / d.len().max(1) as f64;
-        summary.own = Some(OwnComparison {
-            mean_percentile: loop_percentiles.iter().sum::<f64>()
-                / loop_percentiles.len().max(1) as f64,
-            loop_percentiles,
-            ks_distance: dm,
-            ks_null_mean: null.iter().sum::<f64>() / null.len().max(1) as f64,
-            ks_p_value: null.iter().filter(|v| **v >= dm).count() as f64 / null.len().max(1) as f64,
-            own: obs,
-        });
     }
-    let odd_idx = odd_loops(&loops);
-    let a_all = pooled_odd_abs_alpha(&loops, &samples);
+    let (obs, per) = observe(pr, params.mu, &own, loops);
+    let all: Vec<&Vec<f64>> = samples.loop_alpha.iter().flatten().collect();
+    let loop_percentiles: Vec<f64> = (0..loops.len())
+        .map(|l| all.iter().filter(|s| s[l].abs() < per[l].abs()).count() as f64 / all.len() as f64)
+        .collect();
+    let odd_idx = odd_loops(loops);
+    let pick = |s: &Vec<f64>| -> Vec<f64> { odd_idx.iter().map(|&l| s[l].abs()).collect() };
+    let own_odd = pick(&per);
+    let d: Vec<f64> = all.iter().map(|s| ks(&own_odd, &pick(s))).collect();
+    let half = all.len() / 2;
+    let null: Vec<f64> = (0..half)
+        .map(|i| ks(&pick(all[i]), &pick(all[half + i])))
+        .collect();
+    let dm = d.iter().sum::<f64>() / d.len().max(1) as f64;
+    OwnComparison {
+        mean_percentile: loop_percentiles.iter().sum::<f64>()
+            / loop_percentiles.len().max(1) as f64,
+        loop_percentiles,
+        ks_distance: dm,
+        ks_null_mean: null.iter().sum::<f64>() / null.len().max(1) as f64,
+        ks_p_value: null.iter().filter(|v| **v >= dm).count() as f64 / null.len().max(1) as f64,
+        own: obs,
+    }
+}
+
+/// The Gibbs fit of the odd loops' pooled |α| (at most about 20 000 values), and of the
+/// packing's own when `with_own`.
+fn gibbs_odd(
+    net: &ContactNetwork,
+    loops: &[&crate::loops::Loop],
+    samples: &Samples,
+    with_own: bool,
+) -> Option<GibbsSummary> {
+    let odd_idx = odd_loops(loops);
+    let a_all = pooled_odd_abs_alpha(loops, samples);
     let stride = a_all.len().div_ceil(20_000).max(1);
     let sub: Vec<f64> = a_all.iter().step_by(stride).copied().collect();
-    summary.gibbs_odd = crate::stats::gibbs_fit(&sub, 20, 100, 5).map(|f| GibbsSummary {
+    crate::stats::gibbs_fit(&sub, 20, 100, 5).map(|f| GibbsSummary {
         r2: f.r2,
         r2_gibbs_mean: f.r2_gibbs_mean,
         r2_gibbs_sd: f.r2_gibbs_sd,
-        own_r2: summary.own.as_ref().and_then(|_| {
+        own_r2: if !with_own {
+            None
+        } else {
             let ft: Vec<f64> = net
                 .contacts
                 .iter()
@@ -1294,11 +1486,9 @@ pub fn sample(
                 .map(|&l| alpha_beta(loops[l], &ft).0.abs())
                 .collect();
             crate::stats::gibbs_fit(&own, 20, 100, 5).map(|g| g.r2)
-        }),
+        },
         values: sub.len(),
-    });
-    summary.time_s = t0.elapsed().as_secs_f64();
-    Ok((summary, Some(samples)))
+    })
 }
 
 impl Summary {
