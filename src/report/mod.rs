@@ -263,6 +263,27 @@ pub fn affine_set_words(dimension: i64) -> String {
 /// The readable summary (`hyperstat analyze` prints it).
 impl std::fmt::Display for Report {
     fn fmt(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.fmt_input(s)?;
+        self.fmt_network(s)?;
+        self.fmt_loops(s)?;
+        self.fmt_mcb(s)?;
+        self.fmt_theorems(s)?;
+        self.fmt_forces(s)?;
+        self.fmt_measured(s)?;
+        if let Some(r) = &self.rigidity {
+            write!(s, "{r}")?;
+        }
+        for n in &self.notes {
+            writeln!(s, "note: {n}")?;
+        }
+        writeln!(s, "verdict     {}", self.verdict())
+    }
+}
+
+/// The sections of the readable summary, in the order [`Report`]'s `Display` prints them.
+impl Report {
+    /// The input lines: the file, its cell or box, the contact parameters.
+    fn fmt_input(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let i = &self.input;
         writeln!(s, "hyperstat {} — {}", self.tool.version, i.file)?;
         writeln!(
@@ -306,6 +327,11 @@ impl std::fmt::Display for Report {
             "  params      gap-tol {} r̄, max-overlap {} r, rattler-min {}",
             c.gap_tol, c.max_overlap, c.rattler_min
         )?;
+        Ok(())
+    }
+
+    /// The network lines: grains, contacts, ⟨Z⟩, mean degree, components.
+    fn fmt_network(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(s, "network")?;
         writeln!(
             s,
@@ -340,6 +366,11 @@ impl std::fmt::Display for Report {
                 )
             }
         )?;
+        Ok(())
+    }
+
+    /// The loop lines: the faces and their histogram, Euler's relation, the areas, Z–G.
+    fn fmt_loops(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(l) = &self.loops {
             writeln!(s, "loops ({})", l.source)?;
             writeln!(
@@ -408,6 +439,11 @@ impl std::fmt::Display for Report {
                 z.z_from_g_grains_only
             )?;
         }
+        Ok(())
+    }
+
+    /// The minimum cycle basis lines.
+    fn fmt_mcb(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(m) = &self.mcb {
             let hist: Vec<String> = m
                 .stats
@@ -443,6 +479,11 @@ impl std::fmt::Display for Report {
                 .collect();
             writeln!(s, "  time        {}", t.join(", "))?;
         }
+        Ok(())
+    }
+
+    /// The exact theorems' lines: rank A₃, single loops, safe drops, the augmented matrix.
+    fn fmt_theorems(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(t) = &self.theorems {
             writeln!(s, "theorems (exact)")?;
             let g = self.grains;
@@ -557,6 +598,11 @@ impl std::fmt::Display for Report {
                 .collect();
             writeln!(s, "  time        {}", tm.join(", "))?;
         }
+        Ok(())
+    }
+
+    /// The force lines: counts, f_t, f_n, the cones, μ_min, the cell's stress.
+    fn fmt_forces(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(f) = &self.forces {
             let t = &f.tangential;
             let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2e}"));
@@ -693,6 +739,11 @@ impl std::fmt::Display for Report {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The loop sums' lines and the measured forces' balance.
+    fn fmt_measured(&self, s: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(l) = &self.loop_sums {
             for ls in std::iter::once(&l.from_ft).chain(l.corrected.iter()) {
                 writeln!(
@@ -730,13 +781,7 @@ impl std::fmt::Display for Report {
                 )?;
             }
         }
-        if let Some(r) = &self.rigidity {
-            write!(s, "{r}")?;
-        }
-        for n in &self.notes {
-            writeln!(s, "note: {n}")?;
-        }
-        writeln!(s, "verdict     {}", self.verdict())
+        Ok(())
     }
 }
 
