@@ -793,13 +793,37 @@ pub fn figures(
     let t7: Vec<&Stage> = test7.iter().filter(|s| s.settled).collect();
     let stages: Vec<&Stage> = all_stages.iter().filter(|s| s.settled).collect();
     let kn: Vec<&Stage> = kn_all.iter().filter(|s| s.settled).collect();
-    let of_test =
-        |t: u32| -> Vec<&Stage> { stages.iter().copied().filter(|s| s.test == t).collect() };
-    // 1. ⟨Z⟩ against μ.
+    fig1(out, &stages, &t7)?;
+    let kn_rows = fig2(out, &kn)?;
+    let fits3 = fig3(out, &stages)?;
+    let t1 = of_test(&stages, 1);
+    let fits4 = fig4(out, &t1)?;
+    let fit5 = fig5(out, &t1)?;
+    fig6(out, &t1)?;
+    fig7(out, &t1)?;
+    fig8(out, &stages, &t7, &t1)?;
+    Ok(figure_claims(
+        &stages,
+        &t1,
+        &t7,
+        &kn_rows,
+        &fits3,
+        &fits4,
+        fit5.as_ref(),
+    ))
+}
+
+/// The settled stages of one test.
+fn of_test<'a>(stages: &[&'a Stage], t: u32) -> Vec<&'a Stage> {
+    stages.iter().copied().filter(|s| s.test == t).collect()
+}
+
+/// Figure 1: ⟨Z⟩ against μ (tests 1–3 and 7).
+fn fig1(out: &Path, stages: &[&Stage], t7: &[&Stage]) -> Result<()> {
     let mut rows = Vec::new();
     let mut series = Vec::new();
     for test in 1..=3u32 {
-        let st = of_test(test);
+        let st = of_test(stages, test);
         rows.extend(st.iter().map(|s| Fig1Row {
             test,
             mu: s.mu,
@@ -845,7 +869,11 @@ pub fn figures(
             true,
         ),
     )?;
-    // 2. ⟨Z⟩ against kⁿ at μ = 10.
+    Ok(())
+}
+
+/// Figure 2: ⟨Z⟩ and the rattler fraction against kⁿ at μ = 10; returns its rows.
+fn fig2(out: &Path, kn: &[&Stage]) -> Result<Vec<Fig2Row>> {
     let kn_rows: Vec<Fig2Row> = kn
         .iter()
         .map(|s| Fig2Row {
@@ -898,12 +926,16 @@ pub fn figures(
             true,
         ),
     )?;
-    // 3. ⟨Z⟩max − ⟨Z⟩ against μ, power law.
+    Ok(kn_rows)
+}
+
+/// Figure 3: ⟨Z⟩max − ⟨Z⟩ against μ; returns the power-law fits of the fall, test by test.
+fn fig3(out: &Path, stages: &[&Stage]) -> Result<Vec<Option<PowerLaw>>> {
     let mut rows = Vec::new();
     let mut s3 = Vec::new();
     let mut fits3: Vec<Option<PowerLaw>> = Vec::new();
     for test in 1..=3u32 {
-        let st = of_test(test);
+        let st = of_test(stages, test);
         let zmax = st.iter().map(|s| s.z).fold(f64::NEG_INFINITY, f64::max);
         let pts: Vec<(f64, f64)> = st.iter().map(|s| (s.mu, zmax - s.z)).collect();
         rows.extend(pts.iter().map(|p| Fig3Row {
@@ -941,8 +973,11 @@ pub fn figures(
             true,
         ),
     )?;
-    // 4. loop sums against μ (test 1).
-    let t1 = of_test(1);
+    Ok(fits3)
+}
+
+/// Figure 4: the mean loop sums against μ (test 1); returns their power-law fits.
+fn fig4(out: &Path, t1: &[&Stage]) -> Result<Vec<Option<PowerLaw>>> {
     let rows: Vec<Fig4Row> = t1
         .iter()
         .map(|s| Fig4Row {
@@ -987,7 +1022,11 @@ pub fn figures(
             true,
         ),
     )?;
-    // 5. distribution of the odd-loop sums at μ = 10⁻⁵.
+    Ok(fits4)
+}
+
+/// Figure 5: the distribution of the odd-loop sums at μ = 10⁻⁵; returns its Gibbs fit.
+fn fig5(out: &Path, t1: &[&Stage]) -> Result<Option<GibbsFit>> {
     let at5 = t1.iter().min_by(|a, b| {
         (a.mu.log10() + 5.0)
             .abs()
@@ -1042,7 +1081,11 @@ pub fn figures(
         &["x_over_mean", "density", "gibbs"],
         &rows,
     )?;
-    // 6. R² against μ.
+    Ok(fit5)
+}
+
+/// Figure 6: R² of the Gibbs fit against μ (test 1).
+fn fig6(out: &Path, t1: &[&Stage]) -> Result<()> {
     let mut rows = Vec::new();
     let mut s6: Vec<Series> = (0..3)
         .map(|k| Series {
@@ -1056,7 +1099,7 @@ pub fn figures(
         colour: PALETTE[7],
         points: vec![],
     });
-    for s in &t1 {
+    for s in t1 {
         for (k, xs) in [&s.odd, &s.even_a, &s.even_b].into_iter().enumerate() {
             if let Some(f) = gibbs_fit(xs, 20, 100, 6) {
                 rows.push(Fig6Row {
@@ -1100,7 +1143,11 @@ pub fn figures(
             true,
         ),
     )?;
-    // 7. loop lengths per μ.
+    Ok(())
+}
+
+/// Figure 7: the loop lengths against μ (test 1).
+fn fig7(out: &Path, t1: &[&Stage]) -> Result<()> {
     let mut rows = Vec::new();
     let mut s7: Vec<Series> = [3usize, 4, 5, 6]
         .iter()
@@ -1111,7 +1158,7 @@ pub fn figures(
             points: vec![],
         })
         .collect();
-    for s in &t1 {
+    for s in t1 {
         let total: usize = s.lengths.values().sum();
         rows.extend(
             s.lengths
@@ -1145,7 +1192,11 @@ pub fn figures(
             true,
         ),
     )?;
-    // 8. The largest rigid cluster against μ, both models (tests 1–3 and 7).
+    Ok(())
+}
+
+/// Figure 8: the largest rigid cluster against μ, both models (tests 1–3 and 7).
+fn fig8(out: &Path, stages: &[&Stage], t7: &[&Stage], t1: &[&Stage]) -> Result<()> {
     let mut rows8 = Vec::new();
     for s in stages.iter().copied().chain(t7.iter().copied()) {
         let r = &s.rigidity;
@@ -1215,9 +1266,21 @@ pub fn figures(
             true,
         ),
     )?;
-    // Claims.
+    Ok(())
+}
+
+/// The claims the figures test, from their stages, rows and fits.
+fn figure_claims(
+    stages: &[&Stage],
+    t1: &[&Stage],
+    t7: &[&Stage],
+    kn_rows: &[Fig2Row],
+    fits3: &[Option<PowerLaw>],
+    fits4: &[Option<PowerLaw>],
+    fit5: Option<&GibbsFit>,
+) -> Vec<Claim> {
     let plateau = |test: u32| -> (f64, f64) {
-        let z: Vec<f64> = of_test(test)
+        let z: Vec<f64> = of_test(stages, test)
             .iter()
             .filter(|s| s.mu <= 1e-3)
             .map(|s| s.z)
@@ -1239,13 +1302,13 @@ pub fn figures(
         .map(|r| (r.kn, r.z_mean, r.rattler_fraction))
         .collect();
     kn_sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(vec![
+    vec![
         claims::low_mu_plateau(&[plateau(1), plateau(2), plateau(3)]),
         claims::steep_fall(drop, spread),
         claims::stiffness_plunge(&kn_sorted),
         claims::zmax_exponent(fits3.first().and_then(|f| f.as_ref())),
-        claims::loop_sums_proportional(&fits4, &NAMES),
-        claims::gibbs(fit5.as_ref()),
+        claims::loop_sums_proportional(fits4, &NAMES),
+        claims::gibbs(fit5),
         claims::rigid_at_every_mu(
             &stages
                 .iter()
@@ -1253,7 +1316,7 @@ pub fn figures(
                 .map(|s| (s.mu, s.rigidity.clone()))
                 .collect::<Vec<_>>(),
         ),
-    ])
+    ]
 }
 
 #[cfg(test)]
