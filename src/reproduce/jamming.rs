@@ -862,6 +862,59 @@ pub fn run(
         file: out.display().to_string(),
         source,
     })?;
+    let stages = run_ladders(out, p, progress)?;
+    write_csv(&out.join("jam_stages.csv"), &[], &stages)?;
+    let points = aggregate(&stages);
+    write_csv(&out.join("jam_points.csv"), &[], &points)?;
+    let fits = fits_of(p, &points);
+    let mut sizes = p.sizes.clone();
+    sizes.sort_by(|a, b| b.cmp(a));
+    let big = sizes[0];
+    let pm = p.mu_ladder_p_over_kn;
+    fig_z_vs_mu(out, p, &points, &sizes)?;
+    fig_z_minus_zc(out, &points, &fits)?;
+    fig_nm_vs_mu(out, &points, &sizes, pm)?;
+    let big_mu = mu_curve(&points, big, pm);
+    let fits4 = fig_loop_sums(out, big, &big_mu)?;
+    fig_gibbs_r2(out, big, &big_mu)?;
+    fig_rigid_cluster(out, p, &points, big, &big_mu)?;
+    fig_generalized_distance(out, p, &points, &sizes)?;
+    if p.ensemble_samples > 0 {
+        let first: Vec<&JamStage> = stages
+            .iter()
+            .filter(|s| s.size == big && s.seed == p.seeds[0] && s.ladder == "mu-ladder")
+            .collect();
+        ensemble_beside_dem(out, p, &first, progress)?;
+    }
+    let crossings = crossings(p, &stages, &sizes);
+    let claims = claims(
+        p,
+        &stages,
+        &points,
+        &fits,
+        &crossings,
+        &fits4,
+        &LOOP_SUM_NAMES,
+    );
+    let seconds = t0.elapsed().as_secs_f64();
+    let report = report_md(p, &stages, &points, &fits, &claims, seconds);
+    write_text(&out.join("report.md"), &report)?;
+    Ok(JammingSummary {
+        stages,
+        points,
+        fits,
+        claims,
+        report,
+        seconds,
+    })
+}
+
+/// Run every ladder (each resuming from its checkpoint) into `out` and analyse its stages.
+fn run_ladders(
+    out: &Path,
+    p: &JammingParams,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<JamStage>> {
     let kn = p.kn();
     let mut stages = Vec::new();
     let ladders = p.ladders();
@@ -879,107 +932,123 @@ pub fn run(
             stages.push(analyse_stage(&dir, &name, (size, seed, kn), r)?);
         }
     }
-    write_csv(&out.join("jam_stages.csv"), &[], &stages)?;
-    let points = aggregate(&stages);
-    write_csv(&out.join("jam_points.csv"), &[], &points)?;
-    let fits = fits_of(p, &points);
-    let mut sizes = p.sizes.clone();
-    sizes.sort_by(|a, b| b.cmp(a));
-    let big = sizes[0];
+    Ok(stages)
+}
+
+/// The x of a μ-ladder point.
+fn mu_of(q: &JamPoint) -> f64 {
+    q.mu
+}
+
+/// The x of a pressure-ladder point.
+fn p_of(q: &JamPoint) -> f64 {
+    q.p_over_kn
+}
+
+/// The `k`-th colour, the palette repeated.
+fn pal(k: usize) -> &'static str {
+    PALETTE[k % PALETTE.len()]
+}
+
+/// The names of the loop sums of figure 4, in the order of its fits.
+const LOOP_SUM_NAMES: [&str; 3] = ["|α| odd", "|α| even", "|β| even"];
+
+/// Figure 1: ⟨Z⟩ against μ under both rules, with 3 + m/g.
+fn fig_z_vs_mu(out: &Path, p: &JammingParams, points: &[JamPoint], sizes: &[usize]) -> Result<()> {
     let pm = p.mu_ladder_p_over_kn;
-    let mu_of = |q: &JamPoint| q.mu;
-    let p_of = |q: &JamPoint| q.p_over_kn;
-    let pal = |k: usize| PALETTE[k % PALETTE.len()];
-    // 1. ⟨Z⟩ against μ under both rules, with 3 + m/g.
-    {
-        let mut s = Vec::new();
-        for (k, &n) in sizes.iter().enumerate() {
-            let c = mu_curve(&points, n, pm);
-            s.push(series(
-                format!("N = {n}: ⟨Z⟩ (rattlers < 2)"),
-                pal(3 * k),
-                &c,
-                mu_of,
-                |q| (q.z, q.z_se),
-            ));
-            s.push(series(
-                format!("N = {n}: ⟨Z⟩ (rattlers < 3)"),
-                pal(3 * k + 1),
-                &c,
-                mu_of,
-                |q| (q.z_d1, q.z_d1_se),
-            ));
-            s.push(series(
-                format!("N = {n}: 3 + m/g (generalized isostatic)"),
-                pal(3 * k + 2),
-                &c,
-                mu_of,
-                |q| (q.z - q.above_generalized_isostatic, 0.0),
-            ));
-        }
-        figure(
-            &out.join(FIGURES[0]),
-            &format!(
-                "⟨Z⟩ against μ in a periodic cell at p/kⁿ = {pm:.0e} ({} seeds; bars: 2 s.e.)",
-                p.seeds.len()
-            ),
-            "friction coefficient μ",
-            "⟨Z⟩ = 2k/g",
-            s,
-            true,
-            false,
-        )?;
+    let mut s = Vec::new();
+    for (k, &n) in sizes.iter().enumerate() {
+        let c = mu_curve(points, n, pm);
+        s.push(series(
+            format!("N = {n}: ⟨Z⟩ (rattlers < 2)"),
+            pal(3 * k),
+            &c,
+            mu_of,
+            |q| (q.z, q.z_se),
+        ));
+        s.push(series(
+            format!("N = {n}: ⟨Z⟩ (rattlers < 3)"),
+            pal(3 * k + 1),
+            &c,
+            mu_of,
+            |q| (q.z_d1, q.z_d1_se),
+        ));
+        s.push(series(
+            format!("N = {n}: 3 + m/g (generalized isostatic)"),
+            pal(3 * k + 2),
+            &c,
+            mu_of,
+            |q| (q.z - q.above_generalized_isostatic, 0.0),
+        ));
     }
-    // 2. Z − Z_c against p with the fits; finite-size points apart.
-    {
-        let mut s = Vec::new();
-        let mut k = 0;
-        for f in &fits {
-            let Some(fit) = f.fit else { continue };
-            let c = p_curve(&points, f.size, f.mu);
-            let zc = fit.offset;
-            let (fitted, small): (Vec<&JamPoint>, Vec<&JamPoint>) =
-                c.iter().partition(|q| !q.finite_size);
+    figure(
+        &out.join(FIGURES[0]),
+        &format!(
+            "⟨Z⟩ against μ in a periodic cell at p/kⁿ = {pm:.0e} ({} seeds; bars: 2 s.e.)",
+            p.seeds.len()
+        ),
+        "friction coefficient μ",
+        "⟨Z⟩ = 2k/g",
+        s,
+        true,
+        false,
+    )?;
+    Ok(())
+}
+
+/// Figure 2: Z − Z_c against p with the fits; finite-size points apart.
+fn fig_z_minus_zc(out: &Path, points: &[JamPoint], fits: &[ZcFit]) -> Result<()> {
+    let mut s = Vec::new();
+    let mut k = 0;
+    for f in fits {
+        let Some(fit) = f.fit else { continue };
+        let c = p_curve(points, f.size, f.mu);
+        let zc = fit.offset;
+        let (fitted, small): (Vec<&JamPoint>, Vec<&JamPoint>) =
+            c.iter().partition(|q| !q.finite_size);
+        s.push(series(
+            format!("N = {}, μ = {:e}: Z − Z_c (Z_c = {zc:.3})", f.size, f.mu),
+            pal(k),
+            &fitted,
+            p_of,
+            |q| (z_of(q).0 - zc, z_of(q).1),
+        ));
+        if !small.is_empty() {
             s.push(series(
-                format!("N = {}, μ = {:e}: Z − Z_c (Z_c = {zc:.3})", f.size, f.mu),
-                pal(k),
-                &fitted,
+                format!("N = {}, μ = {:e}: p N² < 10 (not fitted)", f.size, f.mu),
+                PALETTE[7],
+                &small,
                 p_of,
                 |q| (z_of(q).0 - zc, z_of(q).1),
             ));
-            if !small.is_empty() {
-                s.push(series(
-                    format!("N = {}, μ = {:e}: p N² < 10 (not fitted)", f.size, f.mu),
-                    PALETTE[7],
-                    &small,
-                    p_of,
-                    |q| (z_of(q).0 - zc, z_of(q).1),
-                ));
-            }
-            s.push((
-                Series {
-                    name: format!("fit: {:.3} (p/kⁿ)^{:.3}", fit.prefactor, fit.exponent),
-                    colour: pal(k + 1),
-                    points: fitted
-                        .iter()
-                        .map(|q| (q.p_over_kn, fit.prefactor * q.p_over_kn.powf(fit.exponent)))
-                        .collect(),
-                },
-                Vec::new(),
-            ));
-            k += 2;
         }
-        figure(
-            &out.join(FIGURES[1]),
-            "Z − Z_c against pressure (fresh states per pressure; Z_c fitted; bars: 2 s.e.)",
-            "p/kⁿ",
-            "⟨Z⟩ − Z_c",
-            s,
-            true,
-            true,
-        )?;
+        s.push((
+            Series {
+                name: format!("fit: {:.3} (p/kⁿ)^{:.3}", fit.prefactor, fit.exponent),
+                colour: pal(k + 1),
+                points: fitted
+                    .iter()
+                    .map(|q| (q.p_over_kn, fit.prefactor * q.p_over_kn.powf(fit.exponent)))
+                    .collect(),
+            },
+            Vec::new(),
+        ));
+        k += 2;
     }
-    // 3. n_m against μ.
+    figure(
+        &out.join(FIGURES[1]),
+        "Z − Z_c against pressure (fresh states per pressure; Z_c fitted; bars: 2 s.e.)",
+        "p/kⁿ",
+        "⟨Z⟩ − Z_c",
+        s,
+        true,
+        true,
+    )?;
+    Ok(())
+}
+
+/// Figure 3: n_m against μ.
+fn fig_nm_vs_mu(out: &Path, points: &[JamPoint], sizes: &[usize], pm: f64) -> Result<()> {
     figure(
         &out.join(FIGURES[2]),
         "Fraction of fully mobilized contacts n_m against μ (bars: 2 s.e.)",
@@ -992,7 +1061,7 @@ pub fn run(
                 series(
                     format!("N = {n}"),
                     pal(k),
-                    &mu_curve(&points, n, pm),
+                    &mu_curve(points, n, pm),
                     mu_of,
                     |q| (q.n_m, q.n_m_se),
                 )
@@ -1001,14 +1070,16 @@ pub fn run(
         true,
         false,
     )?;
-    // 4. Loop sums against μ (the largest size).
-    let big_mu = mu_curve(&points, big, pm);
+    Ok(())
+}
+
+/// Figure 4: the loop sums against μ (the largest size); returns their power-law fits below μ = 1.
+fn fig_loop_sums(out: &Path, big: usize, big_mu: &[&JamPoint]) -> Result<Vec<Option<PowerLaw>>> {
     let getters: [MeanSe; 3] = [
         |q| (q.mean_abs_alpha_odd, q.mean_abs_alpha_odd_se),
         |q| (q.mean_abs_alpha_even, q.mean_abs_alpha_even_se),
         |q| (q.mean_abs_beta_even, q.mean_abs_beta_even_se),
     ];
-    let names = ["|α| odd", "|α| even", "|β| even"];
     let fits4: Vec<Option<PowerLaw>> = getters
         .iter()
         .map(|g| {
@@ -1029,25 +1100,29 @@ pub fn run(
         "μ",
         "mean |loop sum| (N)",
         (0..3)
-            .map(|k| series(names[k].into(), pal(k), &big_mu, mu_of, getters[k]))
+            .map(|k| series(LOOP_SUM_NAMES[k].into(), pal(k), big_mu, mu_of, getters[k]))
             .collect(),
         true,
         true,
     )?;
-    // 5. Gibbs R² against μ.
+    Ok(fits4)
+}
+
+/// Figure 5: the Gibbs R² against μ.
+fn fig_gibbs_r2(out: &Path, big: usize, big_mu: &[&JamPoint]) -> Result<()> {
     figure(
         &out.join(FIGURES[4]),
         &format!("R² of the Gibbs fit of the odd-loop sums against μ (N = {big}; bars: 2 s.e.)"),
         "μ",
         "R²",
         vec![
-            series("R² odd loops".into(), pal(0), &big_mu, mu_of, |q| {
+            series("R² odd loops".into(), pal(0), big_mu, mu_of, |q| {
                 (q.gibbs_r2_odd, q.gibbs_r2_odd_se)
             }),
             series(
                 "R² of a true Gibbs sample".into(),
                 PALETTE[7],
-                &big_mu,
+                big_mu,
                 mu_of,
                 |q| (q.gibbs_r2_expected, q.gibbs_r2_sd / (q.seeds as f64).sqrt()),
             ),
@@ -1055,76 +1130,91 @@ pub fn run(
         true,
         false,
     )?;
-    // 7. The largest rigid cluster against μ and p.
-    {
-        let mut s = vec![series(
-            format!("N = {big}, μ ladder: largest rigid cluster / g"),
-            pal(0),
-            &big_mu,
-            mu_of,
+    Ok(())
+}
+
+/// Figure 7: the largest rigid cluster against μ and p.
+fn fig_rigid_cluster(
+    out: &Path,
+    p: &JammingParams,
+    points: &[JamPoint],
+    big: usize,
+    big_mu: &[&JamPoint],
+) -> Result<()> {
+    let mut s = vec![series(
+        format!("N = {big}, μ ladder: largest rigid cluster / g"),
+        pal(0),
+        big_mu,
+        mu_of,
+        |q| (q.rigid_largest_fraction, 0.0),
+    )];
+    for (k, &mu) in p.pressure_mus.iter().enumerate() {
+        s.push(series(
+            format!("N = {big}, p ladder μ = {mu:e} (x: p/kⁿ)"),
+            pal(1 + k),
+            &p_curve(points, big, mu),
+            p_of,
             |q| (q.rigid_largest_fraction, 0.0),
-        )];
-        for (k, &mu) in p.pressure_mus.iter().enumerate() {
-            s.push(series(
-                format!("N = {big}, p ladder μ = {mu:e} (x: p/kⁿ)"),
-                pal(1 + k),
-                &p_curve(&points, big, mu),
-                p_of,
-                |q| (q.rigid_largest_fraction, 0.0),
-            ));
-        }
-        figure(
-            &out.join(FIGURES[5]),
-            "Largest rigid cluster (exact rank) against μ and against p/kⁿ (seed means)",
-            "μ (μ ladder) or p/kⁿ (pressure ladders)",
-            "fraction of the grains",
-            s,
-            true,
-            false,
-        )?;
+        ));
     }
-    // 8. The distance above generalized isostaticity against p.
+    figure(
+        &out.join(FIGURES[5]),
+        "Largest rigid cluster (exact rank) against μ and against p/kⁿ (seed means)",
+        "μ (μ ladder) or p/kⁿ (pressure ladders)",
+        "fraction of the grains",
+        s,
+        true,
+        false,
+    )?;
+    Ok(())
+}
+
+/// Figure 8: the distance above generalized isostaticity against p.
+fn fig_generalized_distance(
+    out: &Path,
+    p: &JammingParams,
+    points: &[JamPoint],
+    sizes: &[usize],
+) -> Result<()> {
+    let mut s = Vec::new();
+    for (k, (&n, &mu)) in sizes
+        .iter()
+        .flat_map(|n| p.pressure_mus.iter().map(move |m| (n, m)))
+        .enumerate()
     {
-        let mut s = Vec::new();
-        for (k, (&n, &mu)) in sizes
-            .iter()
-            .flat_map(|n| p.pressure_mus.iter().map(move |m| (n, m)))
-            .enumerate()
-        {
-            s.push(series(
-                format!("N = {n}, μ = {mu:e}"),
-                pal(k),
-                &p_curve(&points, n, mu),
-                p_of,
-                |q| {
-                    (
-                        q.above_generalized_isostatic,
-                        q.above_generalized_isostatic_se,
-                    )
-                },
-            ));
-        }
-        figure(
-            &out.join(FIGURES[6]),
-            "⟨Z⟩ − (3 + m/g) against pressure (rattlers < 2; bars: 2 s.e.)",
-            "p/kⁿ",
-            "⟨Z⟩ − 3 − m/g",
-            s,
-            true,
-            false,
-        )?;
+        s.push(series(
+            format!("N = {n}, μ = {mu:e}"),
+            pal(k),
+            &p_curve(points, n, mu),
+            p_of,
+            |q| {
+                (
+                    q.above_generalized_isostatic,
+                    q.above_generalized_isostatic_se,
+                )
+            },
+        ));
     }
-    if p.ensemble_samples > 0 {
-        let first: Vec<&JamStage> = stages
-            .iter()
-            .filter(|s| s.size == big && s.seed == p.seeds[0] && s.ladder == "mu-ladder")
-            .collect();
-        ensemble_beside_dem(out, p, &first, progress)?;
-    }
-    let crossings: Vec<(usize, f64)> = sizes
+    figure(
+        &out.join(FIGURES[6]),
+        "⟨Z⟩ − (3 + m/g) against pressure (rattlers < 2; bars: 2 s.e.)",
+        "p/kⁿ",
+        "⟨Z⟩ − 3 − m/g",
+        s,
+        true,
+        false,
+    )?;
+    Ok(())
+}
+
+/// The crossover μ* of every size and seed, on the μ ladder's jammed stages where Euler's
+/// relation holds.
+fn crossings(p: &JammingParams, stages: &[JamStage], sizes: &[usize]) -> Vec<(usize, f64)> {
+    let pm = p.mu_ladder_p_over_kn;
+    sizes
         .iter()
         .flat_map(|&n| {
-            let stages = &stages;
+            let stages = stages;
             p.seeds.iter().filter_map(move |&seed| {
                 let st: Vec<&JamStage> = stages
                     .iter()
@@ -1140,19 +1230,7 @@ pub fn run(
                 crossover(&st).map(|m| (n, m))
             })
         })
-        .collect();
-    let claims = claims(p, &stages, &points, &fits, &crossings, &fits4, &names);
-    let seconds = t0.elapsed().as_secs_f64();
-    let report = report_md(p, &stages, &points, &fits, &claims, seconds);
-    write_text(&out.join("report.md"), &report)?;
-    Ok(JammingSummary {
-        stages,
-        points,
-        fits,
-        claims,
-        report,
-        seconds,
-    })
+        .collect()
 }
 
 /// One μ-ladder stage's ensemble beside its DEM network (a row of `jam_ensemble.csv`).
@@ -1272,24 +1350,99 @@ fn claims(
     fits4: &[Option<PowerLaw>],
     names: &[&str],
 ) -> Vec<LitClaim> {
-    let mut sizes = p.sizes.clone();
-    sizes.sort_by(|a, b| b.cmp(a));
-    let big = sizes[0];
-    let pm = p.mu_ladder_p_over_kn;
-    let fit_of = |n: usize, mu: f64| fits.iter().find(|f| f.size == n && f.mu == mu);
+    let c = ClaimData::new(p, stages, points, fits);
     let mu_lo = p.pressure_mus.iter().copied().fold(f64::INFINITY, f64::min);
     let mu_hi = p
         .pressure_mus
         .iter()
         .copied()
         .fold(f64::NEG_INFINITY, f64::max);
-    // The lowest pressure outside the finite-size regime at μ, with ⟨Z⟩ under μ's rule.
-    let lowest = |n: usize, mu: f64| {
-        p_curve(points, n, mu)
+    vec![
+        c.limit(
+            mu_lo,
+            |g| 4.0 - 2.0 / g,
+            "⟨Z⟩ → 4 (= 2d, frictionless isostatic) as μ → 0 and p → 0",
+            "O'Hern, Silbert, Liu, Nagel, PRE 68, 011306 (2003); Goodrich, Liu, Nagel, PRL 109, 095704 (2012) (the finite-N count); Silbert, Soft Matter 6, 2918 (2010)",
+            "4 − 2/g",
+        ),
+        c.limit(
+            mu_hi,
+            |g| 3.0 - 1.0 / g,
+            "⟨Z⟩ → 3 (= d + 1, frictional isostatic) as μ → ∞ and p → 0",
+            "Silbert et al., PRE 65, 031304 (2002); Shundyak, van Hecke, van Saarloos, PRE 75, 010301(R) (2007); Song, Wang, Makse, Nature 453, 629 (2008)",
+            "3 − 1/g",
+        ),
+        c.crossover(crossings),
+        c.beta(mu_lo),
+        c.generalized_isostaticity(),
+        c.loop_sums(fits4, names),
+        c.percolation(),
+        c.gibbs(),
+    ]
+}
+
+/// What the claims of [`claims`] are measured on: the run's parameters, stages, points and
+/// fits, with the sizes largest first.
+struct ClaimData<'a> {
+    p: &'a JammingParams,
+    stages: &'a [JamStage],
+    points: &'a [JamPoint],
+    fits: &'a [ZcFit],
+    sizes: Vec<usize>,
+    big: usize,
+    pm: f64,
+}
+
+/// A generalized-isostaticity row: μ, the lowest pressure's point, the trend of D with log p.
+type GenRow<'a> = (f64, Option<&'a JamPoint>, Option<(f64, f64)>);
+
+impl<'a> ClaimData<'a> {
+    /// The data, with the sizes sorted largest first.
+    fn new(
+        p: &'a JammingParams,
+        stages: &'a [JamStage],
+        points: &'a [JamPoint],
+        fits: &'a [ZcFit],
+    ) -> Self {
+        let mut sizes = p.sizes.clone();
+        sizes.sort_by(|a, b| b.cmp(a));
+        let big = sizes[0];
+        let pm = p.mu_ladder_p_over_kn;
+        ClaimData {
+            p,
+            stages,
+            points,
+            fits,
+            sizes,
+            big,
+            pm,
+        }
+    }
+
+    /// The Z_c fit of size `n` at `mu`.
+    fn fit_of(&self, n: usize, mu: f64) -> Option<&'a ZcFit> {
+        self.fits.iter().find(|f| f.size == n && f.mu == mu)
+    }
+
+    /// The lowest pressure outside the finite-size regime at μ, with ⟨Z⟩ under μ's rule.
+    fn lowest(&self, n: usize, mu: f64) -> Option<&'a JamPoint> {
+        p_curve(self.points, n, mu)
             .into_iter()
             .find(|q| !q.finite_size && q.seeds >= 2)
-    };
-    let limit = |mu: f64, iso: fn(f64) -> f64, claim, source, target_name: &str| -> LitClaim {
+    }
+
+    /// The isostatic limit at `mu` (target `iso(g)`): Z_c of every size against it, in σ.
+    fn limit(
+        &self,
+        mu: f64,
+        iso: fn(f64) -> f64,
+        claim: &'static str,
+        source: &'static str,
+        target_name: &str,
+    ) -> LitClaim {
+        let (sizes, big) = (&self.sizes, self.big);
+        let fit_of = |n: usize, mu: f64| self.fit_of(n, mu);
+        let lowest = |n: usize, mu: f64| self.lowest(n, mu);
         let per_size: Vec<String> = sizes
             .iter()
             .map(|&n| {
@@ -1340,29 +1493,61 @@ fn claims(
             ),
             verdict,
         }
-    };
-    // The crossover μ*, per seed, on log μ.
-    let cross_of = |n: usize| {
+    }
+
+    /// The crossover μ* of size `n` (log₁₀ μ*: mean and s.e. over the seeds) and its seeds.
+    fn cross_of(crossings: &[(usize, f64)], n: usize) -> ((f64, f64), usize) {
         let l: Vec<f64> = crossings
             .iter()
             .filter(|c| c.0 == n)
             .map(|c| c.1.log10())
             .collect();
         (mean_se(&l), l.len())
-    };
-    let ((lm, lse), nc) = cross_of(big);
-    let cross_verdict = if nc == 0 {
-        Verdict::NoData
-    } else {
-        let (lo, hi) = (10f64.powf(lm - 2.0 * lse), 10f64.powf(lm + 2.0 * lse));
-        let mid = 10f64.powf(lm);
-        verdict(
-            lse.is_finite() && lo >= 0.1 && hi <= 1.0,
-            (0.1..=1.0).contains(&mid),
-        )
-    };
-    // β at the lowest and highest μ.
-    let beta = |n: usize, mu: f64| {
+    }
+
+    /// The crossover from 4 to 3 between μ ≈ 0.1 and 1.
+    fn crossover(&self, crossings: &[(usize, f64)]) -> LitClaim {
+        let (sizes, big) = (&self.sizes, self.big);
+        let cross_of = |n: usize| Self::cross_of(crossings, n);
+        let ((lm, lse), nc) = cross_of(big);
+        let cross_verdict = if nc == 0 {
+            Verdict::NoData
+        } else {
+            let (lo, hi) = (10f64.powf(lm - 2.0 * lse), 10f64.powf(lm + 2.0 * lse));
+            let mid = 10f64.powf(lm);
+            verdict(
+                lse.is_finite() && lo >= 0.1 && hi <= 1.0,
+                (0.1..=1.0).contains(&mid),
+            )
+        };
+        LitClaim {
+            claim: "the crossover from 4 to 3 lies between μ ≈ 0.1 and 1",
+            source: "Silbert et al. (2002); Shundyak et al. (2007); Papanikolaou, O'Hern, Shattuck, PRL 110, 198002 (2013)",
+            measured: sizes
+                .iter()
+                .map(|&n| {
+                    let ((m, se), k) = cross_of(n);
+                    if k == 0 {
+                        format!("N = {n}: no crossing")
+                    } else {
+                        format!(
+                            "N = {n}: μ* = {:.3} (log₁₀ μ* = {m:.3} ± {se:.3} over {k} seeds; each seed's ⟨Z⟩ crosses the midpoint of its ends)",
+                            10f64.powf(m)
+                        )
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            rule: format!(
+                "N = {big}: holds when μ* within 2 s.e. lies in [0.1, 1]; partly when μ* does; rattlers: fewer than 2 contacts"
+            ),
+            verdict: cross_verdict,
+        }
+    }
+
+    /// The exponent β of size `n` at `mu`, in words.
+    fn beta_words(&self, n: usize, mu: f64) -> String {
+        let fit_of = |n: usize, mu: f64| self.fit_of(n, mu);
         fit_of(n, mu).and_then(|f| f.fit).map_or(format!("N = {n}, μ = {mu:e}: no fit"), |f| {
             format!(
                 "N = {n}, μ = {mu:e}: β = {:.3}, 95 % [{:.3}, {:.3}]{}, 99.7 % [{:.3}, {:.3}] (profile over Z_c; χ² = {:.2} on {} dof, scale {:.2})",
@@ -1377,14 +1562,36 @@ fn claims(
                 f.scale
             )
         })
-    };
-    let beta_verdict = match fit_of(big, mu_lo).and_then(|f| f.fit) {
-        None => Verdict::NoData,
-        Some(f) => verdict(f.exponent_95.contains(0.5), f.exponent_997.contains(0.5)),
-    };
-    // Generalized isostaticity: the distance D = ⟨Z⟩ − 3 − m/g at the lowest pressure outside
-    // the finite-size regime, in its standard errors, and its trend with log p (weighted slope).
-    let trend = |c: &[&JamPoint]| -> Option<(f64, f64)> {
+    }
+
+    /// ⟨Z⟩ − Z_c ∝ p^½, judged at the lowest μ of the pressure ladders.
+    fn beta(&self, mu_lo: f64) -> LitClaim {
+        let (p, sizes, big) = (self.p, &self.sizes, self.big);
+        let beta = |n: usize, mu: f64| self.beta_words(n, mu);
+        let beta_verdict = match self.fit_of(big, mu_lo).and_then(|f| f.fit) {
+            None => Verdict::NoData,
+            Some(f) => verdict(f.exponent_95.contains(0.5), f.exponent_997.contains(0.5)),
+        };
+        LitClaim {
+            claim: "⟨Z⟩ − Z_c ∝ p^½",
+            source: "O'Hern et al. (2003); Somfai, van Hecke, Ellenbroek, Shundyak, van Saarloos, PRE 75, 020301(R) (2007); van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010)",
+            measured: sizes
+                .iter()
+                .flat_map(|&n| p.pressure_mus.iter().map(move |&mu| (n, mu)))
+                .map(|(n, mu)| beta(n, mu))
+                .collect::<Vec<_>>()
+                .join("; "),
+            rule: format!(
+                "N = {big}, μ = {mu_lo:e}: holds when ½ lies in β's 95 % profile-likelihood interval (Z_c free), partly in its 99.7 % one; stages with p N² < 10 left out; {}",
+                rule_name(mu_lo)
+            ),
+            verdict: beta_verdict,
+        }
+    }
+
+    /// The trend of the distance D = ⟨Z⟩ − 3 − m/g with log₁₀ p: the weighted slope and its
+    /// s.e., outside the finite-size regime; `None` below 3 points.
+    fn trend(c: &[&JamPoint]) -> Option<(f64, f64)> {
         let d: Vec<(f64, f64, f64)> = c
             .iter()
             .filter(|q| !q.finite_size && q.above_generalized_isostatic_se > 0.0)
@@ -1410,97 +1617,49 @@ fn claims(
             .map(|(t, w)| w * (t.0 - mx) * (t.1 - my))
             .sum();
         (sxx > 0.0).then(|| (sxy / sxx, (1.0 / sxx).sqrt()))
-    };
-    type GenRow<'a> = (f64, Option<&'a JamPoint>, Option<(f64, f64)>);
-    let gen_rows: Vec<GenRow> = p
-        .pressure_mus
-        .iter()
-        .map(|&mu| (mu, lowest(big, mu), trend(&p_curve(points, big, mu))))
-        .collect();
-    let gen_verdict = if gen_rows.iter().any(|r| r.1.is_none()) {
-        Verdict::NoData
-    } else {
-        verdict(
-            gen_rows.iter().all(|r| {
-                let q = r.1.unwrap();
-                (q.above_generalized_isostatic / q.above_generalized_isostatic_se).abs() <= 2.0
-            }),
-            gen_rows
-                .iter()
-                .all(|r| r.2.is_some_and(|(b, se)| b > 2.0 * se)),
-        )
-    };
-    let bound_min = stages
-        .iter()
-        .filter(|s| s.euler_holds && s.jammed)
-        .map(|s| s.above_generalized_isostatic + 1.0 / s.grains.max(1) as f64)
-        .fold(f64::INFINITY, f64::min);
-    let mu_ladder_min = mu_curve(points, big, pm).into_iter().min_by(|a, b| {
-        a.above_generalized_isostatic
-            .total_cmp(&b.above_generalized_isostatic)
-    });
-    let near = |f: &Option<PowerLaw>| {
-        f.as_ref()
-            .is_some_and(|f| (f.exponent - 1.0).abs() <= 2.0 * f.exponent_se)
-    };
-    let smallest = mu_curve(points, big, pm).into_iter().next();
-    let counted: Vec<&JamStage> = stages
-        .iter()
-        .filter(|s| s.euler_holds && s.jammed)
-        .collect();
-    vec![
-        limit(
-            mu_lo,
-            |g| 4.0 - 2.0 / g,
-            "⟨Z⟩ → 4 (= 2d, frictionless isostatic) as μ → 0 and p → 0",
-            "O'Hern, Silbert, Liu, Nagel, PRE 68, 011306 (2003); Goodrich, Liu, Nagel, PRL 109, 095704 (2012) (the finite-N count); Silbert, Soft Matter 6, 2918 (2010)",
-            "4 − 2/g",
-        ),
-        limit(
-            mu_hi,
-            |g| 3.0 - 1.0 / g,
-            "⟨Z⟩ → 3 (= d + 1, frictional isostatic) as μ → ∞ and p → 0",
-            "Silbert et al., PRE 65, 031304 (2002); Shundyak, van Hecke, van Saarloos, PRE 75, 010301(R) (2007); Song, Wang, Makse, Nature 453, 629 (2008)",
-            "3 − 1/g",
-        ),
-        LitClaim {
-            claim: "the crossover from 4 to 3 lies between μ ≈ 0.1 and 1",
-            source: "Silbert et al. (2002); Shundyak et al. (2007); Papanikolaou, O'Hern, Shattuck, PRL 110, 198002 (2013)",
-            measured: sizes
-                .iter()
-                .map(|&n| {
-                    let ((m, se), k) = cross_of(n);
-                    if k == 0 {
-                        format!("N = {n}: no crossing")
-                    } else {
-                        format!(
-                            "N = {n}: μ* = {:.3} (log₁₀ μ* = {m:.3} ± {se:.3} over {k} seeds; each seed's ⟨Z⟩ crosses the midpoint of its ends)",
-                            10f64.powf(m)
-                        )
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join("; "),
-            rule: format!(
-                "N = {big}: holds when μ* within 2 s.e. lies in [0.1, 1]; partly when μ* does; rattlers: fewer than 2 contacts"
-            ),
-            verdict: cross_verdict,
-        },
-        LitClaim {
-            claim: "⟨Z⟩ − Z_c ∝ p^½",
-            source: "O'Hern et al. (2003); Somfai, van Hecke, Ellenbroek, Shundyak, van Saarloos, PRE 75, 020301(R) (2007); van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010)",
-            measured: sizes
-                .iter()
-                .flat_map(|&n| p.pressure_mus.iter().map(move |&mu| (n, mu)))
-                .map(|(n, mu)| beta(n, mu))
-                .collect::<Vec<_>>()
-                .join("; "),
-            rule: format!(
-                "N = {big}, μ = {mu_lo:e}: holds when ½ lies in β's 95 % profile-likelihood interval (Z_c free), partly in its 99.7 % one; stages with p N² < 10 left out; {}",
-                rule_name(mu_lo)
-            ),
-            verdict: beta_verdict,
-        },
+    }
+
+    /// Generalized isostaticity: the distance D = ⟨Z⟩ − 3 − m/g at the lowest pressure outside
+    /// the finite-size regime, in its standard errors, and its trend with log p.
+    fn generalized_isostaticity(&self) -> LitClaim {
+        let (p, stages, points, big, pm) = (self.p, self.stages, self.points, self.big, self.pm);
+        let gen_rows: Vec<GenRow> = p
+            .pressure_mus
+            .iter()
+            .map(|&mu| {
+                (
+                    mu,
+                    self.lowest(big, mu),
+                    Self::trend(&p_curve(points, big, mu)),
+                )
+            })
+            .collect();
+        let gen_verdict = if gen_rows.iter().any(|r| r.1.is_none()) {
+            Verdict::NoData
+        } else {
+            verdict(
+                gen_rows.iter().all(|r| {
+                    let q = r.1.unwrap();
+                    (q.above_generalized_isostatic / q.above_generalized_isostatic_se).abs() <= 2.0
+                }),
+                gen_rows
+                    .iter()
+                    .all(|r| r.2.is_some_and(|(b, se)| b > 2.0 * se)),
+            )
+        };
+        let bound_min = stages
+            .iter()
+            .filter(|s| s.euler_holds && s.jammed)
+            .map(|s| s.above_generalized_isostatic + 1.0 / s.grains.max(1) as f64)
+            .fold(f64::INFINITY, f64::min);
+        let mu_ladder_min = mu_curve(points, big, pm).into_iter().min_by(|a, b| {
+            a.above_generalized_isostatic
+                .total_cmp(&b.above_generalized_isostatic)
+        });
+        let counted: Vec<&JamStage> = stages
+            .iter()
+            .filter(|s| s.euler_holds && s.jammed)
+            .collect();
         LitClaim {
             claim: "generalized isostaticity: ⟨Z⟩ approaches 3 + m/g (m fully mobilized contacts) as p → 0",
             source: "counting derived here (module docs of src/reproduce/jamming.rs); Shundyak et al. (2007); Henkes, van Hecke, van Saarloos, EPL 90, 14003 (2010)",
@@ -1525,7 +1684,16 @@ fn claims(
                 p.pressure_mus
             ),
             verdict: gen_verdict,
-        },
+        }
+    }
+
+    /// Mean loop sums ∝ μ below μ = 1: each fit's exponent against 1.
+    fn loop_sums(&self, fits4: &[Option<PowerLaw>], names: &[&str]) -> LitClaim {
+        let big = self.big;
+        let near = |f: &Option<PowerLaw>| {
+            f.as_ref()
+                .is_some_and(|f| (f.exponent - 1.0).abs() <= 2.0 * f.exponent_se)
+        };
         LitClaim {
             claim: "mean loop sums ∝ μ below μ = 1 (a temperature linear in μ)",
             source: "the seed (its Fig. 4), asked here without gravity or walls",
@@ -1545,70 +1713,80 @@ fn claims(
             } else {
                 verdict(fits4.iter().all(near), fits4.iter().any(near))
             },
-        },
-        {
-            // Rigidity percolates (the largest cluster holds more than half the grains) exactly
-            // where ⟨Z⟩ is at or above generalized isostaticity 3 + m/g.
-            let with: Vec<&&JamStage> = counted
-                .iter()
-                .filter(|s| s.rigid_largest_fraction.is_some())
-                .collect();
-            let agree = with
-                .iter()
-                .filter(|s| {
-                    (s.rigid_largest_fraction.unwrap() > 0.5)
-                        == (s.above_generalized_isostatic >= 0.0)
-                })
-                .count();
-            let spanning = with
-                .iter()
-                .filter(|s| s.rigid_largest_fraction.unwrap() > 0.5)
-                .count();
-            let fmin = with
-                .iter()
-                .filter_map(|s| s.rigid_largest_fraction)
-                .fold(f64::INFINITY, f64::min);
-            LitClaim {
-                claim: "rigidity percolates where ⟨Z⟩ reaches generalized isostaticity 3 + m/g",
-                source: "Henkes, Quint, Fily & Schwarz, PRL 116, 028301 (2016); Liu et al., PRL 126, 088002 (2021)",
-                measured: format!(
-                    "{agree} of {} stages agree (largest exact rigid cluster > g/2 exactly when ⟨Z⟩ ≥ 3 + m/g); {spanning} stages percolate; smallest largest-cluster fraction {}",
-                    with.len(),
-                    if with.is_empty() { "-".into() } else { format!("{fmin:.3}") }
-                ),
-                rule: "every stage of every size and seed: holds when every stage agrees; partly when most do. Every stage here is jammed at p > 0, so only the percolating side is tested".into(),
-                verdict: if with.is_empty() {
-                    Verdict::NoData
-                } else {
-                    verdict(agree == with.len(), 2 * agree > with.len())
-                },
-            }
-        },
-        {
-            let t = smallest.map_or(f64::NAN, |q| {
-                let sd = q.gibbs_r2_sd / (q.seeds as f64).sqrt();
-                (q.gibbs_r2_odd - q.gibbs_r2_expected) / (q.gibbs_r2_odd_se.powi(2) + sd * sd).sqrt()
-            });
-            LitClaim {
-                claim: "the odd-loop sums are exponentially (Gibbs) distributed at small μ",
-                source: "the seed (its Figs. 5 and 6), asked here without gravity or walls",
-                measured: smallest.map_or("no data".into(), |q| {
-                    format!(
-                        "N = {big}, μ = {:e}: R² = {:.3} ± {:.3} over {} seeds (a true Gibbs sample: {:.3} ± {:.3}); distance {}",
-                        q.mu,
-                        q.gibbs_r2_odd,
-                        q.gibbs_r2_odd_se,
-                        q.seeds,
-                        q.gibbs_r2_expected,
-                        q.gibbs_r2_sd / (q.seeds as f64).sqrt(),
-                        if t.is_finite() { format!("{t:+.1} σ") } else { "-".into() }
-                    )
-                }),
-                rule: "holds when the mean R² is no more than 2 σ below a true Gibbs sample's (σ: both standard errors combined), partly within 3 σ".into(),
-                verdict: if t.is_finite() { verdict(t >= -2.0, t >= -3.0) } else { Verdict::NoData },
-            }
-        },
-    ]
+        }
+    }
+
+    /// Rigidity percolates where ⟨Z⟩ reaches generalized isostaticity 3 + m/g.
+    fn percolation(&self) -> LitClaim {
+        let counted: Vec<&JamStage> = self
+            .stages
+            .iter()
+            .filter(|s| s.euler_holds && s.jammed)
+            .collect();
+        // Rigidity percolates (the largest cluster holds more than half the grains) exactly
+        // where ⟨Z⟩ is at or above generalized isostaticity 3 + m/g.
+        let with: Vec<&&JamStage> = counted
+            .iter()
+            .filter(|s| s.rigid_largest_fraction.is_some())
+            .collect();
+        let agree = with
+            .iter()
+            .filter(|s| {
+                (s.rigid_largest_fraction.unwrap() > 0.5) == (s.above_generalized_isostatic >= 0.0)
+            })
+            .count();
+        let spanning = with
+            .iter()
+            .filter(|s| s.rigid_largest_fraction.unwrap() > 0.5)
+            .count();
+        let fmin = with
+            .iter()
+            .filter_map(|s| s.rigid_largest_fraction)
+            .fold(f64::INFINITY, f64::min);
+        LitClaim {
+            claim: "rigidity percolates where ⟨Z⟩ reaches generalized isostaticity 3 + m/g",
+            source: "Henkes, Quint, Fily & Schwarz, PRL 116, 028301 (2016); Liu et al., PRL 126, 088002 (2021)",
+            measured: format!(
+                "{agree} of {} stages agree (largest exact rigid cluster > g/2 exactly when ⟨Z⟩ ≥ 3 + m/g); {spanning} stages percolate; smallest largest-cluster fraction {}",
+                with.len(),
+                if with.is_empty() { "-".into() } else { format!("{fmin:.3}") }
+            ),
+            rule: "every stage of every size and seed: holds when every stage agrees; partly when most do. Every stage here is jammed at p > 0, so only the percolating side is tested".into(),
+            verdict: if with.is_empty() {
+                Verdict::NoData
+            } else {
+                verdict(agree == with.len(), 2 * agree > with.len())
+            },
+        }
+    }
+
+    /// The odd-loop sums are Gibbs distributed at the smallest μ: R² against a true sample's.
+    fn gibbs(&self) -> LitClaim {
+        let big = self.big;
+        let smallest = mu_curve(self.points, big, self.pm).into_iter().next();
+        let t = smallest.map_or(f64::NAN, |q| {
+            let sd = q.gibbs_r2_sd / (q.seeds as f64).sqrt();
+            (q.gibbs_r2_odd - q.gibbs_r2_expected) / (q.gibbs_r2_odd_se.powi(2) + sd * sd).sqrt()
+        });
+        LitClaim {
+            claim: "the odd-loop sums are exponentially (Gibbs) distributed at small μ",
+            source: "the seed (its Figs. 5 and 6), asked here without gravity or walls",
+            measured: smallest.map_or("no data".into(), |q| {
+                format!(
+                    "N = {big}, μ = {:e}: R² = {:.3} ± {:.3} over {} seeds (a true Gibbs sample: {:.3} ± {:.3}); distance {}",
+                    q.mu,
+                    q.gibbs_r2_odd,
+                    q.gibbs_r2_odd_se,
+                    q.seeds,
+                    q.gibbs_r2_expected,
+                    q.gibbs_r2_sd / (q.seeds as f64).sqrt(),
+                    if t.is_finite() { format!("{t:+.1} σ") } else { "-".into() }
+                )
+            }),
+            rule: "holds when the mean R² is no more than 2 σ below a true Gibbs sample's (σ: both standard errors combined), partly within 3 σ".into(),
+            verdict: if t.is_finite() { verdict(t >= -2.0, t >= -3.0) } else { Verdict::NoData },
+        }
+    }
 }
 
 fn report_md(
