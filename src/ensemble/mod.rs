@@ -800,37 +800,10 @@ pub fn sample(
     let built = polytope::build_with(net, &sys, params.mu, params.mu_roll, params.total_fn, null)?;
     let unknowns = if params.mu_roll.is_some() { 3 } else { 2 };
     let mut summary = initial_summary(params, g, k, unknowns, sigma);
-    let poly = match built {
-        polytope::Built::Ready(p) => p,
-        polytope::Built::NoInterior { depth } => {
-            // Below zero: no network in the cone at all; at zero: the set is flat (some contact
-            // must sit on the cone's edge or carry nothing).
-            summary.status = if depth < -1e-6 {
-                Status::Infeasible
-            } else {
-                Status::NoInterior
-            };
-            summary.depth = depth;
-            summary.time_s = t0.elapsed().as_secs_f64();
-            return Ok((summary, None));
-        }
-        polytope::Built::SolverFailed { stage, status } => {
-            summary.status = Status::SolverFailed { stage, status };
-            summary.time_s = t0.elapsed().as_secs_f64();
-            return Ok((summary, None));
-        }
-    };
-    summary.dimension = poly.dim();
-    summary.bounded = poly.bounded;
-    summary.scale = poly.scale;
-    summary.depth = poly.depth;
-    summary.rank = poly.rank;
-    summary.rank_gap = poly.rank_gap;
-    if !poly.bounded {
-        summary.status = Status::Unbounded;
+    let Some(poly) = admissible_set(built, &mut summary) else {
         summary.time_s = t0.elapsed().as_secs_f64();
         return Ok((summary, None));
-    }
+    };
     let Some(walker) = prepare_walker(&poly, params, &mut summary) else {
         summary.time_s = t0.elapsed().as_secs_f64();
         return Ok((summary, None));
@@ -1035,6 +1008,43 @@ fn initial_summary(
         time_setup_s: 0.0,
         params: params.clone(),
     }
+}
+
+/// The admissible set when it is ready and bounded, its figures written into `summary`; `None`
+/// (the status set) when it has no interior, its solver failed or it is unbounded.
+fn admissible_set(
+    built: polytope::Built,
+    summary: &mut Summary,
+) -> Option<Box<polytope::Polytope>> {
+    let poly = match built {
+        polytope::Built::Ready(p) => p,
+        polytope::Built::NoInterior { depth } => {
+            // Below zero: no network in the cone at all; at zero: the set is flat (some contact
+            // must sit on the cone's edge or carry nothing).
+            summary.status = if depth < -1e-6 {
+                Status::Infeasible
+            } else {
+                Status::NoInterior
+            };
+            summary.depth = depth;
+            return None;
+        }
+        polytope::Built::SolverFailed { stage, status } => {
+            summary.status = Status::SolverFailed { stage, status };
+            return None;
+        }
+    };
+    summary.dimension = poly.dim();
+    summary.bounded = poly.bounded;
+    summary.scale = poly.scale;
+    summary.depth = poly.depth;
+    summary.rank = poly.rank;
+    summary.rank_gap = poly.rank_gap;
+    if !poly.bounded {
+        summary.status = Status::Unbounded;
+        return None;
+    }
+    Some(poly)
 }
 
 /// The walk's preparation (rounding, patch directions or billiard frame), its figures written
