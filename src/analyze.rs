@@ -131,90 +131,10 @@ pub fn analyze_checked(
         }
     };
     params.validate()?;
-    if params.loops != LoopsMode::Faces
-        && matches!(params.mcb_method, McbMethod::Planar | McbMethod::Check)
-        && packing.boundary.topology().is_torus()
-    {
-        return Err(Error::BadParam {
-            name: "mcb-method",
-            reason: format!(
-                "{}: the planar method (and so check) needs a planar contact graph, and a torus' is not; use --mcb-method horton or local",
-                packing.source
-            ),
-        });
-    }
-    if params.pressure.is_some() && !packing.bodies().is_empty() {
-        return Err(Error::BadParam {
-            name: "pressure",
-            reason: format!(
-                "{}: --pressure sets the scale of a torus' forces (a cell periodic along x and y); this packing has boundary bodies, whose weights set the scale",
-                packing.source
-            ),
-        });
-    }
+    check_fits(&packing, params)?;
     stage("contacts")?;
-    let listed = packing.contacts.is_some();
-    let contacts = if listed {
-        contact::from_listed(&packing, &params.contacts)?
-    } else {
-        contact::detect(&packing, &params.contacts)?
-    };
-    let network = ContactNetwork::build(&packing, &contacts, &params.contacts);
-    if network.g == 0 {
-        return Err(Error::NothingLeft {
-            file: packing.source.clone(),
-            rattler_min: params.contacts.rattler_min,
-        });
-    }
-    if !network.components.off_wall.is_empty() && !params.allow_disconnected {
-        return Err(Error::Disconnected {
-            file: packing.source.clone(),
-            grains: network.g,
-            off_wall: network.components.off_wall.len(),
-            components: network.components.count,
-            example: network.components.off_wall[0],
-        });
-    }
-    let input = InputInfo {
-        file: packing.source.clone(),
-        format,
-        grains_in_file: packing.len(),
-        contacts_source: match (listed, packing.walls_listed) {
-            (false, _) => "geometry",
-            (true, true) => "file",
-            (true, false) => "file (grain-grain) + geometry (walls)",
-        }
-        .into(),
-        contact_rule: match (listed, packing.walls_listed) {
-            (true, true) => "listed".into(),
-            (true, false) => "listed (walls: gap)".into(),
-            _ => crate::names::name_of(&contact::rule_used(
-                &contacts,
-                &params.contacts,
-                params.contacts.gap_tol * packing.mean_radius(),
-            )),
-        },
-        boundary: match packing.boundary {
-            Boundary::Box(_) => "box".into(),
-            Boundary::Periodic { .. } => "periodic".into(),
-            Boundary::Open => "open".into(),
-        },
-        bodies: body_info(&packing, &network),
-        cell: packing.boundary.cell().map(|c| crate::report::CellInfo {
-            x0: c.x0,
-            y0: c.y0,
-            lx: c.lx,
-            ly: c.ly,
-            axes: c.axes_name().into(),
-            lid: c.upper_wall,
-            topology: packing.boundary.topology(),
-        }),
-        width: packing.walls().map(|b| b.width()),
-        fill_height: packing.fill_height(),
-        mu: packing.mu,
-        has_forces: contacts.iter().any(|c| c.force.is_some()),
-        lab: packing.meta.get("pegs").cloned(),
-    };
+    let (contacts, network, listed) = contacts_and_network(&packing, params)?;
+    let input = input_info(&packing, &network, &contacts, listed, format, params);
     let mut report = Report::new(input, params, &packing, &network);
     stage("loops")?;
     let faces = loops::faces::faces(&packing, &network);
@@ -230,34 +150,7 @@ pub fn analyze_checked(
         report.loops = Some(face_loops);
     } else {
         stage("the minimum cycle basis")?;
-        let available = loops::memory::available_bytes();
-        let mut method =
-            loops::memory::resolve(params.mcb_method, network.g, network.k(), available)?;
-        let mut found = minimum_cycle_basis(&network, &faces, method);
-        if found.is_none() && params.mcb_method == McbMethod::Auto {
-            // The local method declined: Horton where it fits.
-            if let Some(h) = loops::memory::auto_fallback(network.g, network.k(), available) {
-                method = h;
-                found = minimum_cycle_basis(&network, &faces, h);
-            }
-        }
-        let Some((m, agree, times)) = found else {
-            return Err(Error::BadParam {
-                name: "mcb-method",
-                reason: format!(
-                    "{}: the local method needs every component of the contact graph to be a cellular sphere or torus (its faces tiling it) and, on a torus, no cycle around it shorter than the longest face it needs; this one is not; {}",
-                    packing.source,
-                    if params.mcb_method == McbMethod::Auto {
-                        format!(
-                            "--mcb-method auto cannot fall back to Horton: its estimate ({:.1} GB) exceeds half the available memory",
-                            loops::memory::horton_bytes(network.g, network.k()) / 1e9
-                        )
-                    } else {
-                        "use --mcb-method horton".to_string()
-                    }
-                ),
-            });
-        };
+        let (m, method, agree, times) = find_mcb(&packing, &network, &faces, params)?;
         let mr = loops::mcb_report(&packing, &network, &faces, &m, method, agree, times);
         report.loops = Some(if params.loops == LoopsMode::Mcb {
             loops::LoopsReport {
@@ -332,26 +225,7 @@ pub fn analyze_checked(
         }
     }
     if has_forces {
-        use crate::stability::moments;
-        let loops: Vec<&loops::Loop> = faces.cycles.iter().flatten().collect();
-        let ft: Vec<f64> = network
-            .contacts
-            .iter()
-            .map(|c| c.force.map_or(0.0, |f| f.f_t))
-            .collect();
-        let alone = moments::loop_sums(&loops, &ft, "f_t");
-        let corrected = moments::corrected_ft(&network, &ft)
-            .map(|f| moments::loop_sums(&loops, &f, "corrected"));
-        let has_moments = network
-            .contacts
-            .iter()
-            .any(|c| c.force.is_some_and(|f| f.moment != 0.0));
-        report.loop_sums = Some(crate::report::LoopSumsReport {
-            note: "α = Σ f_t over a loop; β = alternating sum from the loop's lowest contact id, counter-clockwise (statistics of its sign-free |β| too). `corrected`: loop sums of the moment-free equilibrium closest to the input's f_t (its projection onto A₃ f_t = 0); the difference is the moments' contribution.",
-            has_moments,
-            from_ft: alone,
-            corrected,
-        });
+        report.loop_sums = Some(loop_sums_report(&network, &faces));
     }
     if has_forces {
         let mu_near = params
@@ -380,4 +254,177 @@ pub fn analyze_checked(
         mcb,
         report,
     })
+}
+
+/// The checks of `params` against the packing: the planar MCB methods need a planar graph,
+/// `--pressure` a packing without boundary bodies.
+fn check_fits(packing: &Packing, params: &AnalyzeParams) -> Result<()> {
+    if params.loops != LoopsMode::Faces
+        && matches!(params.mcb_method, McbMethod::Planar | McbMethod::Check)
+        && packing.boundary.topology().is_torus()
+    {
+        return Err(Error::BadParam {
+            name: "mcb-method",
+            reason: format!(
+                "{}: the planar method (and so check) needs a planar contact graph, and a torus' is not; use --mcb-method horton or local",
+                packing.source
+            ),
+        });
+    }
+    if params.pressure.is_some() && !packing.bodies().is_empty() {
+        return Err(Error::BadParam {
+            name: "pressure",
+            reason: format!(
+                "{}: --pressure sets the scale of a torus' forces (a cell periodic along x and y); this packing has boundary bodies, whose weights set the scale",
+                packing.source
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The contacts (listed in the file or detected) and their network, with whether they were
+/// listed; an error when no grain is left or some are off the walls (unless allowed).
+fn contacts_and_network(
+    packing: &Packing,
+    params: &AnalyzeParams,
+) -> Result<(Vec<contact::Contact>, ContactNetwork, bool)> {
+    let listed = packing.contacts.is_some();
+    let contacts = if listed {
+        contact::from_listed(packing, &params.contacts)?
+    } else {
+        contact::detect(packing, &params.contacts)?
+    };
+    let network = ContactNetwork::build(packing, &contacts, &params.contacts);
+    if network.g == 0 {
+        return Err(Error::NothingLeft {
+            file: packing.source.clone(),
+            rattler_min: params.contacts.rattler_min,
+        });
+    }
+    if !network.components.off_wall.is_empty() && !params.allow_disconnected {
+        return Err(Error::Disconnected {
+            file: packing.source.clone(),
+            grains: network.g,
+            off_wall: network.components.off_wall.len(),
+            components: network.components.count,
+            example: network.components.off_wall[0],
+        });
+    }
+    Ok((contacts, network, listed))
+}
+
+/// What the report says of its input: the file, the contacts' source and rule, the boundary.
+fn input_info(
+    packing: &Packing,
+    network: &ContactNetwork,
+    contacts: &[contact::Contact],
+    listed: bool,
+    format: Option<Format>,
+    params: &AnalyzeParams,
+) -> InputInfo {
+    InputInfo {
+        file: packing.source.clone(),
+        format,
+        grains_in_file: packing.len(),
+        contacts_source: match (listed, packing.walls_listed) {
+            (false, _) => "geometry",
+            (true, true) => "file",
+            (true, false) => "file (grain-grain) + geometry (walls)",
+        }
+        .into(),
+        contact_rule: match (listed, packing.walls_listed) {
+            (true, true) => "listed".into(),
+            (true, false) => "listed (walls: gap)".into(),
+            _ => crate::names::name_of(&contact::rule_used(
+                contacts,
+                &params.contacts,
+                params.contacts.gap_tol * packing.mean_radius(),
+            )),
+        },
+        boundary: match packing.boundary {
+            Boundary::Box(_) => "box".into(),
+            Boundary::Periodic { .. } => "periodic".into(),
+            Boundary::Open => "open".into(),
+        },
+        bodies: body_info(packing, network),
+        cell: packing.boundary.cell().map(|c| crate::report::CellInfo {
+            x0: c.x0,
+            y0: c.y0,
+            lx: c.lx,
+            ly: c.ly,
+            axes: c.axes_name().into(),
+            lid: c.upper_wall,
+            topology: packing.boundary.topology(),
+        }),
+        width: packing.walls().map(|b| b.width()),
+        fill_height: packing.fill_height(),
+        mu: packing.mu,
+        has_forces: contacts.iter().any(|c| c.force.is_some()),
+        lab: packing.meta.get("pegs").cloned(),
+    }
+}
+
+/// The minimum cycle basis by the method `--mcb-method` resolves to (`auto`: Horton where
+/// the local method declines and Horton fits), with the method, the methods' agreement and
+/// their times; an error naming why when none applies.
+fn find_mcb(
+    packing: &Packing,
+    network: &ContactNetwork,
+    faces: &Faces,
+    params: &AnalyzeParams,
+) -> Result<(Mcb, McbMethod, Option<bool>, BTreeMap<String, f64>)> {
+    let available = loops::memory::available_bytes();
+    let mut method = loops::memory::resolve(params.mcb_method, network.g, network.k(), available)?;
+    let mut found = minimum_cycle_basis(network, faces, method);
+    if found.is_none() && params.mcb_method == McbMethod::Auto {
+        // The local method declined: Horton where it fits.
+        if let Some(h) = loops::memory::auto_fallback(network.g, network.k(), available) {
+            method = h;
+            found = minimum_cycle_basis(network, faces, h);
+        }
+    }
+    let Some((m, agree, times)) = found else {
+        return Err(Error::BadParam {
+            name: "mcb-method",
+            reason: format!(
+                "{}: the local method needs every component of the contact graph to be a cellular sphere or torus (its faces tiling it) and, on a torus, no cycle around it shorter than the longest face it needs; this one is not; {}",
+                packing.source,
+                if params.mcb_method == McbMethod::Auto {
+                    format!(
+                        "--mcb-method auto cannot fall back to Horton: its estimate ({:.1} GB) exceeds half the available memory",
+                        loops::memory::horton_bytes(network.g, network.k()) / 1e9
+                    )
+                } else {
+                    "use --mcb-method horton".to_string()
+                }
+            ),
+        });
+    };
+    Ok((m, method, agree, times))
+}
+
+/// The loop sums of the file's f_t over the face loops, alone and corrected to the
+/// moment-free equilibrium closest to them.
+fn loop_sums_report(network: &ContactNetwork, faces: &Faces) -> crate::report::LoopSumsReport {
+    use crate::stability::moments;
+    let loops: Vec<&loops::Loop> = faces.cycles.iter().flatten().collect();
+    let ft: Vec<f64> = network
+        .contacts
+        .iter()
+        .map(|c| c.force.map_or(0.0, |f| f.f_t))
+        .collect();
+    let alone = moments::loop_sums(&loops, &ft, "f_t");
+    let corrected =
+        moments::corrected_ft(network, &ft).map(|f| moments::loop_sums(&loops, &f, "corrected"));
+    let has_moments = network
+        .contacts
+        .iter()
+        .any(|c| c.force.is_some_and(|f| f.moment != 0.0));
+    crate::report::LoopSumsReport {
+        note: "α = Σ f_t over a loop; β = alternating sum from the loop's lowest contact id, counter-clockwise (statistics of its sign-free |β| too). `corrected`: loop sums of the moment-free equilibrium closest to the input's f_t (its projection onto A₃ f_t = 0); the difference is the moments' contribution.",
+        has_moments,
+        from_ft: alone,
+        corrected,
+    }
 }
