@@ -3,6 +3,7 @@
 
 use super::analyze::Args;
 use hyperstat::analyze::AnalyzeParams;
+use hyperstat::scene::Format;
 use hyperstat::scene::{lammps::Trajectory, ReadOptions};
 use hyperstat::series::{self, FrameSpec, SeriesRow};
 use std::io::Write as _;
@@ -74,30 +75,7 @@ fn open_output(p: &std::path::Path, append: bool) -> anyhow::Result<std::fs::Fil
 
 /// Run `analyze --frames`.
 pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Result<ExitCode> {
-    let Some(file) = &a.file else {
-        anyhow::bail!(
-            "--frames needs a LAMMPS dump or a lab series (the embedded scene has one frame)"
-        );
-    };
-    let Some(text) = &a.frames else {
-        anyhow::bail!(
-            "--series, --series-svg, --jobs and --resume go with --frames (a multi-frame LAMMPS dump or a lab series)"
-        );
-    };
-    if a.series_svg.is_some() && params.rigidity.is_none() {
-        anyhow::bail!("--series-svg draws the largest rigid cluster against ⟨Z⟩: add --rigidity");
-    }
-    let spec = FrameSpec::parse(text)?;
-    hyperstat::error::require((1..=256).contains(&a.jobs), "jobs", || {
-        format!("1 to 256 workers, got {}", a.jobs)
-    })?;
-    if a.resume && a.series.is_none() {
-        anyhow::bail!("--resume continues a --series file; give --series PATH");
-    }
-    use hyperstat::scene::Format;
-    if a.write_forces.is_some() || a.svg.is_some() {
-        anyhow::bail!("--write-forces and --svg are for one packing, not --frames");
-    }
+    let (file, spec) = checked_flags(a, params)?;
     let name = hyperstat::error::source_of(file);
     let shard = a
         .shard
@@ -105,57 +83,12 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         .map(hyperstat::shard::Shard::parse)
         .transpose()?;
     if let Some(inputs) = &a.merge {
-        if shard.is_some() || a.resume || a.json.is_some() || a.series_svg.is_some() {
-            anyhow::bail!("--merge only merges shard series: without --shard, --resume, --json and --series-svg");
-        }
-        let Some(out) = &a.series else {
-            anyhow::bail!("--merge writes the merged series to --series PATH");
-        };
-        let m = hyperstat::shard::merge_series(inputs, out, &name, &spec, params)?;
-        outln!(
-            "{name}: {} shards merged, {} rows of {} frames in the file; series in {}",
-            m.shards,
-            m.rows,
-            m.frames_in_file,
-            out.display()
-        );
-        return Ok(ExitCode::SUCCESS);
+        return merge(a, inputs, &name, &spec, params, shard.is_some());
     }
     if shard.is_some() && a.series.is_none() {
         anyhow::bail!("--shard writes its rows to --series PATH (and PATH.shard.json for --merge)");
     }
-    // A lab series (PeGS layout), else a LAMMPS dump.
-    let lab = match a.input.format {
-        None | Some(Format::Pegs) => {
-            hyperstat::scene::pegs::series(file, opts.pegs.contacts.as_deref())?
-        }
-        Some(_) => None,
-    };
-    let (frames, format): (Box<dyn Iterator<Item = _> + Send>, Format) = match lab {
-        Some(_) if shard.is_some() => {
-            anyhow::bail!("--shard splits LAMMPS dumps (a lab series: one task per folder)")
-        }
-        Some(list) => {
-            if opts.pegs.frame.is_some() {
-                anyhow::bail!("--frame reads one frame; --frames chooses among the series");
-            }
-            note!("{name}: a lab series of {} frame(s)", list.len());
-            (Box::new(series::lab_frames(list, opts)), Format::Pegs)
-        }
-        None if a.input.format.is_some_and(|f| f != Format::Lammps) => {
-            anyhow::bail!(
-                "--frames reads LAMMPS dumps (--format lammps) and lab series (--format pegs)"
-            )
-        }
-        None if shard.is_some() => (Box::new(std::iter::empty()), Format::Lammps),
-        None => {
-            let content = hyperstat::scene::read_text_stream(file)?;
-            (
-                Box::new(Trajectory::new(&name, content, opts)?),
-                Format::Lammps,
-            )
-        }
-    };
+    let (frames, format) = frame_source(a, opts, file, &name, shard.is_some())?;
     let resume_after = match (&a.series, a.resume) {
         (Some(p), true) => done_frames(p)?,
         _ => None,
@@ -175,48 +108,11 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
     };
     // A shard: the frames it owns, each read by seeking to it; its manifest once it is done.
     let sharded = match shard {
-        Some(sh) => {
-            let mp = hyperstat::shard::manifest_path(a.series.as_deref().unwrap_or(file));
-            // A manifest from an earlier run must not outlive the rows it described.
-            let _ = std::fs::remove_file(&mp);
-            let starts = hyperstat::shard::frame_starts(file)?;
-            let m = hyperstat::shard::SeriesManifest::new(&name, &spec, sh, starts.len(), params);
-            let own: Vec<usize> = m
-                .rows
-                .iter()
-                .copied()
-                .filter(|&k| resume_after.is_none_or(|l| k > l))
-                .collect();
-            note!(
-                "{name}: shard {sh}: {} of the {} frames in the file{}",
-                m.rows.len(),
-                starts.len(),
-                if own.len() < m.rows.len() {
-                    format!(", {} left after the series' last frame", own.len())
-                } else {
-                    String::new()
-                }
-            );
-            Some((m, mp, own, starts))
-        }
+        Some(sh) => Some(shard_plan(a, file, &name, &spec, sh, params, resume_after)?),
         None => None,
     };
-    let spec = match resume_after {
-        _ if sharded.is_some() => spec,
-        Some(last) if spec.stop.is_some_and(|b| last + 1 >= b) => {
-            note!("{}: every chosen frame is in the series already", name);
-            return Ok(ExitCode::SUCCESS);
-        }
-        Some(last) => {
-            // The first chosen frame after `last`.
-            let mut start = last + 1;
-            while !spec.contains(start) {
-                start += 1;
-            }
-            note!("resuming after frame {last} (from frame {start})");
-            FrameSpec { start, ..spec }
-        }
-        None => spec,
+    let Some(spec) = resumed_spec(spec, resume_after, sharded.is_some(), &name) else {
+        return Ok(ExitCode::SUCCESS);
     };
     let t0 = std::time::Instant::now();
     let (mut done, mut ok) = (0usize, 0usize);
@@ -246,24 +142,7 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
             writeln!(w, "{line}").map_err(|e| wfail(e.to_string()))?;
         }
         if last_note.elapsed().as_secs_f64() > 1.0 || !a.quiet {
-            note!(
-                "frame {} ({}): {}",
-                row.frame,
-                match (&row.source, row.timestep) {
-                    (Some(s), _) => s.clone(),
-                    (None, Some(t)) => format!("timestep {t}"),
-                    (None, None) => "timestep ?".into(),
-                },
-                match (&r.report, row.z_mean) {
-                    (Ok(_), Some(z)) => format!(
-                        "g {} k {} ⟨Z⟩ {z:.4} λ {}",
-                        row.grains.unwrap_or(0),
-                        row.contacts.unwrap_or(0),
-                        row.lambda.unwrap_or(0)
-                    ),
-                    _ => row.status.to_string(),
-                }
-            );
+            note!("{}", frame_note(&row, &r));
             last_note = std::time::Instant::now();
         }
         Ok(())
@@ -286,26 +165,7 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         hyperstat::output::write_atomic(mp, &serde_json::to_string_pretty(m)?)?;
     }
     if let Some(svg) = &a.series_svg {
-        // Resuming: the frames of the earlier run are in the series file, not in memory.
-        let rows = match (&a.series, resume_after) {
-            (Some(p), Some(_)) => rigid_points_of(p)?,
-            _ => points
-                .iter()
-                .map(|r| {
-                    (
-                        r.z_mean,
-                        r.largest_rigid_fraction_pebble,
-                        r.largest_rigid_fraction_exact,
-                    )
-                })
-                .collect(),
-        };
-        let chart = hyperstat::draw::rigidity::fraction_against_z(&name, &rows);
-        std::fs::write(svg, chart).map_err(|source| hyperstat::Error::Write {
-            file: svg.display().to_string(),
-            source,
-        })?;
-        note!("largest rigid cluster against ⟨Z⟩ in {}", svg.display());
+        write_series_svg(a, svg, &name, resume_after, &points)?;
     }
     let msg = format!(
         "{name}: {read} frames read, {done} analysed ({ok} with a contact network) in {:.2} s on {} job(s){}",
@@ -321,4 +181,235 @@ pub fn run(a: &Args, opts: &ReadOptions, params: &AnalyzeParams) -> anyhow::Resu
         outln!("{msg}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The flags of `--frames` checked against each other: the file and the frames chosen.
+fn checked_flags<'a>(
+    a: &'a Args,
+    params: &AnalyzeParams,
+) -> anyhow::Result<(&'a std::path::PathBuf, FrameSpec)> {
+    let Some(file) = &a.file else {
+        anyhow::bail!(
+            "--frames needs a LAMMPS dump or a lab series (the embedded scene has one frame)"
+        );
+    };
+    let Some(text) = &a.frames else {
+        anyhow::bail!(
+            "--series, --series-svg, --jobs and --resume go with --frames (a multi-frame LAMMPS dump or a lab series)"
+        );
+    };
+    if a.series_svg.is_some() && params.rigidity.is_none() {
+        anyhow::bail!("--series-svg draws the largest rigid cluster against ⟨Z⟩: add --rigidity");
+    }
+    let spec = FrameSpec::parse(text)?;
+    hyperstat::error::require((1..=256).contains(&a.jobs), "jobs", || {
+        format!("1 to 256 workers, got {}", a.jobs)
+    })?;
+    if a.resume && a.series.is_none() {
+        anyhow::bail!("--resume continues a --series file; give --series PATH");
+    }
+    if a.write_forces.is_some() || a.svg.is_some() {
+        anyhow::bail!("--write-forces and --svg are for one packing, not --frames");
+    }
+    Ok((file, spec))
+}
+
+/// `--merge`: the shards' series merged into `--series`.
+fn merge(
+    a: &Args,
+    inputs: &[std::path::PathBuf],
+    name: &str,
+    spec: &FrameSpec,
+    params: &AnalyzeParams,
+    sharded: bool,
+) -> anyhow::Result<ExitCode> {
+    if sharded || a.resume || a.json.is_some() || a.series_svg.is_some() {
+        anyhow::bail!(
+            "--merge only merges shard series: without --shard, --resume, --json and --series-svg"
+        );
+    }
+    let Some(out) = &a.series else {
+        anyhow::bail!("--merge writes the merged series to --series PATH");
+    };
+    let m = hyperstat::shard::merge_series(inputs, out, name, spec, params)?;
+    outln!(
+        "{name}: {} shards merged, {} rows of {} frames in the file; series in {}",
+        m.shards,
+        m.rows,
+        m.frames_in_file,
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The frames to read: a lab series (PeGS layout), else a LAMMPS dump (none when sharded: a
+/// shard seeks to its own frames), and their format.
+#[allow(clippy::type_complexity)]
+fn frame_source<'a>(
+    a: &Args,
+    opts: &'a ReadOptions,
+    file: &std::path::Path,
+    name: &str,
+    sharded: bool,
+) -> anyhow::Result<(
+    Box<dyn Iterator<Item = hyperstat::Result<hyperstat::scene::Packing>> + Send + 'a>,
+    Format,
+)> {
+    // A lab series (PeGS layout), else a LAMMPS dump.
+    let lab = match a.input.format {
+        None | Some(Format::Pegs) => {
+            hyperstat::scene::pegs::series(file, opts.pegs.contacts.as_deref())?
+        }
+        Some(_) => None,
+    };
+    Ok(match lab {
+        Some(_) if sharded => {
+            anyhow::bail!("--shard splits LAMMPS dumps (a lab series: one task per folder)")
+        }
+        Some(list) => {
+            if opts.pegs.frame.is_some() {
+                anyhow::bail!("--frame reads one frame; --frames chooses among the series");
+            }
+            note!("{name}: a lab series of {} frame(s)", list.len());
+            (Box::new(series::lab_frames(list, opts)), Format::Pegs)
+        }
+        None if a.input.format.is_some_and(|f| f != Format::Lammps) => {
+            anyhow::bail!(
+                "--frames reads LAMMPS dumps (--format lammps) and lab series (--format pegs)"
+            )
+        }
+        None if sharded => (Box::new(std::iter::empty()), Format::Lammps),
+        None => {
+            let content = hyperstat::scene::read_text_stream(file)?;
+            (
+                Box::new(Trajectory::new(name, content, opts)?),
+                Format::Lammps,
+            )
+        }
+    })
+}
+
+/// A shard's plan: its manifest, the manifest's path, the frames it still owns and where every
+/// frame of the file starts.
+type ShardPlan = (
+    hyperstat::shard::SeriesManifest,
+    std::path::PathBuf,
+    Vec<usize>,
+    Vec<hyperstat::shard::FrameStart>,
+);
+
+/// The plan of shard `sh` (an earlier manifest removed), with a note of its frames.
+fn shard_plan(
+    a: &Args,
+    file: &std::path::Path,
+    name: &str,
+    spec: &FrameSpec,
+    sh: hyperstat::shard::Shard,
+    params: &AnalyzeParams,
+    resume_after: Option<usize>,
+) -> anyhow::Result<ShardPlan> {
+    let mp = hyperstat::shard::manifest_path(a.series.as_deref().unwrap_or(file));
+    // A manifest from an earlier run must not outlive the rows it described.
+    let _ = std::fs::remove_file(&mp);
+    let starts = hyperstat::shard::frame_starts(file)?;
+    let m = hyperstat::shard::SeriesManifest::new(name, spec, sh, starts.len(), params);
+    let own: Vec<usize> = m
+        .rows
+        .iter()
+        .copied()
+        .filter(|&k| resume_after.is_none_or(|l| k > l))
+        .collect();
+    note!(
+        "{name}: shard {sh}: {} of the {} frames in the file{}",
+        m.rows.len(),
+        starts.len(),
+        if own.len() < m.rows.len() {
+            format!(", {} left after the series' last frame", own.len())
+        } else {
+            String::new()
+        }
+    );
+    Ok((m, mp, own, starts))
+}
+
+/// The frames left to analyse after a resume (from the first chosen frame after the series'
+/// last), the spec itself when not resuming or sharded; `None` (with a note) when every chosen
+/// frame is in the series already.
+fn resumed_spec(
+    spec: FrameSpec,
+    resume_after: Option<usize>,
+    sharded: bool,
+    name: &str,
+) -> Option<FrameSpec> {
+    Some(match resume_after {
+        _ if sharded => spec,
+        Some(last) if spec.stop.is_some_and(|b| last + 1 >= b) => {
+            note!("{}: every chosen frame is in the series already", name);
+            return None;
+        }
+        Some(last) => {
+            // The first chosen frame after `last`.
+            let mut start = last + 1;
+            while !spec.contains(start) {
+                start += 1;
+            }
+            note!("resuming after frame {last} (from frame {start})");
+            FrameSpec { start, ..spec }
+        }
+        None => spec,
+    })
+}
+
+/// The progress note of an analysed frame: its label or timestep, and its network or status.
+fn frame_note(row: &SeriesRow, r: &series::FrameResult) -> String {
+    format!(
+        "frame {} ({}): {}",
+        row.frame,
+        match (&row.source, row.timestep) {
+            (Some(s), _) => s.clone(),
+            (None, Some(t)) => format!("timestep {t}"),
+            (None, None) => "timestep ?".into(),
+        },
+        match (&r.report, row.z_mean) {
+            (Ok(_), Some(z)) => format!(
+                "g {} k {} ⟨Z⟩ {z:.4} λ {}",
+                row.grains.unwrap_or(0),
+                row.contacts.unwrap_or(0),
+                row.lambda.unwrap_or(0)
+            ),
+            _ => row.status.to_string(),
+        }
+    )
+}
+
+/// `--series-svg`: the largest rigid cluster against ⟨Z⟩ of every frame (after a resume, the
+/// series file's rows).
+fn write_series_svg(
+    a: &Args,
+    svg: &std::path::Path,
+    name: &str,
+    resume_after: Option<usize>,
+    points: &[SeriesRow],
+) -> anyhow::Result<()> {
+    // Resuming: the frames of the earlier run are in the series file, not in memory.
+    let rows = match (&a.series, resume_after) {
+        (Some(p), Some(_)) => rigid_points_of(p)?,
+        _ => points
+            .iter()
+            .map(|r| {
+                (
+                    r.z_mean,
+                    r.largest_rigid_fraction_pebble,
+                    r.largest_rigid_fraction_exact,
+                )
+            })
+            .collect(),
+    };
+    let chart = hyperstat::draw::rigidity::fraction_against_z(name, &rows);
+    std::fs::write(svg, chart).map_err(|source| hyperstat::Error::Write {
+        file: svg.display().to_string(),
+        source,
+    })?;
+    note!("largest rigid cluster against ⟨Z⟩ in {}", svg.display());
+    Ok(())
 }
