@@ -608,16 +608,7 @@ pub fn parse_tables(
     opts: &PegsOptions,
     mu: Option<f64>,
 ) -> Result<Packing> {
-    if let Some(s) = opts.scale {
-        if !(s.is_finite() && s > 0.0 && (1e-30..=1e30).contains(&s)) {
-            return Err(Error::BadParam {
-                name: "scale",
-                reason: format!(
-                    "must be a positive metres-per-pixel factor (1e-30 to 1e30), got {s}"
-                ),
-            });
-        }
-    }
+    check_scale(opts)?;
     let cfile = cfile.to_string();
     let (mut disks, edge, frame) = particles(file, content, opts)?;
     let listings = if cfile.ends_with("NormWeightedAdjacencyMatrix.dlm") {
@@ -626,159 +617,10 @@ pub fn parse_tables(
     } else {
         contact_table(&cfile, ccontent, frame, opts)?
     };
-    let index: HashMap<i64, usize> = disks.iter().enumerate().map(|(k, d)| (d.id, k)).collect();
-    if index.len() != disks.len() {
-        let mut seen = std::collections::HashSet::new();
-        let id = disks.iter().find(|d| !seen.insert(d.id)).unwrap().id;
-        return Err(Error::DuplicateId {
-            file: file.into(),
-            id,
-        });
-    }
-    // Merge the two listings of a contact: key (lower, higher) for grain pairs, (grain, wall).
-    #[derive(Default)]
-    struct Merged {
-        n: usize,
-        f_n: f64,
-        f_t: f64,
-        forces: bool,
-        first_fn: f64,
-        first_ft: f64,
-        disagree: f64,
-        ft_signs_differ: bool,
-    }
-    let mut pairs: BTreeMap<(usize, i64), Merged> = BTreeMap::new();
-    // Force solvers can return a tensile normal force: kept as measured, counted.
-    let mut negative = 0usize;
-    for (k, l) in listings.iter().enumerate() {
-        let ga = *index.get(&l.a).ok_or(Error::UnknownGrain {
-            file: cfile.clone(),
-            index: k,
-            field: "id1",
-            id: l.a,
-        })?;
-        let key = if l.b <= 0 {
-            // A wall: the particle's edge code, else the listed id.
-            let code = if edge[ga] != 0 { edge[ga] } else { l.b };
-            (ga, -1 - code.unsigned_abs() as i64 * 2 - (code > 0) as i64)
-        } else {
-            let gb = *index.get(&l.b).ok_or(Error::UnknownGrain {
-                file: cfile.clone(),
-                index: k,
-                field: "id2",
-                id: l.b,
-            })?;
-            if gb == ga {
-                return Err(Error::BadContact {
-                    file: cfile.clone(),
-                    index: k,
-                    reason: format!("line {}: grain {} touches itself", l.line, l.a),
-                });
-            }
-            // f_t keeps its value when the ends swap (n and t flip together).
-            (ga.min(gb), gb.max(ga) as i64)
-        };
-        let m = pairs.entry(key).or_default();
-        m.n += 1;
-        if let Some(f_n) = l.f_n {
-            if f_n < 0.0 {
-                negative += 1;
-            }
-            m.forces = true;
-            let f_t = l.f_t.unwrap_or(0.0);
-            if m.n == 1 {
-                m.first_fn = f_n;
-                m.first_ft = f_t;
-            } else {
-                m.ft_signs_differ |= m.first_ft * f_t < 0.0;
-                let mean = 0.5 * (m.first_fn + f_n);
-                if mean > 0.0 {
-                    m.disagree = m.disagree.max((m.first_fn - f_n).abs() / mean);
-                }
-            }
-            m.f_n += f_n;
-            m.f_t += l.f_t.unwrap_or(0.0);
-        }
-    }
-    // The walls: one body per code, placed from its grains.
-    let mut wall_grains: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
-    for &(g, other) in pairs.keys() {
-        if other < 0 {
-            wall_grains.entry(other).or_default().push(g);
-        }
-    }
-    let centroid = {
-        let n = disks.len() as f64;
-        let s = disks
-            .iter()
-            .fold([0.0, 0.0], |s, d| [s[0] + d.x, s[1] + d.y]);
-        [s[0] / n, s[1] / n]
-    };
-    // One body for all walls (as the walls of a box are one vertex): its segments wall by
-    // wall, one per wall contact.
-    let mut segments = Vec::new();
-    let mut segment_of: HashMap<(usize, i64), u32> = HashMap::new();
-    let mut placement = serde_json::Map::new();
-    for (key, grains) in &wall_grains {
-        let code = {
-            let a = -(key + 1);
-            let c = a / 2;
-            if a % 2 == 1 {
-                c
-            } else {
-                -c
-            }
-        };
-        let (normals, how) = wall_normals(&disks, grains, centroid);
-        for (&g, n) in grains.iter().zip(&normals) {
-            let d = &disks[g];
-            let p = [d.x + d.r * n[0], d.y + d.r * n[1]];
-            let t = [-n[1] * 0.5 * d.r, n[0] * 0.5 * d.r];
-            segment_of.insert((g, *key), segments.len() as u32);
-            segments.push([[p[0] - t[0], p[1] - t[1]], [p[0] + t[0], p[1] + t[1]]]);
-        }
-        placement.insert(
-            code.to_string(),
-            serde_json::json!({"placed_as": how, "contacts": grains.len()}),
-        );
-    }
-    let rigid = if segments.is_empty() {
-        vec![]
-    } else {
-        vec![RigidBody {
-            name: "walls".into(),
-            segments,
-            grains: vec![],
-        }]
-    };
-    let mut contacts = Vec::with_capacity(pairs.len());
-    let mut twice = 0usize;
-    let mut disagree = 0.0f64;
-    let mut ft_signs = 0usize;
-    for (&(a, other), m) in &pairs {
-        if m.n > 1 {
-            twice += 1;
-            disagree = disagree.max(m.disagree);
-            ft_signs += m.ft_signs_differ as usize;
-        }
-        let j = if other < 0 {
-            Body::Segment {
-                body: 0,
-                seg: segment_of[&(a, other)],
-            }
-        } else {
-            Body::Grain(GrainId::from(other as usize))
-        };
-        contacts.push(ListedContact {
-            i: GrainId::from(a),
-            j,
-            force: m.forces.then(|| ContactForce {
-                f_n: m.f_n / m.n as f64,
-                f_t: m.f_t / m.n as f64,
-                moment: 0.0,
-            }),
-        });
-    }
+    let index = index_of(file, &disks)?;
+    let (pairs, negative) = merge_listings(&cfile, &listings, &index, &edge)?;
+    let (rigid, segment_of, placement) = wall_body(&disks, &pairs);
+    let (contacts, twice, disagree, ft_signs) = listed_contacts(&pairs, &segment_of);
     // Grains of no contact stay (they are rattlers); ids are the file's.
     disks.shrink_to_fit();
     let meta = serde_json::json!({
@@ -809,6 +651,214 @@ pub fn parse_tables(
         meta,
         rigid,
     })
+}
+
+/// `--scale` checked: a positive metres-per-pixel factor of 1e-30 to 1e30.
+fn check_scale(opts: &PegsOptions) -> Result<()> {
+    if let Some(s) = opts.scale {
+        if !(s.is_finite() && s > 0.0 && (1e-30..=1e30).contains(&s)) {
+            return Err(Error::BadParam {
+                name: "scale",
+                reason: format!(
+                    "must be a positive metres-per-pixel factor (1e-30 to 1e30), got {s}"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The index of every particle id; an error naming the first id listed twice.
+fn index_of(file: &str, disks: &[Disk]) -> Result<HashMap<i64, usize>> {
+    let index: HashMap<i64, usize> = disks.iter().enumerate().map(|(k, d)| (d.id, k)).collect();
+    if index.len() != disks.len() {
+        let mut seen = std::collections::HashSet::new();
+        let id = disks.iter().find(|d| !seen.insert(d.id)).unwrap().id;
+        return Err(Error::DuplicateId {
+            file: file.into(),
+            id,
+        });
+    }
+    Ok(index)
+}
+
+/// The two listings of a contact merged: key (lower, higher) for grain pairs, (grain, wall).
+#[derive(Default)]
+struct Merged {
+    n: usize,
+    f_n: f64,
+    f_t: f64,
+    forces: bool,
+    first_fn: f64,
+    first_ft: f64,
+    disagree: f64,
+    ft_signs_differ: bool,
+}
+
+/// The listings merged by contact (a wall keyed by the particle's edge code, else the listed
+/// id), with how many list a tensile normal force (kept as measured, counted).
+fn merge_listings(
+    cfile: &str,
+    listings: &[Listing],
+    index: &HashMap<i64, usize>,
+    edge: &[i64],
+) -> Result<(BTreeMap<(usize, i64), Merged>, usize)> {
+    let mut pairs: BTreeMap<(usize, i64), Merged> = BTreeMap::new();
+    // Force solvers can return a tensile normal force: kept as measured, counted.
+    let mut negative = 0usize;
+    for (k, l) in listings.iter().enumerate() {
+        let ga = *index.get(&l.a).ok_or(Error::UnknownGrain {
+            file: cfile.to_string(),
+            index: k,
+            field: "id1",
+            id: l.a,
+        })?;
+        let key = if l.b <= 0 {
+            // A wall: the particle's edge code, else the listed id.
+            let code = if edge[ga] != 0 { edge[ga] } else { l.b };
+            (ga, -1 - code.unsigned_abs() as i64 * 2 - (code > 0) as i64)
+        } else {
+            let gb = *index.get(&l.b).ok_or(Error::UnknownGrain {
+                file: cfile.to_string(),
+                index: k,
+                field: "id2",
+                id: l.b,
+            })?;
+            if gb == ga {
+                return Err(Error::BadContact {
+                    file: cfile.to_string(),
+                    index: k,
+                    reason: format!("line {}: grain {} touches itself", l.line, l.a),
+                });
+            }
+            // f_t keeps its value when the ends swap (n and t flip together).
+            (ga.min(gb), gb.max(ga) as i64)
+        };
+        let m = pairs.entry(key).or_default();
+        m.n += 1;
+        if let Some(f_n) = l.f_n {
+            if f_n < 0.0 {
+                negative += 1;
+            }
+            m.forces = true;
+            let f_t = l.f_t.unwrap_or(0.0);
+            if m.n == 1 {
+                m.first_fn = f_n;
+                m.first_ft = f_t;
+            } else {
+                m.ft_signs_differ |= m.first_ft * f_t < 0.0;
+                let mean = 0.5 * (m.first_fn + f_n);
+                if mean > 0.0 {
+                    m.disagree = m.disagree.max((m.first_fn - f_n).abs() / mean);
+                }
+            }
+            m.f_n += f_n;
+            m.f_t += l.f_t.unwrap_or(0.0);
+        }
+    }
+    Ok((pairs, negative))
+}
+
+/// The walls: one body for all (as the walls of a box are one vertex), its segments wall by
+/// wall, one per wall contact, placed from the wall's grains; with each contact's segment and
+/// the placement of every wall (for the metadata).
+fn wall_body(
+    disks: &[Disk],
+    pairs: &BTreeMap<(usize, i64), Merged>,
+) -> (
+    Vec<RigidBody>,
+    HashMap<(usize, i64), u32>,
+    serde_json::Map<String, serde_json::Value>,
+) {
+    // The walls: one body per code, placed from its grains.
+    let mut wall_grains: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
+    for &(g, other) in pairs.keys() {
+        if other < 0 {
+            wall_grains.entry(other).or_default().push(g);
+        }
+    }
+    let centroid = {
+        let n = disks.len() as f64;
+        let s = disks
+            .iter()
+            .fold([0.0, 0.0], |s, d| [s[0] + d.x, s[1] + d.y]);
+        [s[0] / n, s[1] / n]
+    };
+    // One body for all walls (as the walls of a box are one vertex): its segments wall by
+    // wall, one per wall contact.
+    let mut segments = Vec::new();
+    let mut segment_of: HashMap<(usize, i64), u32> = HashMap::new();
+    let mut placement = serde_json::Map::new();
+    for (key, grains) in &wall_grains {
+        let code = {
+            let a = -(key + 1);
+            let c = a / 2;
+            if a % 2 == 1 {
+                c
+            } else {
+                -c
+            }
+        };
+        let (normals, how) = wall_normals(disks, grains, centroid);
+        for (&g, n) in grains.iter().zip(&normals) {
+            let d = &disks[g];
+            let p = [d.x + d.r * n[0], d.y + d.r * n[1]];
+            let t = [-n[1] * 0.5 * d.r, n[0] * 0.5 * d.r];
+            segment_of.insert((g, *key), segments.len() as u32);
+            segments.push([[p[0] - t[0], p[1] - t[1]], [p[0] + t[0], p[1] + t[1]]]);
+        }
+        placement.insert(
+            code.to_string(),
+            serde_json::json!({"placed_as": how, "contacts": grains.len()}),
+        );
+    }
+    let rigid = if segments.is_empty() {
+        vec![]
+    } else {
+        vec![RigidBody {
+            name: "walls".into(),
+            segments,
+            grains: vec![],
+        }]
+    };
+    (rigid, segment_of, placement)
+}
+
+/// The merged contacts as listed contacts (forces: the mean of their listings), with how many
+/// are listed twice, their largest f_n disagreement and how many disagree on f_t's sign.
+fn listed_contacts(
+    pairs: &BTreeMap<(usize, i64), Merged>,
+    segment_of: &HashMap<(usize, i64), u32>,
+) -> (Vec<ListedContact>, usize, f64, usize) {
+    let mut contacts = Vec::with_capacity(pairs.len());
+    let mut twice = 0usize;
+    let mut disagree = 0.0f64;
+    let mut ft_signs = 0usize;
+    for (&(a, other), m) in pairs {
+        if m.n > 1 {
+            twice += 1;
+            disagree = disagree.max(m.disagree);
+            ft_signs += m.ft_signs_differ as usize;
+        }
+        let j = if other < 0 {
+            Body::Segment {
+                body: 0,
+                seg: segment_of[&(a, other)],
+            }
+        } else {
+            Body::Grain(GrainId::from(other as usize))
+        };
+        contacts.push(ListedContact {
+            i: GrainId::from(a),
+            j,
+            force: m.forces.then(|| ContactForce {
+                f_n: m.f_n / m.n as f64,
+                f_t: m.f_t / m.n as f64,
+                moment: 0.0,
+            }),
+        });
+    }
+    (contacts, twice, disagree, ft_signs)
 }
 
 /// Outward normals (from the grain to the wall) for the grains touching one wall, and how the
