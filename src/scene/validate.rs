@@ -156,6 +156,18 @@ pub fn validate(p: &Packing) -> Result<()> {
     if p.disks.is_empty() {
         return Err(Error::Empty { file: file.clone() });
     }
+    check_grains(p)?;
+    check_material(p)?;
+    check_rigid(p)?;
+    check_ids(p)?;
+    check_boundary(p)?;
+    check_listed_contacts(p)?;
+    Ok(())
+}
+
+/// Every grain: finite position and radius, a positive radius, lengths in range, a normal mass.
+fn check_grains(p: &Packing) -> Result<()> {
+    let file = &p.source;
     let range = |what: String, value: f64| Error::OutOfRange {
         file: file.clone(),
         what,
@@ -195,6 +207,12 @@ pub fn validate(p: &Packing) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// The density, μ, μ_r and gravity (none on a torus), and every grain's mass and weight.
+fn check_material(p: &Packing) -> Result<()> {
+    let file = &p.source;
     if let Some(rho) = p.density {
         if !(rho.is_finite() && rho > 0.0) {
             return Err(Error::BadMass {
@@ -250,7 +268,12 @@ pub fn validate(p: &Packing) -> Result<()> {
             });
         }
     }
-    check_rigid(p)?;
+    Ok(())
+}
+
+/// No grain id listed twice.
+fn check_ids(p: &Packing) -> Result<()> {
+    let file = &p.source;
     let mut seen = HashMap::with_capacity(p.disks.len());
     for d in &p.disks {
         if seen.insert(d.id, ()).is_some() {
@@ -260,6 +283,12 @@ pub fn validate(p: &Packing) -> Result<()> {
             });
         }
     }
+    Ok(())
+}
+
+/// The cell or the box, and every grain between its walls.
+fn check_boundary(p: &Packing) -> Result<()> {
+    let file = &p.source;
     match &p.boundary {
         Boundary::Periodic(c) => {
             check_cell(file, c)?;
@@ -303,6 +332,11 @@ pub fn validate(p: &Packing) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// The listed contacts: no grain with itself, walls the boundary has, finite forces.
+fn check_listed_contacts(p: &Packing) -> Result<()> {
     if let Some(cs) = &p.contacts {
         let cfile = p.contacts_source();
         for (index, c) in cs.iter().enumerate() {
