@@ -572,31 +572,11 @@ impl PebbleGame {
         let m = self.tail.len();
         let disjoint = self.l <= self.k;
         let rep: Vec<u32> = (0..n as u32).map(|v| self.find(v)).collect();
-        // Undirected adjacency of the accepted edges between representatives.
         let cross = |g: &PebbleGame, e: usize| {
             g.accepted[e] && rep[g.tail[e] as usize] != rep[g.head[e] as usize]
         };
-        let mut start = vec![0u32; n + 1];
-        for e in 0..m {
-            if cross(self, e) {
-                start[rep[self.tail[e] as usize] as usize + 1] += 1;
-                start[rep[self.head[e] as usize] as usize + 1] += 1;
-            }
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut adj = vec![0u32; start[n] as usize];
-        for e in 0..m {
-            if cross(self, e) {
-                for v in [self.tail[e], self.head[e]] {
-                    let r = rep[v as usize] as usize;
-                    adj[fill[r] as usize] = e as u32;
-                    fill[r] += 1;
-                }
-            }
-        }
+        // Undirected adjacency of the accepted edges between representatives.
+        let (start, adj) = self.cross_adjacency(&rep);
         let mut vcomp = vec![NONE; n];
         let mut ecomp = vec![NONE; m];
         let mut comps: Vec<Vec<u32>> = Vec::new();
@@ -714,7 +694,45 @@ impl PebbleGame {
                 comps.push(vec![r as u32]);
             }
         }
-        // Expand representatives to their vertices.
+        self.expand_regions(&rep, &mut comps);
+        self.assign_other_edges(&rep, &vcomp, &comps, &mut ecomp);
+        (ecomp, comps)
+    }
+
+    /// The accepted edges between different representatives, by representative (CSR: edges
+    /// of representative r at `adj[start[r]..start[r + 1]]`).
+    fn cross_adjacency(&self, rep: &[u32]) -> (Vec<u32>, Vec<u32>) {
+        let (n, m) = (self.n(), self.tail.len());
+        let cross = |g: &PebbleGame, e: usize| {
+            g.accepted[e] && rep[g.tail[e] as usize] != rep[g.head[e] as usize]
+        };
+        let mut start = vec![0u32; n + 1];
+        for e in 0..m {
+            if cross(self, e) {
+                start[rep[self.tail[e] as usize] as usize + 1] += 1;
+                start[rep[self.head[e] as usize] as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut adj = vec![0u32; start[n] as usize];
+        for e in 0..m {
+            if cross(self, e) {
+                for v in [self.tail[e], self.head[e]] {
+                    let r = rep[v as usize] as usize;
+                    adj[fill[r] as usize] = e as u32;
+                    fill[r] += 1;
+                }
+            }
+        }
+        (start, adj)
+    }
+
+    /// Representatives expanded to their vertices (when regions were contracted), in place.
+    fn expand_regions(&self, rep: &[u32], comps: &mut [Vec<u32>]) {
+        let n = self.n();
         if self.contract {
             let mut members: Vec<Vec<u32>> = vec![Vec::new(); n];
             for v in 0..n {
@@ -722,7 +740,7 @@ impl PebbleGame {
                     members[rep[v] as usize].push(v as u32);
                 }
             }
-            for set in &mut comps {
+            for set in comps.iter_mut() {
                 let reps = std::mem::take(set);
                 for r in reps {
                     set.push(r);
@@ -730,8 +748,19 @@ impl PebbleGame {
                 }
             }
         }
-        // Edges inside a region: its component. Rejected edges: the component holding both
-        // ends.
+    }
+
+    /// The edges not yet assigned: edges inside a region get its component, rejected edges the
+    /// component holding both ends (`NONE` when none does).
+    fn assign_other_edges(
+        &self,
+        rep: &[u32],
+        vcomp: &[u32],
+        comps: &[Vec<u32>],
+        ecomp: &mut [u32],
+    ) {
+        let (n, m) = (self.n(), self.tail.len());
+        let disjoint = self.l <= self.k;
         let mut memberships: Vec<Vec<u32>> = vec![Vec::new(); n];
         if !disjoint {
             for (c, set) in comps.iter().enumerate() {
@@ -760,7 +789,6 @@ impl PebbleGame {
                     .unwrap_or(NONE)
             };
         }
-        (ecomp, comps)
     }
 }
 
