@@ -209,7 +209,53 @@ fn json_error(file: &str, e: serde_json::Error) -> Error {
 
 /// Parse the native format (not yet validated; [`super::parse`] validates).
 pub fn parse(file: &str, content: &str) -> Result<Packing> {
-    // Check the header first, so an old or foreign file gets a clear message.
+    let version = check_header(file, content)?;
+    let raw: Raw = serde_json::from_str(content).map_err(|e| json_error(file, e))?;
+    check_v3(file, version, &raw)?;
+    let rigid = rigid_bodies(file, &raw)?;
+    let boundary = boundary_of(file, raw.boundary)?;
+    let disks: Vec<Disk> = raw
+        .grains
+        .iter()
+        .map(|g| Disk {
+            id: g.id,
+            x: g.x,
+            y: g.y,
+            r: g.r,
+            mass: g.mass,
+        })
+        .collect();
+    let index: HashMap<i64, usize> = disks.iter().enumerate().map(|(k, d)| (d.id, k)).collect();
+    let contacts = match raw.contacts {
+        None => None,
+        Some(cs) => Some(listed_contacts(file, cs, &index, &rigid, &disks)?),
+    };
+    Ok(Packing {
+        source: file.into(),
+        disks,
+        boundary,
+        // A torus has no body to carry a weight: its default gravity is zero.
+        gravity: raw
+            .gravity
+            .unwrap_or(if boundary.bodies().is_empty() && rigid.is_empty() {
+                [0.0, 0.0]
+            } else {
+                [0.0, -super::STANDARD_GRAVITY]
+            }),
+        mu: raw.mu,
+        mu_roll: raw.mu_roll,
+        density: raw.density,
+        walls_listed: contacts.is_some(),
+        contacts_file: None,
+        contacts,
+        meta: raw.meta,
+        rigid,
+    })
+}
+
+/// The header checked first, so an old or foreign file gets a clear message: the format's
+/// name and its version (returned).
+fn check_header(file: &str, content: &str) -> Result<u64> {
     let header: Header = serde_json::from_str(content).map_err(|e| json_error(file, e))?;
     match header.format.as_deref() {
         Some(FORMAT_NAME) => {}
@@ -233,7 +279,11 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
             })
         }
     };
-    let raw: Raw = serde_json::from_str(content).map_err(|e| json_error(file, e))?;
+    Ok(version)
+}
+
+/// The features of version 3 (an open boundary, segments, fixed grains) need version 3.
+fn check_v3(file: &str, version: u64, raw: &Raw) -> Result<()> {
     let v3 = |what: &str| -> Result<()> {
         if version < 3 {
             return Err(Error::BadBox {
@@ -252,8 +302,12 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
     if raw.grains.iter().any(|g| g.fixed || g.body.is_some()) {
         v3("a fixed grain")?;
     }
-    let rigid = rigid_bodies(file, &raw)?;
-    let boundary = match raw.boundary {
+    Ok(())
+}
+
+/// The boundary of the file: a box, a cell (its periodic axes checked) or none.
+fn boundary_of(file: &str, boundary: RawBoundary) -> Result<Boundary> {
+    Ok(match boundary {
         RawBoundary::Box {
             xmin,
             xmax,
@@ -294,111 +348,84 @@ pub fn parse(file: &str, content: &str) -> Result<Packing> {
             })
         }
         RawBoundary::Open {} => Boundary::Open,
-    };
-    let disks: Vec<Disk> = raw
-        .grains
-        .iter()
-        .map(|g| Disk {
-            id: g.id,
-            x: g.x,
-            y: g.y,
-            r: g.r,
-            mass: g.mass,
-        })
-        .collect();
-    let index: HashMap<i64, usize> = disks.iter().enumerate().map(|(k, d)| (d.id, k)).collect();
-    let contacts = match raw.contacts {
-        None => None,
-        Some(cs) => {
-            let mut out = Vec::with_capacity(cs.len());
-            for (k, c) in cs.into_iter().enumerate() {
-                let i = *index.get(&c.i).ok_or_else(|| Error::UnknownGrain {
-                    file: file.into(),
-                    index: k,
-                    field: "i",
-                    id: c.i,
-                })?;
-                let j = match c.j {
-                    RawOther::Grain(id) => {
-                        Body::Grain(GrainId::from(*index.get(&id).ok_or_else(|| {
-                            Error::UnknownGrain {
+    })
+}
+
+/// The listed contacts resolved: grain ids to indices, walls and bodies of segments (the
+/// nearest segment when none is given), forces.
+fn listed_contacts(
+    file: &str,
+    cs: Vec<RawContact>,
+    index: &HashMap<i64, usize>,
+    rigid: &[super::RigidBody],
+    disks: &[Disk],
+) -> Result<Vec<ListedContact>> {
+    let mut out = Vec::with_capacity(cs.len());
+    for (k, c) in cs.into_iter().enumerate() {
+        let i = *index.get(&c.i).ok_or_else(|| Error::UnknownGrain {
+            file: file.into(),
+            index: k,
+            field: "i",
+            id: c.i,
+        })?;
+        let j = match c.j {
+            RawOther::Grain(id) => {
+                Body::Grain(GrainId::from(*index.get(&id).ok_or_else(|| {
+                    Error::UnknownGrain {
+                        file: file.into(),
+                        index: k,
+                        field: "j",
+                        id,
+                    }
+                })?))
+            }
+            RawOther::Wall(name) => match Wall::parse(&name) {
+                Some(w) => Body::Wall(w),
+                None => {
+                    let b = rigid
+                        .iter()
+                        .position(|r| r.name == name && !r.segments.is_empty())
+                        .ok_or_else(|| Error::BadContact {
+                            file: file.into(),
+                            index: k,
+                            reason: format!("field `j`: {name:?} is neither a grain id nor a wall (left, right, bottom, top) nor a body of segments"),
+                        })?;
+                    let seg = match c.seg {
+                        Some(s) if (s as usize) < rigid[b].segments.len() => s,
+                        Some(s) => {
+                            return Err(Error::BadContact {
                                 file: file.into(),
                                 index: k,
-                                field: "j",
-                                id,
-                            }
-                        })?))
-                    }
-                    RawOther::Wall(name) => match Wall::parse(&name) {
-                        Some(w) => Body::Wall(w),
-                        None => {
-                            let b = rigid
-                                .iter()
-                                .position(|r| r.name == name && !r.segments.is_empty())
-                                .ok_or_else(|| Error::BadContact {
-                                    file: file.into(),
-                                    index: k,
-                                    reason: format!("field `j`: {name:?} is neither a grain id nor a wall (left, right, bottom, top) nor a body of segments"),
-                                })?;
-                            let seg = match c.seg {
-                                Some(s) if (s as usize) < rigid[b].segments.len() => s,
-                                Some(s) => {
-                                    return Err(Error::BadContact {
-                                        file: file.into(),
-                                        index: k,
-                                        reason: format!(
-                                            "field `seg`: body {name:?} has {} segments, not segment {s}",
-                                            rigid[b].segments.len()
-                                        ),
-                                    })
-                                }
-                                None => nearest_segment(&rigid[b], &disks[i]),
-                            };
-                            Body::Segment {
-                                body: b as u32,
-                                seg,
-                            }
+                                reason: format!(
+                                    "field `seg`: body {name:?} has {} segments, not segment {s}",
+                                    rigid[b].segments.len()
+                                ),
+                            })
                         }
-                    },
-                };
-                let force = match (c.f_n, c.f_t, c.moment) {
-                    (None, None, None) => None,
-                    (f_n, f_t, m) => Some(ContactForce {
-                        f_n: f_n.unwrap_or(0.0),
-                        f_t: f_t.unwrap_or(0.0),
-                        moment: m.unwrap_or(0.0),
-                    }),
-                };
-                out.push(ListedContact {
-                    i: GrainId::from(i),
-                    j,
-                    force,
-                });
-            }
-            Some(out)
-        }
-    };
-    Ok(Packing {
-        source: file.into(),
-        disks,
-        boundary,
-        // A torus has no body to carry a weight: its default gravity is zero.
-        gravity: raw
-            .gravity
-            .unwrap_or(if boundary.bodies().is_empty() && rigid.is_empty() {
-                [0.0, 0.0]
-            } else {
-                [0.0, -super::STANDARD_GRAVITY]
+                        None => nearest_segment(&rigid[b], &disks[i]),
+                    };
+                    Body::Segment {
+                        body: b as u32,
+                        seg,
+                    }
+                }
+            },
+        };
+        let force = match (c.f_n, c.f_t, c.moment) {
+            (None, None, None) => None,
+            (f_n, f_t, m) => Some(ContactForce {
+                f_n: f_n.unwrap_or(0.0),
+                f_t: f_t.unwrap_or(0.0),
+                moment: m.unwrap_or(0.0),
             }),
-        mu: raw.mu,
-        mu_roll: raw.mu_roll,
-        density: raw.density,
-        walls_listed: contacts.is_some(),
-        contacts_file: None,
-        contacts,
-        meta: raw.meta,
-        rigid,
-    })
+        };
+        out.push(ListedContact {
+            i: GrainId::from(i),
+            j,
+            force,
+        });
+    }
+    Ok(out)
 }
 
 /// The index of the segment of `body` nearest to disk `d`'s centre.
