@@ -126,7 +126,7 @@ pub fn loops_svg(
     title: &str,
 ) -> String {
     let (f, mut out, h_px) = open_svg(p);
-    let (s, [xlo, xhi, ylo, top]) = (f.s, extent(p));
+    let [xlo, xhi, ylo, top] = extent(p);
     let wall = net.g as u32;
     // The legend names only what the picture shows.
     let (mut shown_wall, mut shown_winding) = (false, false);
@@ -137,45 +137,7 @@ pub fn loops_svg(
         let winds = faces.winding.get(fi).copied().unwrap_or(false);
         for l in cycles {
             let n = l.len();
-            let mut pts: Vec<(f64, f64)> = Vec::new();
-            // Grain positions accumulate along the walk through the contacts' images.
-            let mut here: Option<[f64; 2]> = None;
-            for k in 0..n {
-                let v = l.vertices[k];
-                if v >= wall {
-                    here = None;
-                    // Enter the wall along contacts[k-1], leave along contacts[k].
-                    let cin = l.contacts[(k + n - 1) % n].idx();
-                    let cout = l.contacts[k].idx();
-                    let (xa, ya, wa) = wall_point(p, net, cin);
-                    let (xb, yb, wb) = wall_point(p, net, cout);
-                    pts.push((xa, ya));
-                    if let (Some(wa), Some(wb)) = (wa, wb) {
-                        // Pass the corner between the two walls (counter-clockwise along the box).
-                        let corner = match (wa, wb) {
-                            (Wall::Bottom, Wall::Right) | (Wall::Right, Wall::Bottom) => (xhi, ylo),
-                            (Wall::Right, Wall::Top) | (Wall::Top, Wall::Right) => (xhi, top),
-                            (Wall::Top, Wall::Left) | (Wall::Left, Wall::Top) => (xlo, top),
-                            _ => (xlo, ylo),
-                        };
-                        if wa != wb {
-                            pts.push(corner);
-                        }
-                    }
-                    pts.push((xb, yb));
-                } else {
-                    let d = &p.disks[net.grain[v as usize].idx()];
-                    let at = here.unwrap_or([d.x, d.y]);
-                    pts.push((at[0], at[1]));
-                    let c = l.contacts[k].idx();
-                    let con = &net.contacts[c];
-                    if con.normal.is_none() {
-                        let b = branch(p, net, c);
-                        let sg = if con.a == v { 1.0 } else { -1.0 };
-                        here = Some([at[0] + sg * b[0], at[1] + sg * b[1]]);
-                    }
-                }
-            }
+            let pts = loop_points(p, net, l, [xlo, xhi, ylo, top]);
             let colour = if l.wall_visits(wall) > 0 {
                 shown_wall = true;
                 WALL
@@ -207,6 +169,84 @@ pub fn loops_svg(
             }
         }
     }
+    draw_grains_and_contacts(&mut out, p, net, &f);
+    draw_bodies_and_boundary(&mut out, p, &f);
+    let _ = writeln!(
+        out,
+        r##"<text x="10" y="{:.0}" font-family="sans-serif" font-size="14">{} — loops: <tspan fill="{ODD}">odd</tspan>, <tspan fill="{EVEN}">even</tspan>{}{}</text>"##,
+        h_px + 38.0,
+        xml_escape(title),
+        if shown_wall {
+            r##", <tspan fill="#888">through a boundary body</tspan>"##
+        } else {
+            ""
+        },
+        if shown_winding {
+            "; dashed outline: winds around the cell"
+        } else {
+            ""
+        }
+    );
+    out.push_str("</svg>\n");
+    out
+}
+
+/// The corners of a loop's polygon: its grains' positions accumulated along the walk through
+/// the contacts' images, a boundary body by its contact points (and the box's corner between
+/// two walls).
+fn loop_points(
+    p: &Packing,
+    net: &ContactNetwork,
+    l: &crate::loops::Loop,
+    [xlo, xhi, ylo, top]: [f64; 4],
+) -> Vec<(f64, f64)> {
+    let wall = net.g as u32;
+    let n = l.len();
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    // Grain positions accumulate along the walk through the contacts' images.
+    let mut here: Option<[f64; 2]> = None;
+    for k in 0..n {
+        let v = l.vertices[k];
+        if v >= wall {
+            here = None;
+            // Enter the wall along contacts[k-1], leave along contacts[k].
+            let cin = l.contacts[(k + n - 1) % n].idx();
+            let cout = l.contacts[k].idx();
+            let (xa, ya, wa) = wall_point(p, net, cin);
+            let (xb, yb, wb) = wall_point(p, net, cout);
+            pts.push((xa, ya));
+            if let (Some(wa), Some(wb)) = (wa, wb) {
+                // Pass the corner between the two walls (counter-clockwise along the box).
+                let corner = match (wa, wb) {
+                    (Wall::Bottom, Wall::Right) | (Wall::Right, Wall::Bottom) => (xhi, ylo),
+                    (Wall::Right, Wall::Top) | (Wall::Top, Wall::Right) => (xhi, top),
+                    (Wall::Top, Wall::Left) | (Wall::Left, Wall::Top) => (xlo, top),
+                    _ => (xlo, ylo),
+                };
+                if wa != wb {
+                    pts.push(corner);
+                }
+            }
+            pts.push((xb, yb));
+        } else {
+            let d = &p.disks[net.grain[v as usize].idx()];
+            let at = here.unwrap_or([d.x, d.y]);
+            pts.push((at[0], at[1]));
+            let c = l.contacts[k].idx();
+            let con = &net.contacts[c];
+            if con.normal.is_none() {
+                let b = branch(p, net, c);
+                let sg = if con.a == v { 1.0 } else { -1.0 };
+                here = Some([at[0] + sg * b[0], at[1] + sg * b[1]]);
+            }
+        }
+    }
+    pts
+}
+
+/// The grains (fixed ones filled) and the grain–grain contacts.
+fn draw_grains_and_contacts(out: &mut String, p: &Packing, net: &ContactNetwork, f: &Frame) {
+    let s = f.s;
     let fixed = p.fixed_body();
     for (d, fx) in p.disks.iter().zip(&fixed) {
         let (x, y) = f.p(d.x, d.y);
@@ -237,6 +277,12 @@ pub fn loops_svg(
             r##"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="#000" stroke-width="0.8"/>"##
         );
     }
+}
+
+/// The segments of the boundary bodies and the box or the cell's edges (periodic edges
+/// dashed, walls solid).
+fn draw_bodies_and_boundary(out: &mut String, p: &Packing, f: &Frame) {
+    let [xlo, xhi, ylo, top] = extent(p);
     let (bx0, by0) = f.p(xlo, ylo);
     let (bx1, by1) = f.p(xhi, top);
     for s in p.rigid.iter().flat_map(|b| &b.segments) {
@@ -291,24 +337,6 @@ pub fn loops_svg(
             );
         }
     }
-    let _ = writeln!(
-        out,
-        r##"<text x="10" y="{:.0}" font-family="sans-serif" font-size="14">{} — loops: <tspan fill="{ODD}">odd</tspan>, <tspan fill="{EVEN}">even</tspan>{}{}</text>"##,
-        h_px + 38.0,
-        xml_escape(title),
-        if shown_wall {
-            r##", <tspan fill="#888">through a boundary body</tspan>"##
-        } else {
-            ""
-        },
-        if shown_winding {
-            "; dashed outline: winds around the cell"
-        } else {
-            ""
-        }
-    );
-    out.push_str("</svg>\n");
-    out
 }
 
 use super::xml_escape;
