@@ -339,44 +339,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
     let nv = net.vertices();
     let nf = faces.faces.len();
     let dim = cycle_space_dimension(net);
-    // Components, and per component V − E + F = 2.
-    let mut uf = petgraph::unionfind::UnionFind::<u32>::new(nv.max(1));
-    for c in &net.contacts {
-        uf.union(c.a, c.b);
-    }
-    let mut euler = vec![0i64; nv];
-    for v in 0..nv as u32 {
-        if net.degree(v) > 0 {
-            euler[uf.find(v) as usize] += 1;
-        }
-    }
-    for c in &net.contacts {
-        euler[uf.find(c.a) as usize] -= 1;
-    }
-    // The dropped face of each component: a longest walk, the lowest index among ties.
-    let mut longest = vec![NONE; nv];
-    for (f, w) in faces.faces.iter().enumerate() {
-        let Some(e) = w.contacts.first() else {
-            continue;
-        };
-        let r = uf.find(net.contacts[e.idx()].a) as usize;
-        euler[r] += 1;
-        if longest[r] == NONE || w.len() > faces.faces[longest[r] as usize].len() {
-            longest[r] = f as u32;
-        }
-    }
-    // Spheres (V − E + F = 2), and at most one torus (0: a periodic cell's wrapping component,
-    // its faces disks); anything else is not cellular.
-    let mut torus = None;
-    for v in 0..nv as u32 {
-        if net.degree(v) > 0 && uf.find(v) == v {
-            match euler[v as usize] {
-                2 => {}
-                0 if torus.is_none() && !faces.winding.iter().any(|&w| w) => torus = Some(v),
-                _ => return None,
-            }
-        }
-    }
+    let (mut uf, longest, torus) = cellular_components(net, faces)?;
     // On the torus the faces but one span the null-homologous cycles only; the two classes of
     // H₁(torus; GF(2)) are added after (see `shortest_wrapping`).
     let wrapping = match torus {
@@ -398,13 +361,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
         return None;
     }
     let contractible = dim - homology;
-    // Keys: the faces in processing order (walk length, then index).
-    let mut order: Vec<u32> = (0..nf as u32).collect();
-    order.sort_by_key(|&f| (faces.faces[f as usize].len(), f));
-    let mut key = vec![0u32; nf];
-    for (i, &f) in order.iter().enumerate() {
-        key[f as usize] = i as u32;
-    }
+    let (order, key) = face_keys(faces);
     // A face is an item when its walk is one simple cycle (a degenerate face's pieces are
     // Horton candidates); `processed` faces are in the span of the items tested so far.
     let simple: Vec<bool> = (0..nf)
@@ -423,16 +380,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
     let mut on_cycle = vec![u64::MAX; net.k()];
     let mut t: u64 = 0;
     let mut bfs = Bfs::new(nv);
-    // Roots in order, each searching the graph without the roots before it: the boundary
-    // bodies (high degree) first, then the grains.
-    let roots: Vec<u32> = (net.g as u32..nv as u32)
-        .chain(0..net.g as u32)
-        .filter(|&v| net.degree(v) > 0)
-        .collect();
-    let mut rank = vec![u32::MAX; nv];
-    for (i, &v) in roots.iter().enumerate() {
-        rank[v as usize] = i as u32;
-    }
+    let (roots, rank) = roots_by_rank(net);
     let mut cycles = Vec::with_capacity(dim);
     let mut tested = 0;
     let mut next_face = 0;
@@ -469,15 +417,7 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
                     tested += 1;
                     t += 1;
                     on_cycle[c.idx()] = t;
-                    for end in [x, y] {
-                        let mut z = end;
-                        while bfs.parent[z as usize] != UNSEEN {
-                            let e = bfs.parent[z as usize];
-                            on_cycle[e as usize] = t;
-                            let ce = &net.contacts[e as usize];
-                            z = if ce.a == z { ce.b } else { ce.a };
-                        }
-                    }
+                    mark_tree_paths(net, &bfs, &mut on_cycle, [x, y], t);
                     let s = match sides.fill(faces, &dropped, &on_cycle, c.0, t) {
                         Side::Faces(s) => s,
                         // A cycle around the torus: not in the faces' span; its class is
@@ -522,4 +462,97 @@ pub fn local_mcb(net: &ContactNetwork, faces: &Faces) -> Option<Mcb> {
         dimension: dim,
         tested,
     })
+}
+
+/// The components of the contact graph, each face's component and its longest face (the
+/// dropped one: the lowest index among ties), and the torus component if one: `None` unless
+/// every component is a sphere (V − E + F = 2) but at most one torus (0: a periodic cell's
+/// wrapping component, its faces disks).
+fn cellular_components(
+    net: &ContactNetwork,
+    faces: &Faces,
+) -> Option<(petgraph::unionfind::UnionFind<u32>, Vec<u32>, Option<u32>)> {
+    let nv = net.vertices();
+    // Components, and per component V − E + F = 2.
+    let mut uf = petgraph::unionfind::UnionFind::<u32>::new(nv.max(1));
+    for c in &net.contacts {
+        uf.union(c.a, c.b);
+    }
+    let mut euler = vec![0i64; nv];
+    for v in 0..nv as u32 {
+        if net.degree(v) > 0 {
+            euler[uf.find(v) as usize] += 1;
+        }
+    }
+    for c in &net.contacts {
+        euler[uf.find(c.a) as usize] -= 1;
+    }
+    // The dropped face of each component: a longest walk, the lowest index among ties.
+    let mut longest = vec![NONE; nv];
+    for (f, w) in faces.faces.iter().enumerate() {
+        let Some(e) = w.contacts.first() else {
+            continue;
+        };
+        let r = uf.find(net.contacts[e.idx()].a) as usize;
+        euler[r] += 1;
+        if longest[r] == NONE || w.len() > faces.faces[longest[r] as usize].len() {
+            longest[r] = f as u32;
+        }
+    }
+    // Spheres (V − E + F = 2), and at most one torus (0: a periodic cell's wrapping component,
+    // its faces disks); anything else is not cellular.
+    let mut torus = None;
+    for v in 0..nv as u32 {
+        if net.degree(v) > 0 && uf.find(v) == v {
+            match euler[v as usize] {
+                2 => {}
+                0 if torus.is_none() && !faces.winding.iter().any(|&w| w) => torus = Some(v),
+                _ => return None,
+            }
+        }
+    }
+    Some((uf, longest, torus))
+}
+
+/// The faces in processing order (walk length, then index) and each face's key (its place in
+/// that order).
+fn face_keys(faces: &Faces) -> (Vec<u32>, Vec<u32>) {
+    let nf = faces.faces.len();
+    let mut order: Vec<u32> = (0..nf as u32).collect();
+    order.sort_by_key(|&f| (faces.faces[f as usize].len(), f));
+    let mut key = vec![0u32; nf];
+    for (i, &f) in order.iter().enumerate() {
+        key[f as usize] = i as u32;
+    }
+    (order, key)
+}
+
+/// The roots in order, each searching the graph without the roots before it: the boundary
+/// bodies (high degree) first, then the grains; and each vertex's rank among them.
+fn roots_by_rank(net: &ContactNetwork) -> (Vec<u32>, Vec<u32>) {
+    let nv = net.vertices();
+    let roots: Vec<u32> = (net.g as u32..nv as u32)
+        .chain(0..net.g as u32)
+        .filter(|&v| net.degree(v) > 0)
+        .collect();
+    let mut rank = vec![u32::MAX; nv];
+    for (i, &v) in roots.iter().enumerate() {
+        rank[v as usize] = i as u32;
+    }
+    (roots, rank)
+}
+
+/// Marks with `t` the contacts of the tree paths from both `ends` of a closing contact to the
+/// search's root.
+#[inline]
+fn mark_tree_paths(net: &ContactNetwork, bfs: &Bfs, on_cycle: &mut [u64], ends: [u32; 2], t: u64) {
+    for end in ends {
+        let mut z = end;
+        while bfs.parent[z as usize] != UNSEEN {
+            let e = bfs.parent[z as usize];
+            on_cycle[e as usize] = t;
+            let ce = &net.contacts[e as usize];
+            z = if ce.a == z { ce.b } else { ce.a };
+        }
+    }
 }
