@@ -64,17 +64,53 @@ pub fn chart_with_errors(
     logy: bool,
     lines: bool,
 ) -> String {
-    let err = |k: usize, i: usize| {
-        errors
-            .get(k)
-            .and_then(|e| e.get(i))
-            .copied()
-            .filter(|e| e.is_finite() && *e > 0.0)
+    let (x0, x1, y0, y1) = axis_ranges(series, errors, logx, logy);
+    let ax = Axes {
+        logx,
+        logy,
+        x0,
+        x1,
+        y0,
+        y1,
     };
-    let ok =
-        |x: f64, y: f64| x.is_finite() && y.is_finite() && (!logx || x > 0.0) && (!logy || y > 0.0);
-    let tx = |x: f64| if logx { x.log10() } else { x };
-    let ty = |y: f64| if logy { y.log10() } else { y };
+    let mut s = String::new();
+    draw_axes(&mut s, &ax, title, xlabel, ylabel);
+    for (k, se) in series.iter().enumerate() {
+        draw_series(&mut s, &ax, k, se, errors.get(k), lines);
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The picture's size and margins (px): width, height, left, top, right, bottom.
+const FRAME: (f64, f64, f64, f64, f64, f64) = (760.0, 480.0, 80.0, 40.0, 220.0, 60.0);
+
+/// The half-length of bar `i` from a series' errors: `None` when missing, zero or not finite.
+fn error_at(errors: Option<&Vec<f64>>, i: usize) -> Option<f64> {
+    errors
+        .and_then(|e| e.get(i))
+        .copied()
+        .filter(|e| e.is_finite() && *e > 0.0)
+}
+
+/// The axes' ranges (log₁₀ on a log axis; decades there, else nice numbers), covering the
+/// points that can be drawn and their bars.
+fn axis_ranges(
+    series: &[Series],
+    errors: &[Vec<f64>],
+    logx: bool,
+    logy: bool,
+) -> (f64, f64, f64, f64) {
+    let ax = Axes {
+        logx,
+        logy,
+        x0: 0.0,
+        x1: 0.0,
+        y0: 0.0,
+        y1: 0.0,
+    };
+    let (ok, tx, ty) = (|x, y| ax.ok(x, y), |x| ax.tx(x), |y| ax.ty(y));
+    let err = |k: usize, i: usize| error_at(errors.get(k), i);
     let pts = || {
         series
             .iter()
@@ -107,10 +143,61 @@ pub fn chart_with_errors(
     } else {
         nice_range(ymin, ymax)
     };
-    let (w, h, l, t, r, b) = (760.0, 480.0, 80.0, 40.0, 220.0, 60.0);
-    let px = |x: f64| l + (tx(x) - x0) / (x1 - x0) * (w - l - r);
-    let py = |y: f64| t + (y1 - ty(y)) / (y1 - y0) * (h - t - b);
-    let mut s = String::new();
+    (x0, x1, y0, y1)
+}
+
+/// A chart's axes: log or linear, and their ranges (log₁₀ on a log axis).
+struct Axes {
+    logx: bool,
+    logy: bool,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Axes {
+    /// Whether a point can be drawn (finite, positive on a log axis).
+    fn ok(&self, x: f64, y: f64) -> bool {
+        x.is_finite() && y.is_finite() && (!self.logx || x > 0.0) && (!self.logy || y > 0.0)
+    }
+
+    /// x on its axis' scale.
+    fn tx(&self, x: f64) -> f64 {
+        if self.logx {
+            x.log10()
+        } else {
+            x
+        }
+    }
+
+    /// y on its axis' scale.
+    fn ty(&self, y: f64) -> f64 {
+        if self.logy {
+            y.log10()
+        } else {
+            y
+        }
+    }
+
+    /// The pixel column of x.
+    fn px(&self, x: f64) -> f64 {
+        let (w, _, l, _, r, _) = FRAME;
+        l + (self.tx(x) - self.x0) / (self.x1 - self.x0) * (w - l - r)
+    }
+
+    /// The pixel row of y.
+    fn py(&self, y: f64) -> f64 {
+        let (_, h, _, t, _, b) = FRAME;
+        t + (self.y1 - self.ty(y)) / (self.y1 - self.y0) * (h - t - b)
+    }
+}
+
+/// The SVG's head, the title, the ticks and grid, the plot's box and the axis labels.
+fn draw_axes(s: &mut String, ax: &Axes, title: &str, xlabel: &str, ylabel: &str) {
+    let (w, h, l, t, r, b) = FRAME;
+    let (logx, logy, x0, x1, y0, y1) = (ax.logx, ax.logy, ax.x0, ax.x1, ax.y0, ax.y1);
+    let (px, py) = (|x| ax.px(x), |y| ax.py(y));
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
@@ -177,65 +264,76 @@ pub fn chart_with_errors(
         (t + h - b) / 2.0,
         super::xml_escape(ylabel)
     );
-    for (k, se) in series.iter().enumerate() {
-        for (i, &(x, y)) in se.points.iter().enumerate() {
-            if let (true, Some(e)) = (ok(x, y), err(k, i)) {
-                let lo = if logy && y - e <= 0.0 {
-                    10f64.powf(y0)
-                } else {
-                    y - e
-                };
-                let _ = writeln!(
-                    s,
-                    r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="1.2"/>"#,
-                    px(x),
-                    py(lo),
-                    px(x),
-                    py(y + e),
-                    se.colour
-                );
-            }
-        }
-        let p: Vec<(f64, f64)> = se
-            .points
-            .iter()
-            .copied()
-            .filter(|(x, y)| ok(*x, *y))
-            .collect();
-        if lines && p.len() > 1 {
-            let d: Vec<String> = p
-                .iter()
-                .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
-                .collect();
+}
+
+/// One series: its error bars, its line (when `lines`), its points and its legend entry (row
+/// `k`).
+fn draw_series(
+    s: &mut String,
+    ax: &Axes,
+    k: usize,
+    se: &Series,
+    errors: Option<&Vec<f64>>,
+    lines: bool,
+) {
+    let (w, _, _, t, r, _) = FRAME;
+    let (ok, px, py) = (|x, y| ax.ok(x, y), |x| ax.px(x), |y| ax.py(y));
+    let (logy, y0) = (ax.logy, ax.y0);
+    for (i, &(x, y)) in se.points.iter().enumerate() {
+        if let (true, Some(e)) = (ok(x, y), error_at(errors, i)) {
+            let lo = if logy && y - e <= 0.0 {
+                10f64.powf(y0)
+            } else {
+                y - e
+            };
             let _ = writeln!(
                 s,
-                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
-                d.join(" "),
-                se.colour
-            );
-        }
-        for &(x, y) in &p {
-            let _ = writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{}"/>"#,
+                r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="1.2"/>"#,
                 px(x),
-                py(y),
+                py(lo),
+                px(x),
+                py(y + e),
                 se.colour
             );
         }
-        let ly = t + 10.0 + 20.0 * k as f64;
+    }
+    let p: Vec<(f64, f64)> = se
+        .points
+        .iter()
+        .copied()
+        .filter(|(x, y)| ok(*x, *y))
+        .collect();
+    if lines && p.len() > 1 {
+        let d: Vec<String> = p
+            .iter()
+            .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
+            .collect();
         let _ = writeln!(
             s,
-            r#"<circle cx="{}" cy="{ly}" r="5" fill="{}"/><text x="{}" y="{}" font-size="12">{}</text>"#,
-            w - r + 16.0,
-            se.colour,
-            w - r + 28.0,
-            ly + 4.0,
-            super::xml_escape(&se.name)
+            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+            d.join(" "),
+            se.colour
         );
     }
-    s.push_str("</svg>\n");
-    s
+    for &(x, y) in &p {
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{}"/>"#,
+            px(x),
+            py(y),
+            se.colour
+        );
+    }
+    let ly = t + 10.0 + 20.0 * k as f64;
+    let _ = writeln!(
+        s,
+        r#"<circle cx="{}" cy="{ly}" r="5" fill="{}"/><text x="{}" y="{}" font-size="12">{}</text>"#,
+        w - r + 16.0,
+        se.colour,
+        w - r + 28.0,
+        ly + 4.0,
+        super::xml_escape(&se.name)
+    );
 }
 
 #[cfg(test)]
