@@ -151,34 +151,8 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
     let (k, n) = (p.k, p.n);
     let per = n / k.max(1); // unknowns a contact: 2, or 3 with moments
     let sp = sparse(p);
-    let contacts_of = |row: &[(usize, f64)]| -> Vec<usize> {
-        let mut c: Vec<usize> = row.iter().map(|&(j, _)| j % k).collect();
-        c.sort_unstable();
-        c.dedup();
-        c
-    };
-    // Contact adjacency through local rows.
-    let mut adj = vec![Vec::<usize>::new(); k];
-    for r in &sp.by_row {
-        let cs = contacts_of(r);
-        if cs.len() > LOCAL_ROW_MAX {
-            continue;
-        }
-        for &a in &cs {
-            adj[a].extend(cs.iter().copied().filter(|&b| b != a));
-        }
-    }
-    for a in &mut adj {
-        a.sort_unstable();
-        a.dedup();
-    }
-    // Cone rows of each unknown.
-    let mut rows_of = vec![Vec::<usize>::new(); n];
-    for (i, r) in p.ineq.iter().enumerate() {
-        for &(j, _) in r {
-            rows_of[j].push(i);
-        }
-    }
+    let adj = contact_adjacency(&sp, k);
+    let rows_of = cone_rows_of(p);
     let row_norm: Vec<f64> = sp
         .by_row
         .iter()
@@ -202,22 +176,7 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
     let mut seen = vec![0usize; p.ineq.len()];
     let mut resid = vec![0.0f64; p.eq_rows];
     for seed in 0..k {
-        // The ball of `radius` steps around the seed, in BFS order.
-        let mut patch = vec![seed];
-        mark[seed] = seed;
-        let mut front = 0;
-        for _ in 0..radius {
-            let end = patch.len();
-            for q in front..end {
-                for &b in &adj[patch[q]] {
-                    if mark[b] != seed {
-                        mark[b] = seed;
-                        patch.push(b);
-                    }
-                }
-            }
-            front = end;
-        }
+        let mut patch = ball(&adj, &mut mark, seed, radius);
         patch.sort_unstable();
         let cols: Vec<usize> = (0..per)
             .flat_map(|t| patch.iter().map(move |&c| t * k + c))
@@ -228,53 +187,12 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
         let mut rows: Vec<usize> = cols.iter().flat_map(|&j| sp.by_col[j].clone()).collect();
         rows.sort_unstable();
         rows.dedup();
-        let mut m = Mat::<f64>::zeros(rows.len(), cols.len());
-        for (a, &i) in rows.iter().enumerate() {
-            for &(j, v) in &sp.by_row[i] {
-                if col_at[j] != usize::MAX {
-                    m[(a, col_at[j])] = v;
-                }
-            }
-        }
         out.patches += 1;
-        let null: Vec<Vec<f64>> = if rows.is_empty() {
-            (0..cols.len())
-                .map(|a| (0..cols.len()).map(|b| f64::from(a == b)).collect())
-                .collect()
-        } else {
-            match m.svd() {
-                Ok(svd) => {
-                    let s = svd.S();
-                    let size = rows.len().min(cols.len());
-                    let smax = (0..size).map(|i| s[i].abs()).fold(0.0f64, f64::max);
-                    let v = svd.V();
-                    (0..cols.len())
-                        .filter(|&j| j >= size || s[j].abs() <= NULL_TOL * smax)
-                        .map(|j| (0..cols.len()).map(|a| v[(a, j)]).collect())
-                        .collect()
-                }
-                Err(_) => Vec::new(),
-            }
-        };
+        let null = patch_null_space(&sp, &rows, &cols, &col_at);
         for u in null {
             // Check against the whole system: E u over the rows it meets.
             let unorm = u.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-            let mut worst = 0.0f64;
-            for &i in &rows {
-                resid[i] = 0.0;
-            }
-            for (a, &j) in cols.iter().enumerate() {
-                for &i in &sp.by_col[j] {
-                    let v = sp.by_row[i]
-                        .binary_search_by_key(&j, |e| e.0)
-                        .map(|q| sp.by_row[i][q].1)
-                        .unwrap_or(0.0);
-                    resid[i] += v * u[a];
-                }
-            }
-            for &i in &rows {
-                worst = worst.max(resid[i].abs() / (row_norm[i] * unorm).max(f64::MIN_POSITIVE));
-            }
+            let worst = residual(&sp, &row_norm, &rows, &cols, &u, unorm, &mut resid);
             if worst.is_nan() || worst > DIRECTION_TOL || unorm == 0.0 {
                 out.rejected += 1;
                 continue;
@@ -314,6 +232,133 @@ pub fn directions(p: &Polytope, radius: usize) -> Directions {
     }
     long_axes(p, &mut out);
     out
+}
+
+/// The contacts' adjacency through local equilibrium rows (rows of at most `LOCAL_ROW_MAX`
+/// contacts), sorted.
+fn contact_adjacency(sp: &Sparse, k: usize) -> Vec<Vec<usize>> {
+    let contacts_of = |row: &[(usize, f64)]| -> Vec<usize> {
+        let mut c: Vec<usize> = row.iter().map(|&(j, _)| j % k).collect();
+        c.sort_unstable();
+        c.dedup();
+        c
+    };
+    // Contact adjacency through local rows.
+    let mut adj = vec![Vec::<usize>::new(); k];
+    for r in &sp.by_row {
+        let cs = contacts_of(r);
+        if cs.len() > LOCAL_ROW_MAX {
+            continue;
+        }
+        for &a in &cs {
+            adj[a].extend(cs.iter().copied().filter(|&b| b != a));
+        }
+    }
+    for a in &mut adj {
+        a.sort_unstable();
+        a.dedup();
+    }
+    adj
+}
+
+/// The cone rows of each unknown.
+fn cone_rows_of(p: &Polytope) -> Vec<Vec<usize>> {
+    let n = p.n;
+    let mut rows_of = vec![Vec::<usize>::new(); n];
+    for (i, r) in p.ineq.iter().enumerate() {
+        for &(j, _) in r {
+            rows_of[j].push(i);
+        }
+    }
+    rows_of
+}
+
+/// The ball of `radius` steps around the seed, in BFS order (`mark` stamped with the seed).
+fn ball(adj: &[Vec<usize>], mark: &mut [usize], seed: usize, radius: usize) -> Vec<usize> {
+    let mut patch = vec![seed];
+    mark[seed] = seed;
+    let mut front = 0;
+    for _ in 0..radius {
+        let end = patch.len();
+        for q in front..end {
+            for &b in &adj[patch[q]] {
+                if mark[b] != seed {
+                    mark[b] = seed;
+                    patch.push(b);
+                }
+            }
+        }
+        front = end;
+    }
+    patch
+}
+
+/// A basis of the null space of the patch's rows restricted to its columns (`col_at`: each
+/// unknown's column in the patch): the unit vectors when no row meets it, none when the SVD
+/// fails.
+fn patch_null_space(
+    sp: &Sparse,
+    rows: &[usize],
+    cols: &[usize],
+    col_at: &[usize],
+) -> Vec<Vec<f64>> {
+    let mut m = Mat::<f64>::zeros(rows.len(), cols.len());
+    for (a, &i) in rows.iter().enumerate() {
+        for &(j, v) in &sp.by_row[i] {
+            if col_at[j] != usize::MAX {
+                m[(a, col_at[j])] = v;
+            }
+        }
+    }
+    if rows.is_empty() {
+        (0..cols.len())
+            .map(|a| (0..cols.len()).map(|b| f64::from(a == b)).collect())
+            .collect()
+    } else {
+        match m.svd() {
+            Ok(svd) => {
+                let s = svd.S();
+                let size = rows.len().min(cols.len());
+                let smax = (0..size).map(|i| s[i].abs()).fold(0.0f64, f64::max);
+                let v = svd.V();
+                (0..cols.len())
+                    .filter(|&j| j >= size || s[j].abs() <= NULL_TOL * smax)
+                    .map(|j| (0..cols.len()).map(|a| v[(a, j)]).collect())
+                    .collect()
+            }
+            Err(_) => Vec::new(),
+        }
+    }
+}
+
+/// The largest residual of direction `u` (on the patch's columns) over the rows it meets, each
+/// relative to the row's norm times |u|∞ (`resid`: scratch, by row).
+fn residual(
+    sp: &Sparse,
+    row_norm: &[f64],
+    rows: &[usize],
+    cols: &[usize],
+    u: &[f64],
+    unorm: f64,
+    resid: &mut [f64],
+) -> f64 {
+    let mut worst = 0.0f64;
+    for &i in rows {
+        resid[i] = 0.0;
+    }
+    for (a, &j) in cols.iter().enumerate() {
+        for &i in &sp.by_col[j] {
+            let v = sp.by_row[i]
+                .binary_search_by_key(&j, |e| e.0)
+                .map(|q| sp.by_row[i][q].1)
+                .unwrap_or(0.0);
+            resid[i] += v * u[a];
+        }
+    }
+    for &i in rows {
+        worst = worst.max(resid[i].abs() / (row_norm[i] * unorm).max(f64::MIN_POSITIVE));
+    }
+    worst
 }
 
 /// The [`AXES`] longest axes of the Dikin ellipsoid at x₀: with D = S N the slack directions
