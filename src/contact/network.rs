@@ -69,73 +69,15 @@ impl ContactNetwork {
     pub fn build(p: &Packing, contacts: &[Contact], params: &ContactParams) -> ContactNetwork {
         let n = p.disks.len();
         let fixed = p.fixed_body();
-        // The free grain ends of each contact (a fixed grain is part of a body, never an
-        // unknown; a contact between two body parts is dropped).
-        let free = |g: GrainId| fixed[g.idx()].is_none();
-        let ends = |c: &Contact| -> [Option<usize>; 2] {
-            [
-                free(c.i).then_some(c.i.idx()),
-                match c.j {
-                    Body::Grain(j) if free(j) => Some(j.idx()),
-                    _ => None,
-                },
-            ]
-        };
-        let mut degree = vec![0u32; n];
-        // Per-grain incident contacts, for the peeling.
-        let mut inc_start = vec![0u32; n + 1];
-        for c in contacts {
-            for v in ends(c).into_iter().flatten() {
-                inc_start[v + 1] += 1;
-            }
-        }
-        for k in 0..n {
-            inc_start[k + 1] += inc_start[k];
-        }
-        let mut fill = inc_start.clone();
-        let mut inc = vec![0u32; inc_start[n] as usize];
-        for (k, c) in contacts.iter().enumerate() {
-            let e = ends(c);
-            if e[0].is_none() && e[1].is_none() {
-                continue;
-            }
-            for v in e.into_iter().flatten() {
-                inc[fill[v] as usize] = k as u32;
-                fill[v] += 1;
-                degree[v] += 1;
-            }
-        }
-        // Fixed grains are not vertices (and never rattlers).
-        let mut alive: Vec<bool> = fixed.iter().map(Option::is_none).collect();
-        let mut rattlers = Vec::new();
-        let mut stack: Vec<usize> = (0..n)
-            .filter(|&v| alive[v] && degree[v] < params.rattler_min)
-            .collect();
-        stack.reverse();
-        let mut queued = vec![false; n];
-        for &v in &stack {
-            queued[v] = true;
-        }
-        while let Some(v) = stack.pop() {
-            if !alive[v] {
-                continue;
-            }
-            alive[v] = false;
-            rattlers.push(GrainId::from(v));
-            for &k in &inc[inc_start[v] as usize..inc_start[v + 1] as usize] {
-                let e = ends(&contacts[k as usize]);
-                let Some(other) = (if e[0] == Some(v) { e[1] } else { e[0] }) else {
-                    continue;
-                };
-                if alive[other] {
-                    degree[other] -= 1;
-                    if degree[other] < params.rattler_min && !queued[other] {
-                        queued[other] = true;
-                        stack.push(other);
-                    }
-                }
-            }
-        }
+        let (inc_start, inc, mut degree) = incidence(contacts, &fixed, n);
+        let (alive, rattlers) = peel_rattlers(
+            contacts,
+            &fixed,
+            &inc_start,
+            &inc,
+            &mut degree,
+            params.rattler_min,
+        );
         let mut local = vec![u32::MAX; n];
         let mut grain = Vec::with_capacity(n - rattlers.len());
         for v in 0..n {
@@ -146,77 +88,7 @@ impl ContactNetwork {
         }
         let g = grain.len();
         let bodies = p.bodies();
-        let first_rigid = (g + p.boundary.bodies().len()) as u32;
-        let body_of = |w: Wall| -> u32 {
-            let b = bodies
-                .iter()
-                .position(|b| b.walls.contains(&w))
-                .expect("a validated wall contact belongs to a boundary body");
-            (g + b) as u32
-        };
-        let unit = |d: [f64; 2]| {
-            let l = d[0].hypot(d[1]);
-            [d[0] / l, d[1] / l]
-        };
-        let centre = |v: GrainId| [p.disks[v.idx()].x, p.disks[v.idx()].y];
-        let mut net: Vec<NetContact> = Vec::with_capacity(contacts.len());
-        for c in contacts {
-            let e = ends(c);
-            if e.iter().all(Option::is_none) || e.iter().flatten().any(|&v| !alive[v]) {
-                continue;
-            }
-            let (a, other, force) = match (e[0], c.j) {
-                // A fixed grain `i` touches the free grain `j`: the free grain is the end `a`
-                // (swapping the ends flips n and t together: fn and ft keep their values, the
-                // moment on the new `a` is the opposite one).
-                (None, Body::Grain(j)) => (
-                    j,
-                    Body::Grain(c.i),
-                    c.force.map(|f| ContactForce {
-                        moment: -f.moment,
-                        ..f
-                    }),
-                ),
-                _ => (c.i, c.j, c.force),
-            };
-            let (b, wall, normal, shift) = match other {
-                Body::Grain(j) if free(j) => (local[j.idx()], None, None, c.shift),
-                Body::Grain(j) => {
-                    let (xa, xj) = (centre(a), centre(j));
-                    let (d, _) = p.boundary.min_image([xj[0] - xa[0], xj[1] - xa[1]]);
-                    (
-                        first_rigid + fixed[j.idx()].expect("a fixed grain"),
-                        None,
-                        Some(unit(d)),
-                        [0, 0],
-                    )
-                }
-                Body::Wall(w) => (body_of(w), Some(w), Some(w.outward_normal()), [0, 0]),
-                Body::Segment { body, seg } => {
-                    let s = &p.rigid[body as usize].segments[seg as usize];
-                    let xa = centre(a);
-                    let q = crate::scene::nearest_on_segment(s, xa);
-                    let d = [q[0] - xa[0], q[1] - xa[1]];
-                    // A centre on the segment (impossible within the overlap limit): its normal.
-                    let d = if d[0].hypot(d[1]) > 0.0 {
-                        d
-                    } else {
-                        [s[0][1] - s[1][1], s[1][0] - s[0][0]]
-                    };
-                    (first_rigid + body, None, Some(unit(d)), [0, 0])
-                }
-            };
-            net.push(NetContact {
-                a: local[a.idx()],
-                b,
-                wall,
-                normal,
-                other,
-                gap: c.gap,
-                shift,
-                force,
-            });
-        }
+        let mut net = net_contacts(p, contacts, &fixed, &alive, &local, g, &bodies);
         // A fixed grain's contacts were listed under their lower id: back to canonical order
         // (by grain end, then the other vertex; the sort is stable).
         net.sort_by_key(|c| (c.a, c.b));
@@ -406,6 +278,187 @@ impl ContactNetwork {
         let kw = self.wall_contacts();
         (2 * (self.k() - kw) + kw) as f64 / self.g as f64
     }
+}
+
+/// The free grain ends of a contact (a fixed grain is part of a body, never an unknown; a
+/// contact between two body parts has none).
+#[inline]
+fn free_ends(fixed: &[Option<u32>], c: &Contact) -> [Option<usize>; 2] {
+    let free = |g: GrainId| fixed[g.idx()].is_none();
+    [
+        free(c.i).then_some(c.i.idx()),
+        match c.j {
+            Body::Grain(j) if free(j) => Some(j.idx()),
+            _ => None,
+        },
+    ]
+}
+
+/// Per-grain incident contacts, for the peeling (CSR: grain v's at `inc[start[v]..start[v +
+/// 1]]`), and each grain's degree.
+fn incidence(
+    contacts: &[Contact],
+    fixed: &[Option<u32>],
+    n: usize,
+) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+    let ends = |c: &Contact| free_ends(fixed, c);
+    let mut degree = vec![0u32; n];
+    let mut inc_start = vec![0u32; n + 1];
+    for c in contacts {
+        for v in ends(c).into_iter().flatten() {
+            inc_start[v + 1] += 1;
+        }
+    }
+    for k in 0..n {
+        inc_start[k + 1] += inc_start[k];
+    }
+    let mut fill = inc_start.clone();
+    let mut inc = vec![0u32; inc_start[n] as usize];
+    for (k, c) in contacts.iter().enumerate() {
+        let e = ends(c);
+        if e[0].is_none() && e[1].is_none() {
+            continue;
+        }
+        for v in e.into_iter().flatten() {
+            inc[fill[v] as usize] = k as u32;
+            fill[v] += 1;
+            degree[v] += 1;
+        }
+    }
+    (inc_start, inc, degree)
+}
+
+/// Rattlers peeled off (grains of fewer than `rattler_min` contacts, repeatedly): which grains
+/// are left (fixed grains are not vertices, and never rattlers) and the rattlers in order.
+fn peel_rattlers(
+    contacts: &[Contact],
+    fixed: &[Option<u32>],
+    inc_start: &[u32],
+    inc: &[u32],
+    degree: &mut [u32],
+    rattler_min: u32,
+) -> (Vec<bool>, Vec<GrainId>) {
+    let n = fixed.len();
+    let ends = |c: &Contact| free_ends(fixed, c);
+    let mut alive: Vec<bool> = fixed.iter().map(Option::is_none).collect();
+    let mut rattlers = Vec::new();
+    let mut stack: Vec<usize> = (0..n)
+        .filter(|&v| alive[v] && degree[v] < rattler_min)
+        .collect();
+    stack.reverse();
+    let mut queued = vec![false; n];
+    for &v in &stack {
+        queued[v] = true;
+    }
+    while let Some(v) = stack.pop() {
+        if !alive[v] {
+            continue;
+        }
+        alive[v] = false;
+        rattlers.push(GrainId::from(v));
+        for &k in &inc[inc_start[v] as usize..inc_start[v + 1] as usize] {
+            let e = ends(&contacts[k as usize]);
+            let Some(other) = (if e[0] == Some(v) { e[1] } else { e[0] }) else {
+                continue;
+            };
+            if alive[other] {
+                degree[other] -= 1;
+                if degree[other] < rattler_min && !queued[other] {
+                    queued[other] = true;
+                    stack.push(other);
+                }
+            }
+        }
+    }
+    (alive, rattlers)
+}
+
+/// The network's contacts between the grains left (`local`: their indices) and the bodies, a
+/// fixed grain's contact turned to its free end; in the listed order.
+#[allow(clippy::too_many_arguments)]
+fn net_contacts(
+    p: &Packing,
+    contacts: &[Contact],
+    fixed: &[Option<u32>],
+    alive: &[bool],
+    local: &[u32],
+    g: usize,
+    bodies: &[crate::scene::BoundaryBody],
+) -> Vec<NetContact> {
+    let free = |g: GrainId| fixed[g.idx()].is_none();
+    let ends = |c: &Contact| free_ends(fixed, c);
+    let first_rigid = (g + p.boundary.bodies().len()) as u32;
+    let body_of = |w: Wall| -> u32 {
+        let b = bodies
+            .iter()
+            .position(|b| b.walls.contains(&w))
+            .expect("a validated wall contact belongs to a boundary body");
+        (g + b) as u32
+    };
+    let unit = |d: [f64; 2]| {
+        let l = d[0].hypot(d[1]);
+        [d[0] / l, d[1] / l]
+    };
+    let centre = |v: GrainId| [p.disks[v.idx()].x, p.disks[v.idx()].y];
+    let mut net: Vec<NetContact> = Vec::with_capacity(contacts.len());
+    for c in contacts {
+        let e = ends(c);
+        if e.iter().all(Option::is_none) || e.iter().flatten().any(|&v| !alive[v]) {
+            continue;
+        }
+        let (a, other, force) = match (e[0], c.j) {
+            // A fixed grain `i` touches the free grain `j`: the free grain is the end `a`
+            // (swapping the ends flips n and t together: fn and ft keep their values, the
+            // moment on the new `a` is the opposite one).
+            (None, Body::Grain(j)) => (
+                j,
+                Body::Grain(c.i),
+                c.force.map(|f| ContactForce {
+                    moment: -f.moment,
+                    ..f
+                }),
+            ),
+            _ => (c.i, c.j, c.force),
+        };
+        let (b, wall, normal, shift) = match other {
+            Body::Grain(j) if free(j) => (local[j.idx()], None, None, c.shift),
+            Body::Grain(j) => {
+                let (xa, xj) = (centre(a), centre(j));
+                let (d, _) = p.boundary.min_image([xj[0] - xa[0], xj[1] - xa[1]]);
+                (
+                    first_rigid + fixed[j.idx()].expect("a fixed grain"),
+                    None,
+                    Some(unit(d)),
+                    [0, 0],
+                )
+            }
+            Body::Wall(w) => (body_of(w), Some(w), Some(w.outward_normal()), [0, 0]),
+            Body::Segment { body, seg } => {
+                let s = &p.rigid[body as usize].segments[seg as usize];
+                let xa = centre(a);
+                let q = crate::scene::nearest_on_segment(s, xa);
+                let d = [q[0] - xa[0], q[1] - xa[1]];
+                // A centre on the segment (impossible within the overlap limit): its normal.
+                let d = if d[0].hypot(d[1]) > 0.0 {
+                    d
+                } else {
+                    [s[0][1] - s[1][1], s[1][0] - s[0][0]]
+                };
+                (first_rigid + body, None, Some(unit(d)), [0, 0])
+            }
+        };
+        net.push(NetContact {
+            a: local[a.idx()],
+            b,
+            wall,
+            normal,
+            other,
+            gap: c.gap,
+            shift,
+            force,
+        });
+    }
+    net
 }
 
 fn csr(nv: usize, net: &[NetContact]) -> (Vec<u32>, Vec<(u32, ContactId)>) {
