@@ -292,6 +292,28 @@ pub fn merge_series(
             reason: "no shard series given".into(),
         });
     }
+    let manifests = read_manifests(inputs)?;
+    let m0 = manifests[0].1.clone();
+    check_manifests(&manifests, &m0, inputs.len(), source, spec, params)?;
+    let spec =
+        FrameSpec::parse(&m0.frames).map_err(|e| merge_err(&manifests[0].0, e.to_string()))?;
+    // Each shard's rows, checked against the frames it owns.
+    let mut header: Option<csv::StringRecord> = None;
+    let mut rows: Vec<(usize, csv::StringRecord)> = Vec::new();
+    for (p, (mp, m)) in inputs.iter().zip(&manifests) {
+        shard_rows(p, mp, m, &spec, &mut header, &mut rows)?;
+    }
+    rows.sort_by_key(|(f, _)| *f);
+    write_merged(out, header.as_ref(), &rows)?;
+    Ok(Merged {
+        shards: m0.shard.count,
+        rows: rows.len(),
+        frames_in_file: m0.frames_in_file,
+    })
+}
+
+/// The manifest of every shard series (`SERIES.shard.json`), with its path.
+fn read_manifests(inputs: &[PathBuf]) -> Result<Vec<(PathBuf, SeriesManifest)>> {
     let mut manifests = Vec::with_capacity(inputs.len());
     for p in inputs {
         let mp = manifest_path(p);
@@ -305,7 +327,19 @@ pub fn merge_series(
             .map_err(|e| merge_err(&mp, format!("not a shard manifest: {e}")))?;
         manifests.push((mp, m));
     }
-    let m0 = manifests[0].1.clone();
+    Ok(manifests)
+}
+
+/// The manifests checked: the first against this command, every one against the first, each
+/// shard given once and none missing.
+fn check_manifests(
+    manifests: &[(PathBuf, SeriesManifest)],
+    m0: &SeriesManifest,
+    given: usize,
+    source: &str,
+    spec: &FrameSpec,
+    params: &AnalyzeParams,
+) -> Result<()> {
     let this = [
         ("trajectory", m0.source != source),
         ("frames", m0.frames != spec_text(spec)),
@@ -318,7 +352,7 @@ pub fn merge_series(
         ));
     }
     let mut seen: Vec<Option<&Path>> = vec![None; m0.shard.count];
-    for (mp, m) in &manifests {
+    for (mp, m) in manifests {
         let differs = [
             ("source", m.source != m0.source),
             ("frames", m.frames != m0.frames),
@@ -352,83 +386,95 @@ pub fn merge_series(
             &manifests[0].0,
             format!(
                 "shard {missing}/{} is missing ({} of {} shards given)",
-                m0.shard.count,
-                inputs.len(),
-                m0.shard.count
+                m0.shard.count, given, m0.shard.count
             ),
         ));
     }
-    let spec =
-        FrameSpec::parse(&m0.frames).map_err(|e| merge_err(&manifests[0].0, e.to_string()))?;
-    // Each shard's rows, checked against the frames it owns.
-    let mut header: Option<csv::StringRecord> = None;
-    let mut rows: Vec<(usize, csv::StringRecord)> = Vec::new();
-    for (p, (mp, m)) in inputs.iter().zip(&manifests) {
-        let want = m.shard.select(chosen(&spec, m.frames_in_file));
-        if m.rows != want {
-            return Err(merge_err(
-                mp,
-                format!("lists other frames than shard {} owns", m.shard),
-            ));
-        }
-        let mut r = csv::Reader::from_path(p)
-            .map_err(|e| merge_err(p, format!("cannot read the series: {e}")))?;
-        let h = r
-            .headers()
-            .map_err(|e| merge_err(p, format!("cannot read the header: {e}")))?
-            .clone();
-        match &header {
-            None => header = Some(h),
-            Some(h0) if *h0 != h => {
-                return Err(merge_err(
-                    p,
-                    "its header differs from the first shard's".into(),
-                ))
-            }
-            Some(_) => {}
-        }
-        let mut got = Vec::new();
-        for rec in r.records() {
-            let rec = rec.map_err(|e| merge_err(p, e.to_string()))?;
-            let f: usize = rec
-                .get(0)
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| merge_err(p, "field `frame`: not a frame number".into()))?;
-            got.push(f);
-            rows.push((f, rec));
-        }
-        if got != want {
-            let at = got.iter().zip(&want).position(|(a, b)| a != b);
+    Ok(())
+}
+
+/// The rows of one shard's series `p` (manifest `m` at `mp`), checked against the frames the
+/// shard owns and its header against the first shard's, appended to `rows`.
+fn shard_rows(
+    p: &Path,
+    mp: &Path,
+    m: &SeriesManifest,
+    spec: &FrameSpec,
+    header: &mut Option<csv::StringRecord>,
+    rows: &mut Vec<(usize, csv::StringRecord)>,
+) -> Result<()> {
+    let want = m.shard.select(chosen(spec, m.frames_in_file));
+    if m.rows != want {
+        return Err(merge_err(
+            mp,
+            format!("lists other frames than shard {} owns", m.shard),
+        ));
+    }
+    let mut r = csv::Reader::from_path(p)
+        .map_err(|e| merge_err(p, format!("cannot read the series: {e}")))?;
+    let h = r
+        .headers()
+        .map_err(|e| merge_err(p, format!("cannot read the header: {e}")))?
+        .clone();
+    match header {
+        None => *header = Some(h),
+        Some(h0) if *h0 != h => {
             return Err(merge_err(
                 p,
-                match at {
-                    Some(i) => format!(
-                        "row {}: frame {} where shard {} has frame {}",
-                        i + 1,
-                        got[i],
-                        m.shard,
-                        want[i]
-                    ),
-                    None => format!(
-                        "{} rows where shard {} has {} frames (an unfinished shard?)",
-                        got.len(),
-                        m.shard,
-                        want.len()
-                    ),
-                },
-            ));
+                "its header differs from the first shard's".into(),
+            ))
         }
+        Some(_) => {}
     }
-    rows.sort_by_key(|(f, _)| *f);
+    let mut got = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| merge_err(p, e.to_string()))?;
+        let f: usize = rec
+            .get(0)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| merge_err(p, "field `frame`: not a frame number".into()))?;
+        got.push(f);
+        rows.push((f, rec));
+    }
+    if got != want {
+        let at = got.iter().zip(&want).position(|(a, b)| a != b);
+        return Err(merge_err(
+            p,
+            match at {
+                Some(i) => format!(
+                    "row {}: frame {} where shard {} has frame {}",
+                    i + 1,
+                    got[i],
+                    m.shard,
+                    want[i]
+                ),
+                None => format!(
+                    "{} rows where shard {} has {} frames (an unfinished shard?)",
+                    got.len(),
+                    m.shard,
+                    want.len()
+                ),
+            },
+        ));
+    }
+    Ok(())
+}
+
+/// The merged rows (and the header) written to `out`, atomically.
+fn write_merged(
+    out: &Path,
+    header: Option<&csv::StringRecord>,
+    rows: &[(usize, csv::StringRecord)],
+) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let wfail = |e: csv::Error| Error::Write {
         file: crate::error::source_of(out),
         source: std::io::Error::other(e.to_string()),
     };
-    if let Some(h) = &header {
+    if let Some(h) = header {
         w.write_record(h).map_err(wfail)?;
     }
-    for (_, rec) in &rows {
+    for (_, rec) in rows {
         w.write_record(rec).map_err(wfail)?;
     }
     let bytes = w
@@ -439,11 +485,7 @@ pub fn merge_series(
         source: std::io::Error::other(e.to_string()),
     })?;
     write_atomic_exact(out, &text)?;
-    Ok(Merged {
-        shards: m0.shard.count,
-        rows: rows.len(),
-        frames_in_file: m0.frames_in_file,
-    })
+    Ok(())
 }
 
 /// Write `text` as it is (no newline added) to a temporary file, then rename it to `path`.
