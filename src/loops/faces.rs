@@ -382,7 +382,6 @@ pub(crate) fn faces_with(
     net: &ContactNetwork,
     adjust: &dyn Fn(u32, &mut [u32]),
 ) -> Faces {
-    let nv = net.vertices();
     // A height above every grain, so the box's top and left walls sort after the bottom and
     // right.
     let height = match &p.boundary {
@@ -392,7 +391,50 @@ pub(crate) fn faces_with(
     }
     .max(p.fill_height() + 1.0);
     let frames = rigid_frames(p, net);
-    // Rotation: per vertex, its half-edge indices (into net.half) sorted counter-clockwise.
+    let (rot, key) = rotation(p, net, adjust, height, &frames);
+    let (pos, ends) = positions_and_ends(net, &rot);
+    let (out, face_of) = trace_faces(net, &rot, &pos, &ends);
+    let sides = ends
+        .iter()
+        .map(|e| [face_of[e[0] as usize], face_of[e[1] as usize]])
+        .collect();
+    let (winding, cycles) = windings_and_cycles(p, net, &out);
+    let outer = match &p.boundary {
+        Boundary::Box(b) => {
+            let wall = net.g as u32;
+            let wall_lo = net.offsets[wall as usize] as usize;
+            let wall_hi = net.offsets[wall as usize + 1] as usize;
+            let position = |c: ContactId| boundary_position(b, p, net, c, height);
+            outer_face(
+                net,
+                &rot[wall_lo..wall_hi],
+                &position,
+                b.width() + height + 0.5 * b.width(),
+                &face_of,
+            )
+        }
+        Boundary::Periodic(c) => outer_face_of_cell(p, net, c, &out, &winding),
+        Boundary::Open => outer_face_open(p, net, &rot, &key, &face_of),
+    };
+    Faces {
+        faces: out,
+        sides,
+        cycles,
+        outer,
+        winding,
+    }
+}
+
+/// Rotation: per vertex, its half-edge indices (into net.half) sorted counter-clockwise (by
+/// `key`, returned too: the branch's angle, a body's position along it), then `adjust`ed.
+fn rotation(
+    p: &Packing,
+    net: &ContactNetwork,
+    adjust: &dyn Fn(u32, &mut [u32]),
+    height: f64,
+    frames: &[Frame],
+) -> (Vec<u32>, Vec<f64>) {
+    let nv = net.vertices();
     let mut rot: Vec<u32> = (0..net.half.len() as u32).collect();
     let mut key = vec![0.0f64; net.half.len()];
     for v in 0..nv as u32 {
@@ -401,7 +443,7 @@ pub(crate) fn faces_with(
         for (h, k) in key.iter_mut().enumerate().take(hi).skip(lo) {
             let c = net.half[h].1;
             *k = if net.is_body(v) {
-                body_key(p, net, c, height, &frames)
+                body_key(p, net, c, height, frames)
             } else {
                 let n = branch(p, net, v, c);
                 n[1].atan2(n[0])
@@ -410,7 +452,13 @@ pub(crate) fn faces_with(
         rot[lo..hi].sort_by(|&x, &y| key[x as usize].total_cmp(&key[y as usize]).then(x.cmp(&y)));
         adjust(v, &mut rot[lo..hi]);
     }
-    // pos[h] = position of half-edge h in its vertex's rotation; twin[h] = the other side.
+    (rot, key)
+}
+
+/// pos[h] = position of half-edge h in its vertex's rotation; ends[c] = contact c's half-edges
+/// (side 0: a → b).
+fn positions_and_ends(net: &ContactNetwork, rot: &[u32]) -> (Vec<u32>, Vec<[u32; 2]>) {
+    let nv = net.vertices();
     let mut pos = vec![0u32; net.half.len()];
     for v in 0..nv {
         let lo = net.offsets[v] as usize;
@@ -428,6 +476,17 @@ pub(crate) fn faces_with(
             ends[c.idx()][side] = h;
         }
     }
+    (pos, ends)
+}
+
+/// The faces: the walks of half-edges (leaving each vertex along the half-edge clockwise after
+/// the arriving twin), and the face of every half-edge.
+fn trace_faces(
+    net: &ContactNetwork,
+    rot: &[u32],
+    pos: &[u32],
+    ends: &[[u32; 2]],
+) -> (Vec<Loop>, Vec<u32>) {
     let twin = |h: u32| -> u32 {
         let c = net.half[h as usize].1;
         let e = ends[c.idx()];
@@ -474,19 +533,24 @@ pub(crate) fn faces_with(
         }
         out.push(Loop { vertices, contacts });
     }
-    let sides = ends
-        .iter()
-        .map(|e| [face_of[e[0] as usize], face_of[e[1] as usize]])
-        .collect();
-    // Positions along each walk (unwrapped through the contacts' images), for the orientation
-    // test of degenerate faces; a body restarts the accumulation at the next grain.
+    (out, face_of)
+}
+
+/// Whether each face winds around the cell, and its simple cycles: positions along each walk
+/// (unwrapped through the contacts' images), for the orientation test of degenerate faces; a
+/// body restarts the accumulation at the next grain.
+fn windings_and_cycles(
+    p: &Packing,
+    net: &ContactNetwork,
+    out: &[Loop],
+) -> (Vec<bool>, Vec<Vec<Loop>>) {
     let centre = |v: u32| -> [f64; 2] {
         let d = &p.disks[net.grain[v as usize].idx()];
         [d.x, d.y]
     };
     let mut winding = Vec::with_capacity(out.len());
     let mut cycles = Vec::with_capacity(out.len());
-    for f in &out {
+    for f in out {
         let n = f.len();
         let mut pts: Vec<Option<[f64; 2]>> = Vec::with_capacity(n);
         let mut here: Option<[f64; 2]> = None;
@@ -513,30 +577,7 @@ pub(crate) fn faces_with(
         winding.push(!through_body && shift != [0, 0]);
         cycles.push(f.cycles(&|i| pts[i]));
     }
-    let outer = match &p.boundary {
-        Boundary::Box(b) => {
-            let wall = net.g as u32;
-            let wall_lo = net.offsets[wall as usize] as usize;
-            let wall_hi = net.offsets[wall as usize + 1] as usize;
-            let position = |c: ContactId| boundary_position(b, p, net, c, height);
-            outer_face(
-                net,
-                &rot[wall_lo..wall_hi],
-                &position,
-                b.width() + height + 0.5 * b.width(),
-                &face_of,
-            )
-        }
-        Boundary::Periodic(c) => outer_face_of_cell(p, net, c, &out, &winding),
-        Boundary::Open => outer_face_open(p, net, &rot, &key, &face_of),
-    };
-    Faces {
-        faces: out,
-        sides,
-        cycles,
-        outer,
-        winding,
-    }
+    (winding, cycles)
 }
 
 /// The outer face of a cell with one periodic axis and no touched upper wall: the face along
