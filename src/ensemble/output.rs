@@ -236,6 +236,30 @@ pub fn write(
     let Some(s) = samples else {
         return Ok(());
     };
+    let loops = observed_loops(pr);
+    write_sample_files(dir, pr, summary, s, &loops, written)?;
+    // The checkpoint last: it never claims rows the files do not hold.
+    if let Some(cp) = checkpoint {
+        let js = serde_json::to_string(cp).map_err(|e| Error::Write {
+            file: dir.join("checkpoint.json").display().to_string(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        write_atomic(&dir.join("checkpoint.json"), &js)?;
+    }
+    write_figures(dir, pr, summary, s, &loops)?;
+    Ok(())
+}
+
+/// The samples' files: forces.csv, observables.csv and loop_sums.csv (α of every loop, G its
+/// length, then β of every even loop); `written` rows per chain are there already.
+fn write_sample_files(
+    dir: &Path,
+    pr: &Prepared,
+    summary: &Summary,
+    s: &Samples,
+    loops: &[&crate::loops::Loop],
+    written: usize,
+) -> Result<()> {
     let names = contact_names(pr);
     // forces.csv
     let mut head = vec!["chain".to_string(), "sample".to_string()];
@@ -251,7 +275,6 @@ pub fn write(
     head.extend(OBSERVABLES.iter().map(|s| s.to_string()));
     write_numeric(&dir.join("observables.csv"), &head, &s.observables, written)?;
     // loop_sums.csv: α of every loop (G its length), then β of every even loop.
-    let loops = observed_loops(pr);
     let mut head = vec!["chain".to_string(), "sample".to_string()];
     head.extend(
         loops
@@ -267,15 +290,17 @@ pub fn write(
             .map(|(i, l)| format!("beta:{i}:G{}", l.len())),
     );
     write_numeric(&dir.join("loop_sums.csv"), &head, &s.loop_alpha, written)?;
-    // The checkpoint last: it never claims rows the files do not hold.
-    if let Some(cp) = checkpoint {
-        let js = serde_json::to_string(cp).map_err(|e| Error::Write {
-            file: dir.join("checkpoint.json").display().to_string(),
-            source: std::io::Error::other(e.to_string()),
-        })?;
-        write_atomic(&dir.join("checkpoint.json"), &js)?;
-    }
-    // Figures: P(f_n/⟨f_n⟩), and the odd-loop |α| with e^(−x), the ensemble beside the file's.
+    Ok(())
+}
+
+/// The figures: P(f_n/⟨f_n⟩), and the odd-loop |α| with e^(−x), the ensemble beside the file's.
+fn write_figures(
+    dir: &Path,
+    pr: &Prepared,
+    summary: &Summary,
+    s: &Samples,
+    loops: &[&crate::loops::Loop],
+) -> Result<()> {
     let k = pr.network.k();
     let fn_all: Vec<f64> = s
         .forces
@@ -283,8 +308,8 @@ pub fn write(
         .flatten()
         .flat_map(|f| f[..k].to_vec())
         .collect();
-    let odd = super::odd_loops(&loops);
-    let a_all = super::pooled_odd_abs_alpha(&loops, s);
+    let odd = super::odd_loops(loops);
+    let a_all = super::pooled_odd_abs_alpha(loops, s);
     let own = pr
         .network
         .contacts
