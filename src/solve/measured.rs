@@ -216,6 +216,85 @@ fn nearest_network(
     let s = ((0..k).map(|c| f_n[c].hypot(f_t[c])).sum::<f64>() / k.max(1) as f64)
         .max(f64::MIN_POSITIVE);
     let n = 2 * k;
+    let (mut a, mut b) = balance_rows(sys, g, k, s);
+    let row0 = 2 * g;
+    let (rows, cones) = cone_rows(&mut a, &mut b, row0 + g, k, mu);
+    let xm: Vec<f64> = f_n.iter().chain(f_t).map(|v| v / s).collect();
+    let q: Vec<f64> = xm.iter().map(|v| -v).collect();
+    let pmat = csc(n, n, &(0..n).map(|i| (i, i, 1.0)).collect::<Vec<_>>());
+    let amat = csc(rows, n, &a);
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .time_limit(params.time_limit)
+        .max_iter(200)
+        .build()
+        .expect("valid Clarabel settings");
+    let mut out = Nearest {
+        status: NearestStatus::NumericalTrouble,
+        solver_status: super::ClarabelStatus::SetupError,
+        mu,
+        relative_distance: None,
+        max_change: None,
+        recheck_residual: None,
+        at_cone_edge: None,
+        iterations: 0,
+        time_ms: 0.0,
+        f_n: vec![],
+        f_t: vec![],
+    };
+    let Ok(mut solver) = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, settings) else {
+        out.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+        return out;
+    };
+    solver.solve();
+    let sol = &solver.solution;
+    out.solver_status = sol.status.into();
+    out.iterations = sol.iterations;
+    match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let x = &sol.x;
+            let worst = recheck(&a, &b, x, row0 + g, k, mu);
+            out.recheck_residual = Some(worst);
+            let d2: f64 = x.iter().zip(&xm).map(|(a, b)| (a - b) * (a - b)).sum();
+            let m2: f64 = xm.iter().map(|v| v * v).sum();
+            out.relative_distance = Some((d2 / m2.max(f64::MIN_POSITIVE)).sqrt());
+            out.max_change = Some(
+                (0..k)
+                    .map(|c| (x[c] - xm[c]).hypot(x[k + c] - xm[k + c]))
+                    .fold(0.0, f64::max),
+            );
+            if let Some(m) = mu.filter(|&m| m > 0.0) {
+                out.at_cone_edge = Some(
+                    (0..k)
+                        .filter(|&c| x[c] > 0.0 && x[k + c].abs() >= (1.0 - 1e-6) * m * x[c])
+                        .count(),
+                );
+            }
+            out.status = if worst <= RECHECK_TOL.max(params.tol * 10.0) {
+                NearestStatus::Balanced
+            } else {
+                NearestStatus::NumericalTrouble
+            };
+            out.f_n = x[..k].iter().map(|v| v * s).collect();
+            out.f_t = x[k..].iter().map(|v| v * s).collect();
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            out.status = NearestStatus::Infeasible;
+        }
+        _ => {}
+    }
+    out.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+    out
+}
+
+/// The balance rows (force rows, torque rows divided by the radius: the incidence) of the
+/// unknowns (f_n, f_t) / `s`, and their right-hand side.
+fn balance_rows(
+    sys: &StabilitySystem,
+    g: usize,
+    k: usize,
+    s: f64,
+) -> (Vec<(usize, usize, f64)>, Vec<f64>) {
     let mut a: Vec<(usize, usize, f64)> = Vec::with_capacity(8 * k);
     let mut b: Vec<f64> = sys.w.iter().map(|w| w / s).collect();
     for &(r, c, v) in &sys.a1.entries {
@@ -234,7 +313,18 @@ fn nearest_network(
         ));
     }
     b.extend(std::iter::repeat_n(0.0, g));
-    let mut rows = row0 + g;
+    (a, b)
+}
+
+/// The cone rows after the `rows` balance rows: f_t = 0 and f_n ≥ 0 at μ = 0, the Coulomb
+/// cones at μ > 0, f_n ≥ 0 without μ; returns the rows in all and the cones.
+fn cone_rows(
+    a: &mut Vec<(usize, usize, f64)>,
+    b: &mut Vec<f64>,
+    mut rows: usize,
+    k: usize,
+    mu: Option<f64>,
+) -> (usize, Vec<SupportedConeT<f64>>) {
     let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
     match mu {
         Some(0.0) => {
@@ -272,90 +362,38 @@ fn nearest_network(
             cones.push(NonnegativeConeT(k));
         }
     }
-    let xm: Vec<f64> = f_n.iter().chain(f_t).map(|v| v / s).collect();
-    let q: Vec<f64> = xm.iter().map(|v| -v).collect();
-    let pmat = csc(n, n, &(0..n).map(|i| (i, i, 1.0)).collect::<Vec<_>>());
-    let amat = csc(rows, n, &a);
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .time_limit(params.time_limit)
-        .max_iter(200)
-        .build()
-        .expect("valid Clarabel settings");
-    let mut out = Nearest {
-        status: NearestStatus::NumericalTrouble,
-        solver_status: super::ClarabelStatus::SetupError,
-        mu,
-        relative_distance: None,
-        max_change: None,
-        recheck_residual: None,
-        at_cone_edge: None,
-        iterations: 0,
-        time_ms: 0.0,
-        f_n: vec![],
-        f_t: vec![],
-    };
-    let Ok(mut solver) = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, settings) else {
-        out.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-        return out;
-    };
-    solver.solve();
-    let sol = &solver.solution;
-    out.solver_status = sol.status.into();
-    out.iterations = sol.iterations;
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = &sol.x;
-            // Re-check: balance rows and cones, relative to the unit force scale.
-            let mut res = vec![0.0; row0 + g];
-            for &(r, c, v) in a.iter().filter(|e| e.0 < row0 + g) {
-                res[r] += v * x[c];
-            }
-            let mut worst = res
-                .iter()
-                .zip(&b)
-                .map(|(r, b)| (r - b).abs())
-                .fold(0.0f64, f64::max);
-            for c in 0..k {
-                let (xn, xt) = (x[c], x[k + c]);
-                let viol = match mu {
-                    Some(0.0) => xt.abs().max(-xn),
-                    Some(m) => xt.abs() - m * xn,
-                    None => -xn,
-                };
-                worst = worst.max(viol);
-            }
-            out.recheck_residual = Some(worst);
-            let d2: f64 = x.iter().zip(&xm).map(|(a, b)| (a - b) * (a - b)).sum();
-            let m2: f64 = xm.iter().map(|v| v * v).sum();
-            out.relative_distance = Some((d2 / m2.max(f64::MIN_POSITIVE)).sqrt());
-            out.max_change = Some(
-                (0..k)
-                    .map(|c| (x[c] - xm[c]).hypot(x[k + c] - xm[k + c]))
-                    .fold(0.0, f64::max),
-            );
-            if let Some(m) = mu.filter(|&m| m > 0.0) {
-                out.at_cone_edge = Some(
-                    (0..k)
-                        .filter(|&c| x[c] > 0.0 && x[k + c].abs() >= (1.0 - 1e-6) * m * x[c])
-                        .count(),
-                );
-            }
-            out.status = if worst <= RECHECK_TOL.max(params.tol * 10.0) {
-                NearestStatus::Balanced
-            } else {
-                NearestStatus::NumericalTrouble
-            };
-            out.f_n = x[..k].iter().map(|v| v * s).collect();
-            out.f_t = x[k..].iter().map(|v| v * s).collect();
-        }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            out.status = NearestStatus::Infeasible;
-        }
-        _ => {}
+    (rows, cones)
+}
+
+/// The largest violation of the first `balance` rows and of the cones by the solution `x`,
+/// relative to the unit force scale.
+fn recheck(
+    a: &[(usize, usize, f64)],
+    b: &[f64],
+    x: &[f64],
+    balance: usize,
+    k: usize,
+    mu: Option<f64>,
+) -> f64 {
+    let mut res = vec![0.0; balance];
+    for &(r, c, v) in a.iter().filter(|e| e.0 < balance) {
+        res[r] += v * x[c];
     }
-    out.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-    out
+    let mut worst = res
+        .iter()
+        .zip(b)
+        .map(|(r, b)| (r - b).abs())
+        .fold(0.0f64, f64::max);
+    for c in 0..k {
+        let (xn, xt) = (x[c], x[k + c]);
+        let viol = match mu {
+            Some(0.0) => xt.abs().max(-xn),
+            Some(m) => xt.abs() - m * xn,
+            None => -xn,
+        };
+        worst = worst.max(viol);
+    }
+    worst
 }
 
 #[cfg(test)]
