@@ -523,8 +523,37 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) ->
         p.jobs,
         expected_seconds(p) / 60.0
     ));
+    let done = run_jobs(out, p, progress, t0)?;
+    let (stages, kn_stages, t7, table1) = read_results(&done)?;
+    let model = TimeModel::fit(
+        &table1
+            .iter()
+            .filter(|r| r.drop_settled)
+            .map(|r| (1.0 / r.dt_s, r.drop_steps as f64))
+            .collect::<Vec<_>>(),
+    );
+    write_csv(&out.join("table1.csv"), &[], &table1)?;
+    let claims = figures(out, &stages, &kn_stages, &t7)?;
+    let md = report_markdown(p, (n_mu, n_kn, e_tol), t0, &claims, &table1, model.as_ref());
+    write_text(&out.join("report.md"), &md)?;
+    Ok(Summary {
+        claims,
+        report: md,
+        seconds: t0.elapsed().as_secs_f64(),
+        table1,
+        model,
+    })
+}
+
+/// The sweeps of every job not yet done, longest first (so the jobs finish close together)
+/// on `p.jobs` threads; the first error stops them. Their records, by kind and test.
+fn run_jobs(
+    out: &Path,
+    p: &ReproduceParams,
+    progress: &(dyn Fn(&str) + Sync),
+    t0: std::time::Instant,
+) -> Result<Vec<(Job, Vec<StageRecord>)>> {
     let mut todo = jobs_in(out, p);
-    // Longest first, so the jobs finish close together.
     todo.sort_by(|a, b| b.cost.total_cmp(&a.cost));
     let queue = std::sync::Mutex::new(todo.into_iter().enumerate().collect::<Vec<_>>());
     let done = std::sync::Mutex::new(Vec::<(Job, Vec<StageRecord>)>::new());
@@ -571,9 +600,17 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) ->
     }
     let mut done = done.into_inner().unwrap_or_default();
     done.sort_by_key(|(j, _)| (j.kind as u8, j.test));
+    Ok(done)
+}
+
+/// The stages of the finished jobs: the ladders', the kⁿ tests' (with Table 1) and test 7's.
+#[allow(clippy::type_complexity)]
+fn read_results(
+    done: &[(Job, Vec<StageRecord>)],
+) -> Result<(Vec<Stage>, Vec<Stage>, Vec<Stage>, Vec<Table1Row>)> {
     let (mut stages, mut kn_stages, mut t7) = (Vec::new(), Vec::new(), Vec::new());
     let mut table1 = Vec::new();
-    for (job, recs) in &done {
+    for (job, recs) in done {
         match job.kind {
             JobKind::Ladder => {
                 for r in recs {
@@ -619,19 +656,22 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) ->
             }
         }
     }
-    let model = TimeModel::fit(
-        &table1
-            .iter()
-            .filter(|r| r.drop_settled)
-            .map(|r| (1.0 / r.dt_s, r.drop_steps as f64))
-            .collect::<Vec<_>>(),
-    );
-    write_csv(&out.join("table1.csv"), &[], &table1)?;
-    let claims = figures(out, &stages, &kn_stages, &t7)?;
+    Ok((stages, kn_stages, t7, table1))
+}
+
+/// `report.md`: the run's settings, the claims' table, the rules, Table 1 and the figures.
+fn report_markdown(
+    p: &ReproduceParams,
+    (n_mu, n_kn, e_tol): (usize, usize, f64),
+    t0: std::time::Instant,
+    claims: &[Claim],
+    table1: &[Table1Row],
+    model: Option<&TimeModel>,
+) -> String {
     let mut md = String::from("# hyperstat reproduce\n\n");
     let _ = writeln!(md, "{} mode: tests 1–3 over the μ ladder with {n_mu} disks, tests 1–{} at μ = 10 with {n_kn} disks{}; settled to ⟨E*⟩ < {e_tol:e}; a stage stops unsettled after the larger of {} steps and {} s of physical time; {} job(s); {:.0} s in all. Loop sums are from the DEM's f_t (the contacts also carry rolling moments; see `analyze`'s `loop_sums.corrected`); the outer face along the free surface is left out of the loop statistics; stages that did not settle are left out of every figure and claim.\n", if p.quick { "Quick" } else { "Full" }, p.kn_tests, if p.test7 { ", test 7 over its ladder down to 10⁻⁴" } else { "" }, sweep::DEFAULT_MAX_STEPS, sweep::DEFAULT_MAX_TIME, p.jobs, t0.elapsed().as_secs_f64());
     md.push_str("| # | the seed's claim | measured | verdict |\n|---|---|---|---|\n");
-    for c in &claims {
+    for c in claims {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} |",
@@ -642,21 +682,14 @@ pub fn run(out: &Path, p: &ReproduceParams, progress: &(dyn Fn(&str) + Sync)) ->
         );
     }
     let _ = writeln!(md, "\n{}\n", claims::RULES);
-    md.push_str(&table1_markdown(&table1, model.as_ref()));
+    md.push_str(&table1_markdown(table1, model));
     for (f, t) in FIGURES {
         let _ = writeln!(
             md,
             "## {t}\n\n![{t}]({f}.svg)\n\nData: [{f}.csv]({f}.csv)\n"
         );
     }
-    write_text(&out.join("report.md"), &md)?;
-    Ok(Summary {
-        claims,
-        report: md,
-        seconds: t0.elapsed().as_secs_f64(),
-        table1,
-        model,
-    })
+    md
 }
 
 /// Table 1 as markdown, with the fitted time model.
