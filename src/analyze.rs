@@ -365,6 +365,9 @@ fn input_info(
     }
 }
 
+/// A minimum cycle basis found: the basis, its method, the methods' agreement, their times (ms).
+type FoundMcb = (Mcb, McbMethod, Option<bool>, BTreeMap<String, f64>);
+
 /// The minimum cycle basis by the method `--mcb-method` resolves to (`auto`: Horton where
 /// the local method declines and Horton fits), with the method, the methods' agreement and
 /// their times; an error naming why when none applies.
@@ -373,7 +376,7 @@ fn find_mcb(
     network: &ContactNetwork,
     faces: &Faces,
     params: &AnalyzeParams,
-) -> Result<(Mcb, McbMethod, Option<bool>, BTreeMap<String, f64>)> {
+) -> Result<FoundMcb> {
     let available = loops::memory::available_bytes();
     let mut method = loops::memory::resolve(params.mcb_method, network.g, network.k(), available)?;
     let mut found = minimum_cycle_basis(network, faces, method);

@@ -1214,7 +1214,6 @@ fn crossings(p: &JammingParams, stages: &[JamStage], sizes: &[usize]) -> Vec<(us
     sizes
         .iter()
         .flat_map(|&n| {
-            let stages = stages;
             p.seeds.iter().filter_map(move |&seed| {
                 let st: Vec<&JamStage> = stages
                     .iter()

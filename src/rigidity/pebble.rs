@@ -769,12 +769,12 @@ impl PebbleGame {
                 }
             }
         }
-        for e in 0..m {
+        for (e, ec) in ecomp.iter_mut().enumerate().take(m) {
             let (u, v) = (self.tail[e] as usize, self.head[e] as usize);
-            if self.accepted[e] && (ecomp[e] != NONE || rep[u] != rep[v]) {
+            if self.accepted[e] && (*ec != NONE || rep[u] != rep[v]) {
                 continue;
             }
-            ecomp[e] = if disjoint {
+            *ec = if disjoint {
                 let (a, b) = (vcomp[rep[u] as usize], vcomp[rep[v] as usize]);
                 if a == b {
                     a

@@ -695,6 +695,12 @@ struct Merged {
     ft_signs_differ: bool,
 }
 
+/// The merged listings by contact: (grain, other grain) or (grain, wall key).
+type Pairs = BTreeMap<(usize, i64), Merged>;
+
+/// The wall segment of each wall contact, by its key.
+type SegmentOf = HashMap<(usize, i64), u32>;
+
 /// The listings merged by contact (a wall keyed by the particle's edge code, else the listed
 /// id), with how many list a tensile normal force (kept as measured, counted).
 fn merge_listings(
@@ -702,7 +708,7 @@ fn merge_listings(
     listings: &[Listing],
     index: &HashMap<i64, usize>,
     edge: &[i64],
-) -> Result<(BTreeMap<(usize, i64), Merged>, usize)> {
+) -> Result<(Pairs, usize)> {
     let mut pairs: BTreeMap<(usize, i64), Merged> = BTreeMap::new();
     // Force solvers can return a tensile normal force: kept as measured, counted.
     let mut negative = 0usize;
@@ -764,10 +770,10 @@ fn merge_listings(
 /// the placement of every wall (for the metadata).
 fn wall_body(
     disks: &[Disk],
-    pairs: &BTreeMap<(usize, i64), Merged>,
+    pairs: &Pairs,
 ) -> (
     Vec<RigidBody>,
-    HashMap<(usize, i64), u32>,
+    SegmentOf,
     serde_json::Map<String, serde_json::Value>,
 ) {
     // The walls: one body per code, placed from its grains.
@@ -827,8 +833,8 @@ fn wall_body(
 /// The merged contacts as listed contacts (forces: the mean of their listings), with how many
 /// are listed twice, their largest f_n disagreement and how many disagree on f_t's sign.
 fn listed_contacts(
-    pairs: &BTreeMap<(usize, i64), Merged>,
-    segment_of: &HashMap<(usize, i64), u32>,
+    pairs: &Pairs,
+    segment_of: &SegmentOf,
 ) -> (Vec<ListedContact>, usize, f64, usize) {
     let mut contacts = Vec::with_capacity(pairs.len());
     let mut twice = 0usize;
