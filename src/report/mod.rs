@@ -677,66 +677,76 @@ impl Report {
                     opt(c.max_mobilization)
                 )?;
             }
-            if let Some(m) = &f.mu_min {
+            Self::fmt_force_limits(f, s)?;
+        }
+        Ok(())
+    }
+
+    /// The force lines after the cones: μ_min, μ_r,min, the input forces in the cone, the
+    /// cell's pressure row and stress.
+    fn fmt_force_limits(
+        f: &crate::solve::report::ForcesReport,
+        s: &mut std::fmt::Formatter<'_>,
+    ) -> std::fmt::Result {
+        if let Some(m) = &f.mu_min {
+            writeln!(
+                s,
+                "  μ_min       {} [{}] (infeasible below {}, tolerance {}, {} solves, {:.2} s){}",
+                m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
+                m.model,
+                m.infeasible_below
+                    .map_or("-".into(), |v| format!("{v:.4e}")),
+                m.rel_tol,
+                m.solves,
+                m.time_s,
+                m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
+            )?;
+        }
+        if let Some(m) = &f.mu_roll_min {
+            writeln!(
+                s,
+                "  μ_r,min     {} [{}] at μ = {} (infeasible below {}, {} solves){}",
+                m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
+                m.model,
+                f.mu.unwrap_or(f64::NAN),
+                m.infeasible_below
+                    .map_or("-".into(), |v| format!("{v:.4e}")),
+                m.solves,
+                m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
+            )?;
+        }
+        if let Some(i) = &f.input_in_cone {
+            writeln!(
+                s,
+                "  input forces in the cone: max mobilization {:.4}, {} violations",
+                i.max_mobilization, i.violations
+            )?;
+        }
+        if let Some(cs) = &f.cell_stress {
+            writeln!(
+                s,
+                "  cell        pressure row Σ f_n ℓ = 2 A p with p = {:.4e} N/m ({}), A = {:.4e} m²; {} dependent force rows left out",
+                cs.pressure, cs.pressure_source, cs.area, cs.dropped_force_rows
+            )?;
+            if let (Some(st), Some(n)) = (cs.stress, cs.network) {
                 writeln!(
                     s,
-                    "  μ_min       {} [{}] (infeasible below {}, tolerance {}, {} solves, {:.2} s){}",
-                    m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
-                    m.model,
-                    m.infeasible_below
-                        .map_or("-".into(), |v| format!("{v:.4e}")),
-                    m.rel_tol,
-                    m.solves,
-                    m.time_s,
-                    m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
+                    "  stress      σ of the {} network [xx xy; yx yy] = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m, tr σ/2 = {:.4e} N/m, |σxy − σyx|/p = {:.1e}",
+                    n,
+                    st[0],
+                    st[1],
+                    st[2],
+                    st[3],
+                    cs.network_pressure.unwrap_or(f64::NAN),
+                    cs.asymmetry.unwrap_or(f64::NAN)
                 )?;
             }
-            if let Some(m) = &f.mu_roll_min {
+            if let (Some(st), Some("cone")) = (cs.file_stress, cs.network) {
                 writeln!(
                     s,
-                    "  μ_r,min     {} [{}] at μ = {} (infeasible below {}, {} solves){}",
-                    m.mu_min.map_or("-".into(), |v| format!("{v:.4e}")),
-                    m.model,
-                    f.mu.unwrap_or(f64::NAN),
-                    m.infeasible_below
-                        .map_or("-".into(), |v| format!("{v:.4e}")),
-                    m.solves,
-                    m.note.as_ref().map_or(String::new(), |n| format!(" — {n}"))
+                    "  stress      σ of the file's forces = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m",
+                    st[0], st[1], st[2], st[3]
                 )?;
-            }
-            if let Some(i) = &f.input_in_cone {
-                writeln!(
-                    s,
-                    "  input forces in the cone: max mobilization {:.4}, {} violations",
-                    i.max_mobilization, i.violations
-                )?;
-            }
-            if let Some(cs) = &f.cell_stress {
-                writeln!(
-                    s,
-                    "  cell        pressure row Σ f_n ℓ = 2 A p with p = {:.4e} N/m ({}), A = {:.4e} m²; {} dependent force rows left out",
-                    cs.pressure, cs.pressure_source, cs.area, cs.dropped_force_rows
-                )?;
-                if let (Some(st), Some(n)) = (cs.stress, cs.network) {
-                    writeln!(
-                        s,
-                        "  stress      σ of the {} network [xx xy; yx yy] = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m, tr σ/2 = {:.4e} N/m, |σxy − σyx|/p = {:.1e}",
-                        n,
-                        st[0],
-                        st[1],
-                        st[2],
-                        st[3],
-                        cs.network_pressure.unwrap_or(f64::NAN),
-                        cs.asymmetry.unwrap_or(f64::NAN)
-                    )?;
-                }
-                if let (Some(st), Some("cone")) = (cs.file_stress, cs.network) {
-                    writeln!(
-                        s,
-                        "  stress      σ of the file's forces = [{:.4e} {:.4e}; {:.4e} {:.4e}] N/m",
-                        st[0], st[1], st[2], st[3]
-                    )?;
-                }
             }
         }
         Ok(())
