@@ -1275,6 +1275,97 @@ mod tests {
         );
     }
 
+    /// Golden hashes of the jam (the cell side, positions, velocities, spins; and the pressure's
+    /// bits): 64 disks of `small`, damped for 20 000 steps; FIRE run to the end; then a new
+    /// stage from that state (what `jam-sweep --start previous` does) for 3 000 steps. Each is
+    /// run serially, and again with 2 threads for its last stretch (15 000 to 20 000 steps;
+    /// from step 38 000 of FIRE, in phase C; the whole new stage): the same bits. (Short
+    /// threaded stretches: on a loaded 2-core machine a spinning team is slow.) Re-bless by
+    /// printing the values.
+    #[test]
+    fn golden_hashes_of_damped_fire_and_a_new_stage() {
+        let damped = |j: &Jam| (j.hash(), j.p.to_bits(), j.phase);
+        let mut d = Jam::new(small(0.3)).unwrap();
+        d.run_until(15_000, 0, |_| {});
+        let mut dt = d.clone();
+        dt.threads = 2;
+        for j in [&mut d, &mut dt] {
+            j.run_until(20_000, 0, |_| {});
+            assert_eq!(
+                damped(j),
+                GOLDEN_DAMPED,
+                "re-bless with ({:#x}, {:#x}, Phase::{:?})",
+                j.hash(),
+                j.p.to_bits(),
+                j.phase
+            );
+        }
+        let mut p = small(0.5);
+        p.relax = Relax::Fire;
+        let mut f = Jam::new(p).unwrap();
+        f.run_until(38_000, 0, |_| {});
+        assert_eq!(f.phase, Phase::Relax);
+        let mut ft = f.clone();
+        ft.threads = 2;
+        for j in [&mut f, &mut ft] {
+            let out = j.run(0, |_| {});
+            assert_eq!(
+                (j.hash(), j.p.to_bits(), out.steps),
+                GOLDEN_FIRE,
+                "re-bless with ({:#x}, {:#x}, {})",
+                j.hash(),
+                j.p.to_bits(),
+                out.steps
+            );
+            j.new_stage(0.1, 12.0);
+            j.run_until(3_000, 0, |_| {});
+            assert_eq!(
+                damped(j),
+                GOLDEN_NEW_STAGE,
+                "re-bless with ({:#x}, {:#x}, Phase::{:?})",
+                j.hash(),
+                j.p.to_bits(),
+                j.phase
+            );
+        }
+    }
+
+    const GOLDEN_DAMPED: (u64, u64, Phase) =
+        (0x8064_4eff_5f6c_2340, 0x4012_a914_d53b_ce8c, Phase::Control);
+    const GOLDEN_FIRE: (u64, u64, u64) = (0x67fd_70de_783f_d255, 0x4024_0000_a905_e5c5, 40_133);
+    const GOLDEN_NEW_STAGE: (u64, u64, Phase) =
+        (0x6264_7f34_fbfb_c4c9, 0x4025_6e2f_0f15_8bba, Phase::Control);
+
+    /// A jam checkpoint written before the engines were merged reads back, validates, and goes
+    /// on to the bits the run had then (`fixtures/dem/jam-2df0573.json`: 40 disks, 8 000 steps).
+    #[test]
+    fn an_old_jam_checkpoint_reads_and_resumes_to_the_same_bits() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/dem/jam-2df0573.json");
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut j: Jam = serde_json::from_str(&text).unwrap();
+        j.validate().unwrap();
+        j.run_until(16_000, 0, |_| {});
+        assert_eq!(j.hash(), GOLDEN_OLD_JAM, "re-bless with {:#x}", j.hash());
+    }
+
+    const GOLDEN_OLD_JAM: u64 = 0x80d6_d014_3049_523a;
+
+    /// Writes the fixture of [`an_old_jam_checkpoint_reads_and_resumes_to_the_same_bits`] (run
+    /// once, by hand, on the code whose format it pins).
+    #[test]
+    #[ignore]
+    fn write_old_jam_checkpoint_fixture() {
+        let mut p = small(0.3);
+        p.grains = 40;
+        let mut j = Jam::new(p).unwrap();
+        j.run_until(8_000, 0, |_| {});
+        std::fs::write(
+            concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/dem/jam-2df0573.json"),
+            serde_json::to_string(&j).unwrap(),
+        )
+        .unwrap();
+    }
+
     /// The same parameters give the same bits.
     #[test]
     fn the_same_seed_gives_the_same_bits() {

@@ -345,3 +345,77 @@ fn space_order_sorts_bands_upward_and_x_within_a_band() {
         "crossing pairs: {cs} in space order, {cf} shuffled"
     );
 }
+
+/// An FNV-1a hash of a checkpoint's JSON text (pins the checkpoint format in the golden tests).
+#[cfg(test)]
+fn fnv(s: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in s.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// Golden hashes of the μ ladder's use of the box engine (what `sweep` does between stages):
+/// 90 disks settled 6 000 steps at μ = 10⁶, then a new stage at μ = 0.3 for 6 000 more; the
+/// second stage serially and with 2 threads (the same bits). Re-bless by printing the hash.
+#[test]
+fn golden_hash_of_a_box_stage_then_a_new_stage() {
+    let p = params(0.1, 1e6);
+    let mut s = initial(90, 0.003, 1e-4, 1.5e-4, 5, p);
+    settle(&mut s, 6000, 0, |_| std::ops::ControlFlow::Continue(()));
+    s.new_stage(0.3, 0.3);
+    let mut st = s.clone();
+    st.threads = 2;
+    for s in [&mut s, &mut st] {
+        settle(s, 6000, 0, |_| std::ops::ControlFlow::Continue(()));
+        assert_eq!(s.hash(), GOLDEN_STAGES, "re-bless with {:#x}", s.hash());
+        assert_eq!(s.total_steps, 12_000);
+    }
+}
+
+const GOLDEN_STAGES: u64 = 0x29f6_6753_4575_253f;
+
+/// A box checkpoint written before the engines were merged reads back, validates, and goes on
+/// to the bits the run had then (`fixtures/dem/state-2df0573.json`: 40 disks, 3 000 steps).
+#[test]
+fn an_old_box_checkpoint_reads_and_resumes_to_the_same_bits() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/dem/state-2df0573.json"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut s: State = serde_json::from_str(&text).unwrap();
+    s.validate().unwrap();
+    let law = Law::of(&s.params);
+    for _ in 0..3000 {
+        s.step(&law);
+    }
+    assert_eq!(s.hash(), GOLDEN_OLD_STATE, "re-bless with {:#x}", s.hash());
+}
+
+const GOLDEN_OLD_STATE: u64 = 0x2309_fae2_9e7c_7763;
+
+/// Writes the fixture of [`an_old_box_checkpoint_reads_and_resumes_to_the_same_bits`] (run once,
+/// by hand, on the code whose format it pins).
+#[test]
+#[ignore]
+fn write_old_box_checkpoint_fixture() {
+    let p = params(0.1, 0.5);
+    let mut s = initial(40, 0.002, 1e-4, 1.5e-4, 8, p);
+    let law = Law::of(&s.params);
+    for _ in 0..3000 {
+        s.step(&law);
+    }
+    let text = serde_json::to_string(&s).unwrap();
+    eprintln!("fnv {:#x}", fnv(&text));
+    std::fs::write(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/dem/state-2df0573.json"
+        ),
+        text,
+    )
+    .unwrap();
+}
