@@ -21,6 +21,7 @@
 //! §5.3.2; the class grids follow the "multi" neighbour lists of LAMMPS (in 't Veld, Plimpton and
 //! Grest, Comput. Phys. Commun. 179 (2008) 320).
 
+use crate::scene::Cell;
 use std::collections::HashMap;
 
 /// Radius classes at most (finer disks share the last class).
@@ -28,15 +29,6 @@ const MAX_CLASSES: usize = 48;
 
 /// A periodic axis: its length. `None`: bounded (no wrap).
 pub type Period = Option<f64>;
-
-/// The minimum image of a difference `d` along an axis of period `p`.
-#[inline]
-pub fn min_image(d: f64, p: Period) -> f64 {
-    match p {
-        Some(l) => d - l * (d / l).round(),
-        None => d,
-    }
-}
 
 struct Grid {
     /// Cell side along x and y (≥ 2 r_max + reach of the class).
@@ -245,8 +237,8 @@ pub fn near_pairs(x: &[[f64; 2]], r: &[f64], reach: f64, period: [Period; 2]) ->
                         continue;
                     }
                     let xj = x[j as usize];
-                    let dx = min_image(xj[0] - xi[0], period[0]);
-                    let dy = min_image(xj[1] - xi[1], period[1]);
+                    let dx = Cell::min_image_along(xj[0] - xi[0], period[0]);
+                    let dy = Cell::min_image_along(xj[1] - xi[1], period[1]);
                     let reach_ij = ri + r[j as usize] + reach;
                     if dx * dx + dy * dy < reach_ij * reach_ij {
                         near.push(j);
@@ -276,8 +268,8 @@ mod tests {
         let mut out = Vec::new();
         for i in 0..r.len() {
             for j in i + 1..r.len() {
-                let dx = min_image(x[j][0] - x[i][0], period[0]);
-                let dy = min_image(x[j][1] - x[i][1], period[1]);
+                let dx = Cell::min_image_along(x[j][0] - x[i][0], period[0]);
+                let dy = Cell::min_image_along(x[j][1] - x[i][1], period[1]);
                 let s = r[i] + r[j] + reach;
                 if dx * dx + dy * dy < s * s {
                     out.push((i as u32, j as u32));

@@ -27,13 +27,14 @@
 //!
 //! Cost: O(N) per step (the cell lists of [`crate::contact::cells`] with periodic axes).
 
+use super::engine::{self, disk_mass, drift, half_kick};
 use super::force::Law;
 use super::params::DemParams;
 use super::Inconsistent;
 use super::Pair;
 use crate::error::{in_range, in_range_open, require, Result};
 use crate::rng::Rng;
-use crate::scene::{Body, Boundary, Cell, ContactForce, Disk, ListedContact, Packing};
+use crate::scene::{Boundary, Cell, Packing};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of a jamming run (one place, serialised into the output's `meta`).
@@ -292,61 +293,25 @@ pub struct Jam {
     /// Threads of the force evaluation (not part of the state: any count gives the same bits).
     #[serde(skip, default = "one")]
     pub threads: usize,
-    /// Scratch of the threaded path: per-pair results, and the per-grain pair lists of the
-    /// current neighbour list (made at each rebuild).
+    /// Scratch of the threaded pass (made again after each rebuild).
     #[serde(skip)]
-    scratch: JamScratch,
-}
-
-#[derive(Clone, Debug, Default)]
-struct JamScratch {
-    out: Vec<PairOut>,
-    i_start: Vec<u32>,
-    j_start: Vec<u32>,
-    j_pairs: Vec<u32>,
-    /// Whether the lists describe the current pairs.
-    fresh: bool,
-}
-
-impl PartialEq for JamScratch {
-    /// Scratch is not state.
-    fn eq(&self, _: &JamScratch) -> bool {
-        true
-    }
+    scratch: engine::Scratch,
 }
 
 fn one() -> usize {
     1
 }
 
-/// The force of pair `p` through the minimum image of the square cell of side `l`, with the
-/// centre distance; `None` when the disks are apart (the history is reset). The one place both
-/// force loops compute a pair.
-fn pair_force(
-    law: &Law,
-    p: &mut Pair,
-    x: &[[f64; 2]],
-    v: &[[f64; 2]],
-    w: &[f64],
-    r: &[f64],
-    l: f64,
-) -> Option<(super::force::PairForce, f64)> {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let mut dx = x[j][0] - x[i][0];
-    let mut dy = x[j][1] - x[i][1];
-    dx -= l * (dx / l).round();
-    dy -= l * (dy / l).round();
-    super::touch(law, p, [dx, dy], v, w, r)
-}
-
-/// One pair's force, computed by a worker and gathered per grain in pair order.
-#[derive(Clone, Copy, Debug, Default)]
-struct PairOut {
-    touching: bool,
-    /// Force on i, the torques on i and j, and f_n d (the virial).
-    f: [f64; 2],
-    t: [f64; 2],
-    virial: f64,
+/// The square periodic cell [0, l)².
+fn square_cell(l: f64) -> Cell {
+    Cell {
+        x0: 0.0,
+        y0: 0.0,
+        lx: l,
+        ly: l,
+        periodic: [true, true],
+        upper_wall: false,
+    }
 }
 
 /// What a finished run reports.
@@ -407,7 +372,7 @@ impl Jam {
         let cs = l / cells as f64;
         let mut grid: std::collections::HashMap<(usize, usize), Vec<usize>> = Default::default();
         let mut x: Vec<[f64; 2]> = Vec::with_capacity(n);
-        let wrap = |d: f64| d - l * (d / l).round();
+        let cell = square_cell(l);
         for (k, &rk) in r.iter().enumerate() {
             let mut tries = 0u64;
             loop {
@@ -428,7 +393,7 @@ impl Jam {
                     for dy in [cells - 1, 0, 1] {
                         let key = ((gx + dx) % cells, (gy + dy) % cells);
                         for &o in grid.get(&key).map_or(&[][..], |v| &v[..]) {
-                            let (ex, ey) = (wrap(x[o][0] - c[0]), wrap(x[o][1] - c[1]));
+                            let [ex, ey] = cell.min_image([x[o][0] - c[0], x[o][1] - c[1]]).0;
                             let s = r[o] + rk;
                             if ex * ex + ey * ey < s * s {
                                 free = false;
@@ -467,12 +432,17 @@ impl Jam {
             fire: None,
             time: 0.0,
             threads: 1,
-            scratch: JamScratch::default(),
+            scratch: engine::Scratch::default(),
         })
     }
 
     fn mass(&self, i: usize) -> f64 {
-        self.params.dem().density * std::f64::consts::PI * self.r[i] * self.r[i]
+        disk_mass(self.params.dem().density, self.r[i])
+    }
+
+    /// The periodic cell [0, L)² (the boundary of the pair pass and of the packing).
+    pub fn cell(&self) -> Cell {
+        square_cell(self.l)
     }
 
     /// Packing fraction.
@@ -503,138 +473,60 @@ impl Jam {
     fn rebuild(&mut self, skin: f64) {
         let near =
             crate::contact::cells::near_pairs(&self.x, &self.r, skin, [Some(self.l), Some(self.l)]);
-        self.pairs = super::carry_histories(std::mem::take(&mut self.pairs), near);
-        self.scratch.fresh = false;
+        self.pairs = engine::carry_histories(std::mem::take(&mut self.pairs), near);
+        self.scratch.valid = false;
         self.x_build.clone_from(&self.x);
         self.l_build = self.l;
     }
 
-    /// Forces, torques (contacts in canonical pair order, then the background damping) and the
-    /// virial pressure. With `threads` > 1 the pairs are shared out and each grain's sum is
-    /// gathered in canonical pair order — the sequence of additions of the serial loop, so the
-    /// bits are the same (the DEM's scheme, `src/dem/team.rs`).
+    /// Forces, torques (the background damping, then the contacts in canonical pair order) and
+    /// the virial pressure: the engine's pair pass through the cell's minimum image
+    /// ([`engine::pairs_serial`]; with `threads` > 1 [`engine::pairs_parallel`], the same bits).
     fn forces(&mut self, law: &Law, gamma: f64, gamma_r: f64) {
         if self.threads > 1 {
             return self.forces_threaded(law, gamma, gamma_r);
         }
-        let n = self.r.len();
-        let l = self.l;
-        let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
-        let (f, tq) = (&mut self.f, &mut self.tq);
-        for i in 0..n {
-            f[i] = [-gamma * v[i][0], -gamma * v[i][1]];
-            tq[i] = -gamma_r * w[i];
+        let cell = self.cell();
+        for i in 0..self.r.len() {
+            self.f[i] = [-gamma * self.v[i][0], -gamma * self.v[i][1]];
+            self.tq[i] = -gamma_r * self.w[i];
         }
-        let mut virial = 0.0;
-        for p in self.pairs.iter_mut() {
-            let Some((pf, d)) = pair_force(law, p, x, v, w, r, l) else {
-                continue;
-            };
-            let (i, j) = (p.i as usize, p.j as usize);
-            f[i][0] += pf.f[0];
-            f[i][1] += pf.f[1];
-            f[j][0] -= pf.f[0];
-            f[j][1] -= pf.f[1];
-            tq[i] += r[i] * pf.f_t + pf.m;
-            tq[j] += r[j] * pf.f_t - pf.m;
-            virial += pf.f_n * d;
-        }
-        self.p = virial / (2.0 * l * l);
+        let m = engine::Motion {
+            x: &self.x,
+            r: &self.r,
+            v: &mut self.v,
+            w: &mut self.w,
+            f: &mut self.f,
+            tq: &mut self.tq,
+        };
+        let virial = engine::pairs_serial::<_, true>(law, &cell, &mut self.pairs, m);
+        self.p = virial / (2.0 * self.l * self.l);
     }
 
+    /// [`Jam::forces`] on a team of `threads` (at most one a grain).
     fn forces_threaded(&mut self, law: &Law, gamma: f64, gamma_r: f64) {
-        use super::team;
-        let n = self.r.len();
-        let t = self.threads.min(n.max(1));
-        let tm = team::team(t);
-        let l = self.l;
-        let np = self.pairs.len();
-        if !self.scratch.fresh || self.scratch.i_start.len() != n + 1 {
-            // Per grain: its pairs as j (in pair order), then as i (contiguous: pairs are
-            // sorted).
-            let sc = &mut self.scratch;
-            sc.i_start = vec![0u32; n + 1];
-            sc.j_start = vec![0u32; n + 1];
-            for p in &self.pairs {
-                sc.i_start[p.i as usize + 1] += 1;
-                sc.j_start[p.j as usize + 1] += 1;
-            }
-            for g in 0..n {
-                sc.i_start[g + 1] += sc.i_start[g];
-                sc.j_start[g + 1] += sc.j_start[g];
-            }
-            let mut fill = sc.j_start.clone();
-            sc.j_pairs = vec![0u32; np];
-            for (k, p) in self.pairs.iter().enumerate() {
-                sc.j_pairs[fill[p.j as usize] as usize] = k as u32;
-                fill[p.j as usize] += 1;
-            }
-            sc.fresh = true;
-        }
-        let mut out = std::mem::take(&mut self.scratch.out);
-        out.resize(np, PairOut::default());
-        {
-            let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
-            let pairs = team::parts(&mut self.pairs, t);
-            let outs = team::parts(&mut out, t);
-            tm.run(&|k| {
-                let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
-                let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
-                for (p, o) in ps.iter_mut().zip(os.iter_mut()) {
-                    let Some((pf, d)) = pair_force(law, p, x, v, w, r, l) else {
-                        *o = PairOut::default();
-                        continue;
-                    };
-                    let (i, j) = (p.i as usize, p.j as usize);
-                    *o = PairOut {
-                        touching: true,
-                        f: pf.f,
-                        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
-                        virial: pf.f_n * d,
-                    };
-                }
-            });
-        }
-        {
-            let (v, w) = (&self.v, &self.w);
-            let fs = team::parts(&mut self.f, t);
-            let tqs = team::parts(&mut self.tq, t);
-            let sc = &self.scratch;
-            let (out, i_start, j_start, j_pairs) = (&out, &sc.i_start, &sc.j_start, &sc.j_pairs);
-            tm.run(&|k| {
-                let first = team::share(n, k, t).start;
-                let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
-                let mut tq = tqs[k].lock().unwrap_or_else(|e| e.into_inner());
-                for q in 0..f.len() {
-                    let g = first + q;
-                    let mut acc = [-gamma * v[g][0], -gamma * v[g][1]];
-                    let mut tt = -gamma_r * w[g];
-                    for &pk in &j_pairs[j_start[g] as usize..j_start[g + 1] as usize] {
-                        let o = &out[pk as usize];
-                        if o.touching {
-                            acc[0] -= o.f[0];
-                            acc[1] -= o.f[1];
-                            tt += o.t[1];
-                        }
-                    }
-                    for o in &out[i_start[g] as usize..i_start[g + 1] as usize] {
-                        if o.touching {
-                            acc[0] += o.f[0];
-                            acc[1] += o.f[1];
-                            tt += o.t[0];
-                        }
-                    }
-                    f[q] = acc;
-                    tq[q] = tt;
-                }
-            });
-        }
-        let mut virial = 0.0;
-        for o in out.iter().filter(|o| o.touching) {
-            virial += o.virial;
-        }
-        self.p = virial / (2.0 * l * l);
-        self.scratch.out = out;
+        let cell = self.cell();
+        let t = self.threads.min(self.r.len().max(1));
+        let seed = |_: usize, v: [f64; 2], w: f64| ([-gamma * v[0], -gamma * v[1]], -gamma_r * w);
+        let m = engine::Motion {
+            x: &self.x,
+            r: &self.r,
+            v: &mut self.v,
+            w: &mut self.w,
+            f: &mut self.f,
+            tq: &mut self.tq,
+        };
+        let virial = engine::pairs_parallel::<_, _, _, true>(
+            law,
+            &cell,
+            &mut self.scratch,
+            t,
+            &mut self.pairs,
+            m,
+            &seed,
+            &|_, _| {},
+        );
+        self.p = virial / (2.0 * self.l * self.l);
     }
 
     /// Run until phase C ends or the step limit; `tick` is called every `every` steps.
@@ -670,22 +562,17 @@ impl Jam {
                 grains: self.params.grains,
             });
         }
-        for (name, len) in [
-            ("x", self.x.len()),
-            ("v", self.v.len()),
-            ("w", self.w.len()),
-            ("f", self.f.len()),
-            ("tq", self.tq.len()),
-            ("x_build", self.x_build.len()),
-        ] {
-            if len != n {
-                return Err(Inconsistent::Length {
-                    name,
-                    len,
-                    grains: n,
-                });
-            }
-        }
+        engine::check_lengths(
+            n,
+            &[
+                ("x", self.x.len()),
+                ("v", self.v.len()),
+                ("w", self.w.len()),
+                ("f", self.f.len()),
+                ("tq", self.tq.len()),
+                ("x_build", self.x_build.len()),
+            ],
+        )?;
         if !(self.l.is_finite() && self.l > 0.0 && self.l_build.is_finite() && self.l_build > 0.0) {
             return Err(Inconsistent::Cell(self.l));
         }
@@ -707,19 +594,7 @@ impl Jam {
         {
             return Err(Inconsistent::OutsideCell);
         }
-        let mut prev: Option<(u32, u32)> = None;
-        for p in &self.pairs {
-            if !(p.i < p.j && (p.j as usize) < n && prev.is_none_or(|q| q < (p.i, p.j))) {
-                return Err(Inconsistent::PairOrder { i: p.i, j: p.j });
-            }
-            if !(p.h.xi_t.is_finite()
-                && p.h.xi_r.is_finite()
-                && p.last.iter().all(|v| v.is_finite()))
-            {
-                return Err(Inconsistent::PairNotFinite { i: p.i, j: p.j });
-            }
-            prev = Some((p.i, p.j));
-        }
+        engine::check_pairs(&self.pairs, n, |i, j| Inconsistent::PairNotFinite { i, j })?;
         if !(self.p.is_finite() && self.sum_p.is_finite() && self.sum_e.is_finite()) {
             return Err(Inconsistent::Window);
         }
@@ -776,13 +651,18 @@ impl Jam {
             law.dt = dt;
             // First half kick and drift.
             for i in 0..n {
-                let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];
-                let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
-                self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
-                self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
-                self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
-                self.x[i][0] += dt * self.v[i][0];
-                self.x[i][1] += dt * self.v[i][1];
+                let ri = self.r[i];
+                let (v, w) = (&mut self.v[i], &mut self.w[i]);
+                half_kick(
+                    dt,
+                    disk_mass(dp.density, ri),
+                    ri,
+                    self.f[i],
+                    self.tq[i],
+                    v,
+                    w,
+                );
+                drift(dt, *v, &mut self.x[i]);
             }
             // The barostat: an affine change of the cell (positions scaled, as `remap x`).
             let rate = match self.phase {
@@ -799,14 +679,12 @@ impl Jam {
                     xi[1] *= s;
                 }
             }
-            let l = self.l;
+            let (l, cell) = (self.l, self.cell());
             let mut max_d2 = 0.0f64;
             for (xi, b) in self.x.iter_mut().zip(&self.x_build) {
                 xi[0] = xi[0].rem_euclid(l);
                 xi[1] = xi[1].rem_euclid(l);
-                let (mut ex, mut ey) = (xi[0] - b[0], xi[1] - b[1]);
-                ex -= l * (ex / l).round();
-                ey -= l * (ey / l).round();
+                let [ex, ey] = cell.min_image([xi[0] - b[0], xi[1] - b[1]]).0;
                 max_d2 = max_d2.max(ex * ex + ey * ey);
             }
             // Rebuild when a grain moved half the skin, counting the cell's own change.
@@ -816,11 +694,17 @@ impl Jam {
             }
             self.forces(&law, gamma, gamma_r);
             for i in 0..n {
-                let m = dp.density * std::f64::consts::PI * self.r[i] * self.r[i];
-                let inv_i = 2.0 / (m * self.r[i] * self.r[i]);
-                self.v[i][0] += 0.5 * dt * self.f[i][0] / m;
-                self.v[i][1] += 0.5 * dt * self.f[i][1] / m;
-                self.w[i] += 0.5 * dt * self.tq[i] * inv_i;
+                let ri = self.r[i];
+                let (v, w) = (&mut self.v[i], &mut self.w[i]);
+                half_kick(
+                    dt,
+                    disk_mass(dp.density, ri),
+                    ri,
+                    self.f[i],
+                    self.tq[i],
+                    v,
+                    w,
+                );
             }
             if fire_now {
                 self.fire_update(dt_law);
@@ -934,40 +818,12 @@ impl Jam {
     /// first) and every touching pair with its forces (f_n, f_t, moment; the crate's convention).
     pub fn to_packing(&self, meta: serde_json::Value) -> Packing {
         let dp = self.params.dem();
-        let disks = (0..self.r.len())
-            .map(|i| Disk {
-                id: i as i64 + 1,
-                x: self.x[i][0],
-                y: self.x[i][1],
-                r: self.r[i],
-                mass: None,
-            })
-            .collect();
-        let contacts = self
-            .pairs
-            .iter()
-            .filter(|p| p.touching)
-            .map(|p| ListedContact {
-                i: crate::ids::GrainId(p.i),
-                j: Body::Grain(crate::ids::GrainId(p.j)),
-                force: Some(ContactForce {
-                    f_n: p.last[0],
-                    f_t: p.last[1],
-                    moment: p.last[2],
-                }),
-            })
-            .collect();
+        let disks = engine::disks(|i| i as i64 + 1, &self.x, &self.r);
+        let contacts = engine::pair_contacts(&self.pairs);
         Packing {
             source: "<jam>".into(),
             disks,
-            boundary: Boundary::Periodic(Cell {
-                x0: 0.0,
-                y0: 0.0,
-                lx: self.l,
-                ly: self.l,
-                periodic: [true, true],
-                upper_wall: false,
-            }),
+            boundary: Boundary::Periodic(self.cell()),
             gravity: [0.0, 0.0],
             mu: Some(dp.mu),
             mu_roll: Some(dp.mu_roll),
@@ -982,22 +838,7 @@ impl Jam {
 
     /// A hash of the state's bits (positions, velocities, spins, the cell).
     pub fn hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |v: f64| {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0100_0000_01b3);
-            }
-        };
-        eat(self.l);
-        for i in 0..self.r.len() {
-            eat(self.x[i][0]);
-            eat(self.x[i][1]);
-            eat(self.v[i][0]);
-            eat(self.v[i][1]);
-            eat(self.w[i]);
-        }
-        h
+        engine::hash(&[self.l], &self.x, &self.v, &self.w)
     }
 }
 
@@ -1100,10 +941,10 @@ mod tests {
         assert!((j.phi() - 0.4).abs() < 1e-12);
         for a in 0..j.r.len() {
             for b in a + 1..j.r.len() {
-                let mut d = [j.x[b][0] - j.x[a][0], j.x[b][1] - j.x[a][1]];
-                for v in &mut d {
-                    *v -= j.l * (*v / j.l).round();
-                }
+                let d = j
+                    .cell()
+                    .min_image([j.x[b][0] - j.x[a][0], j.x[b][1] - j.x[a][1]])
+                    .0;
                 assert!(d[0].hypot(d[1]) >= j.r[a] + j.r[b]);
             }
         }

@@ -18,6 +18,7 @@
 //! instantaneous E* passes through zero twice per period of the packing's slow elastic
 //! vibration, so it cannot be used alone (the LAMMPS peer's finding).
 
+mod engine;
 pub mod force;
 mod inconsistent;
 pub mod jam;
@@ -29,7 +30,8 @@ pub mod team;
 pub use inconsistent::Inconsistent;
 
 use crate::rng::Rng;
-use crate::scene::{Body, Boundary, BoxWalls, ContactForce, Disk, ListedContact, Packing, Wall};
+use crate::scene::{Body, Boundary, BoxWalls, ContactForce, ListedContact, Packing, Wall};
+use engine::{disk_mass, half_kick};
 use force::{contact, History, Law, Side};
 use params::DemParams;
 use serde::{Deserialize, Serialize};
@@ -88,51 +90,24 @@ pub struct State {
     /// Threads for the force computation (1: none). Results are the same bits for any count.
     #[serde(default = "one")]
     pub threads: usize,
-    /// Derived buffers (not saved: rebuilt from the pairs after a checkpoint is read).
+    /// Derived buffers of the threaded pass (not saved: rebuilt from the pairs after a
+    /// checkpoint is read).
     #[serde(skip)]
-    scratch: Scratch,
+    scratch: engine::Scratch,
+    /// Per grain: whether any of its wall slots holds a contact (not saved).
+    #[serde(skip)]
+    wall_any: WallAny,
 }
 
-/// What one pair contributes, computed independently of every other pair.
-#[derive(Clone, Copy, Debug, Default)]
-struct PairOut {
-    /// Force on i (j gets the opposite).
-    f: [f64; 2],
-    /// Torque on i and on j.
-    t: [f64; 2],
-    touching: bool,
-}
-
-/// Buffers derived from the pair list for the parallel force pass with `t` members: member k
-/// owns the grains `bounds[k]..bounds[k + 1]` (the contiguous shares of [`team::share`]) and
-/// the pairs whose first grain is one of them, `pair_bounds[k]..pair_bounds[k + 1]` (the pairs
-/// are sorted by their first grain). A pair whose second grain belongs to a later member
-/// "crosses": `cross` lists them in pair order (member k's are `cross_start[k]..cross_start[k +
-/// 1]`), and for each grain g the crossing pairs that end at it are
-/// `in_cross[in_start[g]..in_start[g + 1]]` (indices into `cross`, increasing). Never compared
-/// or saved.
+/// Per grain: whether any of its wall slots holds a contact (both paths' shortcut; rebuilt
+/// from the slots when not `valid`, e.g. after a checkpoint is read). Never compared or saved.
 #[derive(Clone, Debug, Default)]
-struct Scratch {
+struct WallAny {
+    any: Vec<bool>,
     valid: bool,
-    /// The team size these buffers were made for.
-    t: usize,
-    bounds: Vec<usize>,
-    pair_bounds: Vec<usize>,
-    cross: Vec<u32>,
-    cross_start: Vec<usize>,
-    /// The crossing pairs' outputs (same order as `cross`).
-    cross_out: Vec<PairOut>,
-    in_start: Vec<u32>,
-    in_cross: Vec<u32>,
-    /// Per grain: whether any of its wall slots holds a contact (both paths' shortcut; rebuilt
-    /// from the slots when not `wall_any_valid`, e.g. after a checkpoint is read).
-    wall_any: Vec<bool>,
-    wall_any_valid: bool,
-    /// Bit k set when team member k computed pair forces since the last [`State::take_workers`].
-    workers: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
 
-impl PartialEq for Scratch {
+impl PartialEq for WallAny {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -249,7 +224,8 @@ impl State {
             e_samples: VecDeque::new(),
             forces_ready: false,
             threads: 1,
-            scratch: Scratch::default(),
+            scratch: engine::Scratch::default(),
+            wall_any: WallAny::default(),
         }
     }
 
@@ -300,25 +276,19 @@ impl State {
     /// entry per grain, values are finite, radii positive, pairs sorted with i < j < n.
     pub fn validate(&self) -> std::result::Result<(), Inconsistent> {
         let n = self.r.len();
-        let lens = [
-            ("ids", self.ids.len()),
-            ("x", self.x.len()),
-            ("v", self.v.len()),
-            ("w", self.w.len()),
-            ("f", self.f.len()),
-            ("tq", self.tq.len()),
-            ("walls", self.walls.len()),
-            ("x_build", self.x_build.len()),
-        ];
-        for (name, len) in lens {
-            if len != n {
-                return Err(Inconsistent::Length {
-                    name,
-                    len,
-                    grains: n,
-                });
-            }
-        }
+        engine::check_lengths(
+            n,
+            &[
+                ("ids", self.ids.len()),
+                ("x", self.x.len()),
+                ("v", self.v.len()),
+                ("w", self.w.len()),
+                ("f", self.f.len()),
+                ("tq", self.tq.len()),
+                ("walls", self.walls.len()),
+                ("x_build", self.x_build.len()),
+            ],
+        )?;
         self.params
             .validate()
             .map_err(|e| Inconsistent::Params(Box::new(e)))?;
@@ -336,19 +306,7 @@ impl State {
         if !(finite(&self.w) && finite(&self.tq)) {
             return Err(Inconsistent::Spin);
         }
-        let mut prev: Option<(u32, u32)> = None;
-        for p in &self.pairs {
-            if !(p.i < p.j && (p.j as usize) < n && prev.is_none_or(|q| q < (p.i, p.j))) {
-                return Err(Inconsistent::PairOrder { i: p.i, j: p.j });
-            }
-            if !(p.h.xi_t.is_finite()
-                && p.h.xi_r.is_finite()
-                && p.last.iter().all(|v| v.is_finite()))
-            {
-                return Err(Inconsistent::PairHistory { i: p.i, j: p.j });
-            }
-            prev = Some((p.i, p.j));
-        }
+        engine::check_pairs(&self.pairs, n, |i, j| Inconsistent::PairHistory { i, j })?;
         let window = (self.params.e_window / self.params.sample.max(1)) as usize;
         if self.e_samples.len() > window || !self.e_samples.iter().all(|e| e.is_finite()) {
             return Err(Inconsistent::EnergySamples);
@@ -381,66 +339,9 @@ impl State {
     pub fn rebuild(&mut self) {
         let near =
             crate::contact::cells::near_pairs(&self.x, &self.r, self.params.skin, [None, None]);
-        self.pairs = carry_histories(std::mem::take(&mut self.pairs), near);
+        self.pairs = engine::carry_histories(std::mem::take(&mut self.pairs), near);
         self.x_build.clone_from(&self.x);
         self.scratch.valid = false;
-    }
-
-    /// Rebuild the derived buffers for the current pairs and team size (see [`Scratch`]):
-    /// O(n + pairs).
-    fn refresh_scratch(&mut self) {
-        let n = self.len();
-        let t = self.threads.max(1);
-        let sc = &mut self.scratch;
-        sc.t = t;
-        sc.bounds = (0..=t)
-            .map(|k| {
-                if k == t {
-                    n
-                } else {
-                    team::share(n, k, t).start
-                }
-            })
-            .collect();
-        // The member owning grain g.
-        let owner = |g: usize| sc.bounds.partition_point(|&b| b <= g) - 1;
-        sc.pair_bounds = sc
-            .bounds
-            .iter()
-            .map(|&b| self.pairs.partition_point(|p| (p.i as usize) < b))
-            .collect();
-        sc.cross.clear();
-        sc.cross_start.clear();
-        for k in 0..t {
-            sc.cross_start.push(sc.cross.len());
-            let end = sc.bounds[k + 1];
-            for pk in sc.pair_bounds[k]..sc.pair_bounds[k + 1] {
-                if self.pairs[pk].j as usize >= end {
-                    sc.cross.push(pk as u32);
-                }
-            }
-        }
-        sc.cross_start.push(sc.cross.len());
-        sc.cross_out.clear();
-        sc.cross_out.resize(sc.cross.len(), PairOut::default());
-        sc.in_start.clear();
-        sc.in_start.resize(n + 1, 0);
-        for &pk in &sc.cross {
-            sc.in_start[self.pairs[pk as usize].j as usize + 1] += 1;
-        }
-        for g in 0..n {
-            sc.in_start[g + 1] += sc.in_start[g];
-        }
-        let mut fill = sc.in_start.clone();
-        sc.in_cross.clear();
-        sc.in_cross.resize(sc.cross.len(), 0);
-        for (c, &pk) in sc.cross.iter().enumerate() {
-            let j = self.pairs[pk as usize].j as usize;
-            debug_assert!(owner(j) > owner(self.pairs[pk as usize].i as usize));
-            sc.in_cross[fill[j] as usize] = c as u32;
-            fill[j] += 1;
-        }
-        sc.valid = true;
     }
 
     /// The team members that computed pair forces since the last call (bit k for member k;
@@ -452,12 +353,12 @@ impl State {
             .swap(0, std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// Make `scratch.wall_any` match the wall slots (after a checkpoint is read, or at first).
+    /// Make `wall_any` match the wall slots (after a checkpoint is read, or at first).
     fn refresh_wall_any(&mut self) {
-        let sc = &mut self.scratch;
-        if !sc.wall_any_valid || sc.wall_any.len() != self.walls.len() {
-            sc.wall_any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
-            sc.wall_any_valid = true;
+        let wa = &mut self.wall_any;
+        if !wa.valid || wa.any.len() != self.walls.len() {
+            wa.any = self.walls.iter().map(|s| s.iter().any(|w| w.2)).collect();
+            wa.valid = true;
         }
     }
 
@@ -472,10 +373,10 @@ impl State {
         self.forces_ready = true;
     }
 
-    /// The serial scatter: gravity, then every pair in canonical order adds to both its grains,
-    /// then every grain's walls and, with `kick` (the time step), the second half-kick of
-    /// velocity Verlet in the same pass (a grain's walls and kick touch only that grain, so the
-    /// bits are those of two passes).
+    /// The serial pass: gravity, then every pair in canonical order adds to both its grains
+    /// ([`engine::pairs_serial`]), then every grain's walls and, with `kick` (the time step),
+    /// the second half-kick of velocity Verlet in the same pass (a grain's walls and kick touch
+    /// only that grain, so the bits are those of two passes).
     /// With `seeded`, f and tq already hold gravity and zero (the serial drift wrote them).
     fn compute_forces_serial(&mut self, law: &Law, kick: Option<f64>, seeded: bool) {
         self.refresh_wall_any();
@@ -483,54 +384,33 @@ impl State {
         let g = self.params.gravity;
         let (gs, gc) = self.params.tilt.sin_cos();
         let density = self.params.density;
-        let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
-        let (f, tq) = (&mut self.f, &mut self.tq);
         if !seeded {
             for i in 0..n {
-                f[i] = weight(disk_mass(density, r[i]), g, gs, gc);
-                tq[i] = 0.0;
+                self.f[i] = weight(disk_mass(density, self.r[i]), g, gs, gc);
+                self.tq[i] = 0.0;
             }
         }
-        let np = self.pairs.len();
-        let far = n >= PREFETCH_FROM;
-        for k in 0..np {
-            // The grains j of the pairs ahead are anywhere in memory: ask for them early (no
-            // effect on the arithmetic); a small packing is in cache, where it only costs.
-            if let Some(q) = self.pairs.get(k + PREFETCH_AHEAD).filter(|_| far) {
-                let j = q.j as usize;
-                prefetch(&x[j]);
-                prefetch(&v[j]);
-                prefetch(&f[j]);
-                prefetch(&w[j]);
-                prefetch(&r[j]);
-                prefetch(&tq[j]);
-            }
-            if let Some(q) = self.pairs.get(k + PAIR_PREFETCH_AHEAD).filter(|_| far) {
-                prefetch(q);
-            }
-            let p = &mut self.pairs[k];
-            let o = pair_force(law, p, x, v, w, r);
-            if o.touching {
-                let (i, j) = (p.i as usize, p.j as usize);
-                f[i][0] += o.f[0];
-                f[i][1] += o.f[1];
-                f[j][0] -= o.f[0];
-                f[j][1] -= o.f[1];
-                tq[i] += o.t[0];
-                tq[j] += o.t[1];
-            }
-        }
+        let m = engine::Motion {
+            x: &self.x,
+            r: &self.r,
+            v: &mut self.v,
+            w: &mut self.w,
+            f: &mut self.f,
+            tq: &mut self.tq,
+        };
+        engine::pairs_serial::<_, false>(law, &engine::Walls, &mut self.pairs, m);
         // Walls: a grain clear of all three walls with no wall history does nothing, and is
         // known so from `wall_any` without reading its wall slots (less memory traffic).
-        let sc = &mut self.scratch;
+        let any = &mut self.wall_any.any;
         let width = self.width;
+        let (x, r, f, tq) = (&self.x, &self.r, &mut self.f, &mut self.tq);
         let (v, w) = (&mut self.v, &mut self.w);
         for i in 0..n {
             let (xi, ri) = (x[i], r[i]);
-            if !clear_of_walls(xi, ri, width) || sc.wall_any[i] {
+            if !clear_of_walls(xi, ri, width) || any[i] {
                 let slots = &mut self.walls[i];
                 wall_forces(law, i, slots, x, v, w, r, width, &mut f[i], &mut tq[i]);
-                sc.wall_any[i] = slots.iter().any(|w| w.2);
+                any[i] = slots.iter().any(|w| w.2);
             }
             if let Some(dt) = kick {
                 half_kick(
@@ -546,143 +426,50 @@ impl State {
         }
     }
 
-    /// The parallel version (with a [`team::Team`] of `threads`), in two passes. Member k owns
-    /// a contiguous share of the grains and the pairs whose first grain is in it (see
-    /// [`Scratch`]). First every member computes its crossing pairs (second grain in a later
-    /// share) into `cross_out`. Then every member, for each of its grains, starts from gravity
-    /// and adds the crossing pairs that end there (from earlier members, in pair order), then
-    /// scatters its own pairs in pair order (a crossing pair's stored output on its first
-    /// grain only), then adds the walls and, with `kick`, the second half-kick. A grain's
-    /// contributions thus arrive in the serial scatter's order (its pairs in canonical order:
-    /// the ones from earlier shares have the smaller first grain), so the result is the same
-    /// bits for any number of threads (tested against the serial path); and the second pass
-    /// touches only the member's own grains. On a packing whose grain order follows space
-    /// (deposition, lattice) few pairs cross: O(pairs / t) per member and no per-pair buffer.
+    /// The parallel pass ([`engine::pairs_parallel`] with a [`team::Team`] of `threads`):
+    /// gravity as the seed, and as each member's finish its grains' walls and, with `kick`, the
+    /// second half-kick. The same bits for any number of threads (tested against the serial
+    /// path). On a packing whose grain order follows space (deposition, lattice) few pairs
+    /// cross: O(pairs / t) per member and no per-pair buffer.
     fn compute_forces_parallel(&mut self, law: &Law, kick: bool) {
-        use std::sync::atomic::Ordering;
-        let t = self.threads;
-        if !self.scratch.valid || self.scratch.t != t {
-            self.refresh_scratch();
-        }
         self.refresh_wall_any();
-        let team = team::team(t);
+        let t = self.threads;
         let g = self.params.gravity;
         let (gs, gc) = self.params.tilt.sin_cos();
         let (width, density, dt) = (self.width, self.params.density, law.dt);
-        let sc = &mut self.scratch;
-        let workers = &sc.workers;
-        let (bounds, pair_bounds, cross, cross_start) =
-            (&sc.bounds, &sc.pair_bounds, &sc.cross, &sc.cross_start);
-        let pairs = team::parts_at(&mut self.pairs, pair_bounds);
-        {
-            let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.r);
-            let outs = team::parts_at(&mut sc.cross_out, cross_start);
-            team.run(&|k| {
-                if k > 0 {
-                    workers.fetch_or(1 << (k % 64), Ordering::Relaxed);
+        let bounds: Vec<usize> = (0..=t)
+            .map(|k| {
+                if k == t {
+                    self.len()
+                } else {
+                    team::share(self.len(), k, t).start
                 }
-                let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
-                let mut os = outs[k].lock().unwrap_or_else(|e| e.into_inner());
-                let first = pair_bounds[k];
-                for (o, &pk) in os
-                    .iter_mut()
-                    .zip(&cross[cross_start[k]..cross_start[k + 1]])
-                {
-                    *o = pair_force(law, &mut ps[pk as usize - first], x, v, w, r);
-                }
-            });
-        }
-        let (cross_out, in_start, in_cross) = (&sc.cross_out, &sc.in_start, &sc.in_cross);
-        let anys = team::parts_at(&mut sc.wall_any, bounds);
+            })
+            .collect();
+        let anys = team::parts_at(&mut self.wall_any.any, &bounds);
+        let walls = team::parts_at(&mut self.walls, &bounds);
         let (x, r) = (&self.x, &self.r);
-        let fs = team::parts_at(&mut self.f, bounds);
-        let tqs = team::parts_at(&mut self.tq, bounds);
-        let walls = team::parts_at(&mut self.walls, bounds);
-        let vs = team::parts_at(&mut self.v, bounds);
-        let ws = team::parts_at(&mut self.w, bounds);
-        team.run(&|k| {
-            let (first, end) = (bounds[k], bounds[k + 1]);
-            let mut ps = pairs[k].lock().unwrap_or_else(|e| e.into_inner());
-            let mut f = fs[k].lock().unwrap_or_else(|e| e.into_inner());
-            let mut tq = tqs[k].lock().unwrap_or_else(|e| e.into_inner());
+        let seed =
+            |i: usize, _: [f64; 2], _: f64| (weight(disk_mass(density, r[i]), g, gs, gc), 0.0);
+        // As in the serial path: a grain clear of the walls with no wall history skips its
+        // wall slots.
+        let finish = |k: usize, s: engine::Share<'_>| {
             let mut wall = walls[k].lock().unwrap_or_else(|e| e.into_inner());
-            let mut v = vs[k].lock().unwrap_or_else(|e| e.into_inner());
-            let mut w = ws[k].lock().unwrap_or_else(|e| e.into_inner());
             let mut any = anys[k].lock().unwrap_or_else(|e| e.into_inner());
-            for q in 0..f.len() {
-                let i = first + q;
-                let mut acc = weight(disk_mass(density, r[i]), g, gs, gc);
-                let mut t = 0.0;
-                for &c in &in_cross[in_start[i] as usize..in_start[i + 1] as usize] {
-                    let o = &cross_out[c as usize];
-                    if o.touching {
-                        acc[0] -= o.f[0];
-                        acc[1] -= o.f[1];
-                        t += o.t[1];
-                    }
-                }
-                f[q] = acc;
-                tq[q] = t;
-            }
-            // The member's own pairs in pair order; `next` walks its crossing pairs.
-            let mine = &cross[cross_start[k]..cross_start[k + 1]];
-            let mut next = 0;
-            let p0 = pair_bounds[k];
-            for idx in 0..ps.len() {
-                if let Some(q) = ps.get(idx + PREFETCH_AHEAD) {
-                    let j = q.j as usize;
-                    if j < end {
-                        prefetch(&x[j]);
-                        prefetch(&v[j - first]);
-                        prefetch(&f[j - first]);
-                        prefetch(&w[j - first]);
-                        prefetch(&r[j]);
-                        prefetch(&tq[j - first]);
-                    }
-                }
-                if let Some(q) = ps.get(idx + PAIR_PREFETCH_AHEAD) {
-                    prefetch(q);
-                }
-                let p = &mut ps[idx];
-                let (i, j) = (p.i as usize - first, p.j as usize);
-                if mine.get(next) == Some(&((p0 + idx) as u32)) {
-                    let o = &cross_out[cross_start[k] + next];
-                    next += 1;
-                    if o.touching {
-                        f[i][0] += o.f[0];
-                        f[i][1] += o.f[1];
-                        tq[i] += o.t[0];
-                    }
-                    continue;
-                }
-                let o = pair_force_local(law, p, x, &v, &w, r, first);
-                if o.touching {
-                    let j = j - first;
-                    f[i][0] += o.f[0];
-                    f[i][1] += o.f[1];
-                    f[j][0] -= o.f[0];
-                    f[j][1] -= o.f[1];
-                    tq[i] += o.t[0];
-                    tq[j] += o.t[1];
-                }
-            }
-            debug_assert_eq!(next, mine.len());
-            // As in the serial path: a grain clear of the walls with no wall history skips
-            // its wall slots.
-            for q in 0..f.len() {
-                let i = first + q;
+            for q in 0..s.f.len() {
+                let i = s.first + q;
                 let (xi, ri) = (x[i], r[i]);
                 if !clear_of_walls(xi, ri, width) || any[q] {
                     wall_forces_at(
                         law,
                         xi,
                         ri,
-                        v[q],
-                        w[q],
+                        s.v[q],
+                        s.w[q],
                         &mut wall[q],
                         width,
-                        &mut f[q],
-                        &mut tq[q],
+                        &mut s.f[q],
+                        &mut s.tq[q],
                     );
                     any[q] = wall[q].iter().any(|s| s.2);
                 }
@@ -691,14 +478,32 @@ impl State {
                         dt,
                         disk_mass(density, ri),
                         ri,
-                        f[q],
-                        tq[q],
-                        &mut v[q],
-                        &mut w[q],
+                        s.f[q],
+                        s.tq[q],
+                        &mut s.v[q],
+                        &mut s.w[q],
                     );
                 }
             }
-        });
+        };
+        let m = engine::Motion {
+            x,
+            r,
+            v: &mut self.v,
+            w: &mut self.w,
+            f: &mut self.f,
+            tq: &mut self.tq,
+        };
+        engine::pairs_parallel::<_, _, _, false>(
+            law,
+            &engine::Walls,
+            &mut self.scratch,
+            t,
+            &mut self.pairs,
+            m,
+            &seed,
+            &finish,
+        );
     }
 
     /// Kinetic energy (translation + rotation).
@@ -740,8 +545,7 @@ impl State {
                           wi: &mut f64,
                           b: [f64; 2]| {
             half_kick(dt, disk_mass(density, ri), ri, fi, ti, vi, wi);
-            xi[0] += dt * vi[0];
-            xi[1] += dt * vi[1];
+            engine::drift(dt, *vi, xi);
             let (dx, dy) = (xi[0] - b[0], xi[1] - b[1]);
             dx * dx + dy * dy
         };
@@ -830,27 +634,8 @@ impl State {
 
     /// The current packing with its contacts and their forces (native format).
     pub fn to_packing(&self, meta: serde_json::Value) -> Packing {
-        let disks: Vec<Disk> = (0..self.len())
-            .map(|i| Disk {
-                id: self.ids[i],
-                x: self.x[i][0],
-                y: self.x[i][1],
-                r: self.r[i],
-                mass: None,
-            })
-            .collect();
-        let mut contacts = Vec::new();
-        for p in self.pairs.iter().filter(|p| p.touching) {
-            contacts.push(ListedContact {
-                i: crate::ids::GrainId(p.i),
-                j: Body::Grain(crate::ids::GrainId(p.j)),
-                force: Some(ContactForce {
-                    f_n: p.last[0],
-                    f_t: p.last[1],
-                    moment: p.last[2],
-                }),
-            });
-        }
+        let disks = engine::disks(|i| self.ids[i], &self.x, &self.r);
+        let mut contacts = engine::pair_contacts(&self.pairs);
         for (i, ws) in self.walls.iter().enumerate() {
             for (k, w) in [Wall::Left, Wall::Right, Wall::Bottom]
                 .into_iter()
@@ -892,97 +677,8 @@ impl State {
 
     /// A hash of the state's bits (positions, velocities, spins): pins determinism in tests.
     pub fn hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |v: f64| {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0100_0000_01b3);
-            }
-        };
-        for i in 0..self.len() {
-            eat(self.x[i][0]);
-            eat(self.x[i][1]);
-            eat(self.v[i][0]);
-            eat(self.v[i][1]);
-            eat(self.w[i]);
-        }
-        h
+        engine::hash(&[], &self.x, &self.v, &self.w)
     }
-}
-
-/// The new neighbour list `near` (sorted pairs) with the history of every pair that `old`
-/// (sorted) listed too. O(|old| + |near|).
-pub(crate) fn carry_histories(old: Vec<Pair>, near: Vec<(u32, u32)>) -> Vec<Pair> {
-    let mut oi = 0usize;
-    let mut pairs = Vec::with_capacity(near.len());
-    for (i, j) in near {
-        while oi < old.len() && (old[oi].i, old[oi].j) < (i, j) {
-            oi += 1;
-        }
-        if oi < old.len() && (old[oi].i, old[oi].j) == (i, j) {
-            pairs.push(old[oi]);
-        } else {
-            pairs.push(Pair {
-                i,
-                j,
-                ..Default::default()
-            });
-        }
-    }
-    pairs
-}
-
-/// The contact force of pair `p` whose centres are `d` = x_j − x_i apart (through the image a
-/// periodic cell uses), with the distance; `None` when the disks are apart (the history reset).
-/// The one place the box DEM and the jam compute a pair.
-#[inline(always)]
-pub(crate) fn touch(
-    law: &Law,
-    p: &mut Pair,
-    d: [f64; 2],
-    v: &[[f64; 2]],
-    w: &[f64],
-    r: &[f64],
-) -> Option<(force::PairForce, f64)> {
-    touch_at(law, p, d, v, w, r, 0)
-}
-
-/// [`touch`] with v and w holding the grains from `off` on (v[g − off] is grain g's).
-#[inline(always)]
-fn touch_at(
-    law: &Law,
-    p: &mut Pair,
-    d: [f64; 2],
-    v: &[[f64; 2]],
-    w: &[f64],
-    r: &[f64],
-    off: usize,
-) -> Option<(force::PairForce, f64)> {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let [dx, dy] = d;
-    let sum = r[i] + r[j];
-    let d2 = dx * dx + dy * dy;
-    if d2 >= sum * sum {
-        p.h = History::default();
-        p.touching = false;
-        return None;
-    }
-    let d = d2.sqrt();
-    let nn = [dx / d, dy / d];
-    let si = Side {
-        v: v[i - off],
-        w: w[i - off],
-        r: r[i],
-    };
-    let sj = Side {
-        v: v[j - off],
-        w: w[j - off],
-        r: r[j],
-    };
-    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
-    p.last = [pf.f_n, pf.f_t, pf.m];
-    p.touching = true;
-    Some((pf, d))
 }
 
 /// Whether a grain at `x` with radius `r` has a nonnegative gap to the left wall, the right
@@ -992,86 +688,10 @@ fn clear_of_walls(x: [f64; 2], r: f64, width: f64) -> bool {
     x[0] - r >= 0.0 && width - x[0] - r >= 0.0 && x[1] - r >= 0.0
 }
 
-/// The mass of a disk of radius r and unit thickness, ρπr².
-#[inline(always)]
-fn disk_mass(density: f64, r: f64) -> f64 {
-    density * std::f64::consts::PI * r * r
-}
-
 /// The weight of a mass m under gravity g tilted by the angle of (sin, cos) = (gs, gc).
 #[inline(always)]
 fn weight(m: f64, g: f64, gs: f64, gc: f64) -> [f64; 2] {
     [m * g * gs, -m * g * gc]
-}
-
-/// Half a kick of velocity Verlet for one disk of mass m and radius r (I = m r²/2): every
-/// force pass and both half-kicks use this one expression, so the paths agree to the bit.
-#[inline(always)]
-fn half_kick(dt: f64, m: f64, r: f64, f: [f64; 2], t: f64, v: &mut [f64; 2], w: &mut f64) {
-    let inv_i = 2.0 / (m * r * r);
-    v[0] += 0.5 * dt * f[0] / m;
-    v[1] += 0.5 * dt * f[1] / m;
-    *w += 0.5 * dt * t * inv_i;
-}
-
-/// How many pairs ahead the serial force loop prefetches the second grain's data.
-const PREFETCH_AHEAD: usize = 16;
-/// Grains from which the serial pair loop prefetches (below, the packing stays in cache).
-const PREFETCH_FROM: usize = 20_000;
-
-/// How many pairs ahead the serial force loop prefetches the pair list itself.
-const PAIR_PREFETCH_AHEAD: usize = 64;
-
-/// A hint to bring `t`'s cache line in (x86-64; nothing elsewhere).
-#[inline(always)]
-fn prefetch<T>(t: &T) {
-    // SAFETY: a prefetch reads nothing architecturally (it cannot fault) and SSE is part of
-    // the x86-64 baseline.
-    #[cfg(target_arch = "x86_64")]
-    unsafe {
-        core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(
-            (t as *const T).cast::<i8>(),
-        )
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = t;
-}
-
-/// The force of one pair on its grain i, updating the pair's history (see [`force`]).
-#[inline(always)]
-fn pair_force(
-    law: &Law,
-    p: &mut Pair,
-    x: &[[f64; 2]],
-    v: &[[f64; 2]],
-    w: &[f64],
-    r: &[f64],
-) -> PairOut {
-    pair_force_local(law, p, x, v, w, r, 0)
-}
-
-/// [`pair_force`] with v and w holding the grains from `off` on (both of the pair's grains
-/// among them).
-#[inline(always)]
-fn pair_force_local(
-    law: &Law,
-    p: &mut Pair,
-    x: &[[f64; 2]],
-    v: &[[f64; 2]],
-    w: &[f64],
-    r: &[f64],
-    off: usize,
-) -> PairOut {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let Some((pf, _)) = touch_at(law, p, [x[j][0] - x[i][0], x[j][1] - x[i][1]], v, w, r, off)
-    else {
-        return PairOut::default();
-    };
-    PairOut {
-        f: pf.f,
-        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
-        touching: true,
-    }
 }
 
 /// Add the wall forces of grain i (left wall at x = 0, right at x = width, floor at y = 0) to

@@ -177,18 +177,29 @@ impl Cell {
 
     /// The minimum image of `d` = x_b − x_a and the image shift s of b (x_b + s·L − x_a = the
     /// minimum image): `(image, s)`.
+    #[inline]
     pub fn min_image(&self, d: [f64; 2]) -> ([f64; 2], [i32; 2]) {
         let mut out = d;
         let mut shift = [0i32; 2];
         for k in 0..2 {
             if self.periodic[k] {
                 let l = if k == 0 { self.lx } else { self.ly };
-                let n = (d[k] / l).round();
-                out[k] = d[k] - n * l;
-                shift[k] = -(n as i32);
+                out[k] = Cell::min_image_along(d[k], Some(l));
+                shift[k] = -((d[k] / l).round() as i32);
             }
         }
         (out, shift)
+    }
+
+    /// The minimum image of a difference `d` along an axis of period `period` (`None`: a
+    /// bounded axis, no wrap): d − L round(d / L). The crate's one minimum image (the cell lists
+    /// of [`crate::contact::cells`] and the DEM's periodic cell use it).
+    #[inline(always)]
+    pub fn min_image_along(d: f64, period: Option<f64>) -> f64 {
+        match period {
+            Some(l) => d - l * (d / l).round(),
+            None => d,
+        }
     }
 
     /// A point moved into the cell along the periodic axes.
