@@ -232,6 +232,18 @@ fn pair_out<B: Frame, const VIRIAL: bool>(
     }
 }
 
+/// Add pair output `o` to grains i (its force and torque) and j (the opposite force, its
+/// torque): the one scatter of both paths.
+#[inline(always)]
+fn scatter(o: &PairOut, i: usize, j: usize, f: &mut [[f64; 2]], tq: &mut [f64]) {
+    f[i][0] += o.f[0];
+    f[i][1] += o.f[1];
+    f[j][0] -= o.f[0];
+    f[j][1] -= o.f[1];
+    tq[i] += o.t[0];
+    tq[j] += o.t[1];
+}
+
 /// How many pairs ahead the serial pair loop prefetches the second grain's data.
 const PREFETCH_AHEAD: usize = 16;
 /// Grains from which the serial pair loop prefetches (below, the packing stays in cache).
@@ -284,13 +296,7 @@ pub(crate) fn pairs_serial<B: Frame, const VIRIAL: bool>(
         let p = &mut pairs[k];
         let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
         if o.touching {
-            let (i, j) = (p.i as usize, p.j as usize);
-            f[i][0] += o.f[0];
-            f[i][1] += o.f[1];
-            f[j][0] -= o.f[0];
-            f[j][1] -= o.f[1];
-            tq[i] += o.t[0];
-            tq[j] += o.t[1];
+            scatter(&o, p.i as usize, p.j as usize, f, tq);
             if VIRIAL {
                 virial += o.virial;
             }
@@ -431,13 +437,7 @@ where
             } else {
                 let o = pair_out::<B, VIRIAL>(law, b, p, x, &v, &w, r, first);
                 if o.touching {
-                    let j = j - first;
-                    f[i][0] += o.f[0];
-                    f[i][1] += o.f[1];
-                    f[j][0] -= o.f[0];
-                    f[j][1] -= o.f[1];
-                    tq[i] += o.t[0];
-                    tq[j] += o.t[1];
+                    scatter(&o, i, j - first, &mut f, &mut tq);
                 }
                 o
             };
@@ -575,9 +575,40 @@ pub(crate) fn pair_contacts(pairs: &[Pair]) -> Vec<ListedContact> {
         .collect()
 }
 
-/// `Ok` when every named per-grain vector has `n` entries.
-pub(crate) fn check_lengths(n: usize, lens: &[(&'static str, usize)]) -> Result<(), Inconsistent> {
-    for &(name, len) in lens {
+/// What both protocols hold per grain and per pair, for their consistency checks.
+pub(crate) struct Held<'a> {
+    /// Radii.
+    pub r: &'a [f64],
+    /// Centres, velocities, forces and the centres of the last list build.
+    pub x: &'a [[f64; 2]],
+    /// Velocities.
+    pub v: &'a [[f64; 2]],
+    /// Forces.
+    pub f: &'a [[f64; 2]],
+    /// Centres at the last neighbour-list build.
+    pub x_build: &'a [[f64; 2]],
+    /// Spins.
+    pub w: &'a [f64],
+    /// Torques.
+    pub tq: &'a [f64],
+    /// The neighbour pairs.
+    pub pairs: &'a [Pair],
+}
+
+/// `Ok` when the held state is consistent: one entry per grain (per radius) in every vector
+/// (and in each of `more`, named), radii finite and positive, motion and spins finite, pairs
+/// sorted with i < j < n and finite. O(N + pairs).
+pub(crate) fn check_held(h: Held<'_>, more: &[(&'static str, usize)]) -> Result<(), Inconsistent> {
+    let n = h.r.len();
+    let lens = [
+        ("x", h.x.len()),
+        ("v", h.v.len()),
+        ("w", h.w.len()),
+        ("f", h.f.len()),
+        ("tq", h.tq.len()),
+        ("x_build", h.x_build.len()),
+    ];
+    for &(name, len) in more.iter().chain(&lens) {
         if len != n {
             return Err(Inconsistent::Length {
                 name,
@@ -586,23 +617,24 @@ pub(crate) fn check_lengths(n: usize, lens: &[(&'static str, usize)]) -> Result<
             });
         }
     }
-    Ok(())
-}
-
-/// `Ok` when the pairs are sorted with i < j < n and their histories and forces finite; else
-/// the order error, or `not_finite(i, j)`.
-pub(crate) fn check_pairs(
-    pairs: &[Pair],
-    n: usize,
-    not_finite: fn(u32, u32) -> Inconsistent,
-) -> Result<(), Inconsistent> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let flat = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
+    if !(finite(h.r) && h.r.iter().all(|&r| r > 0.0)) {
+        return Err(Inconsistent::Radius);
+    }
+    if !(flat(h.x) && flat(h.v) && flat(h.f) && flat(h.x_build)) {
+        return Err(Inconsistent::Motion);
+    }
+    if !(finite(h.w) && finite(h.tq)) {
+        return Err(Inconsistent::Spin);
+    }
     let mut prev: Option<(u32, u32)> = None;
-    for p in pairs {
+    for p in h.pairs {
         if !(p.i < p.j && (p.j as usize) < n && prev.is_none_or(|q| q < (p.i, p.j))) {
             return Err(Inconsistent::PairOrder { i: p.i, j: p.j });
         }
         if !(p.h.xi_t.is_finite() && p.h.xi_r.is_finite() && p.last.iter().all(|v| v.is_finite())) {
-            return Err(not_finite(p.i, p.j));
+            return Err(Inconsistent::PairHistory { i: p.i, j: p.j });
         }
         prev = Some((p.i, p.j));
     }

@@ -41,7 +41,7 @@ pub enum Inconsistent {
         /// Second grain of the pair.
         j: u32,
     },
-    /// A settling state's pair with a non-finite tangential or rolling history.
+    /// A pair with a non-finite tangential or rolling history or last force.
     #[error("`pairs`: pair ({i}, {j}) has a non-finite history")]
     PairHistory {
         /// First grain of the pair.
@@ -74,20 +74,9 @@ pub enum Inconsistent {
     /// A jamming run: the cell side (m) is not finite and positive.
     #[error("`l` = {0}")]
     Cell(f64),
-    /// A jamming run: a radius, position, velocity, spin or force is not finite.
-    #[error("a radius, position, velocity, spin or force is not finite")]
-    JamNotFinite,
     /// A jamming run: a position lies outside the cell.
     #[error("a position lies outside the cell")]
     OutsideCell,
-    /// A jamming run's pair with a non-finite history.
-    #[error("`pairs`: pair ({i}, {j}) is not finite")]
-    PairNotFinite {
-        /// First grain of the pair.
-        i: u32,
-        /// Second grain of the pair.
-        j: u32,
-    },
     /// A jamming run: the pressure or a window sum is not finite.
     #[error("the pressure or a window sum is not finite")]
     Window,

@@ -27,7 +27,7 @@
 //!
 //! Cost: O(N) per step (the cell lists of [`crate::contact::cells`] with periodic axes).
 
-use super::engine::{self, disk_mass, drift, half_kick};
+use super::engine::{self, disk_mass, half_kick};
 use super::force::Law;
 use super::params::DemParams;
 use super::Inconsistent;
@@ -562,29 +562,21 @@ impl Jam {
                 grains: self.params.grains,
             });
         }
-        engine::check_lengths(
-            n,
-            &[
-                ("x", self.x.len()),
-                ("v", self.v.len()),
-                ("w", self.w.len()),
-                ("f", self.f.len()),
-                ("tq", self.tq.len()),
-                ("x_build", self.x_build.len()),
-            ],
+        engine::check_held(
+            engine::Held {
+                r: &self.r,
+                x: &self.x,
+                v: &self.v,
+                f: &self.f,
+                x_build: &self.x_build,
+                w: &self.w,
+                tq: &self.tq,
+                pairs: &self.pairs,
+            },
+            &[],
         )?;
         if !(self.l.is_finite() && self.l > 0.0 && self.l_build.is_finite() && self.l_build > 0.0) {
             return Err(Inconsistent::Cell(self.l));
-        }
-        let flat = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
-        if !(self.r.iter().all(|r| r.is_finite() && *r > 0.0)
-            && flat(&self.x)
-            && flat(&self.v)
-            && flat(&self.f)
-            && flat(&self.x_build)
-            && self.w.iter().chain(&self.tq).all(|x| x.is_finite()))
-        {
-            return Err(Inconsistent::JamNotFinite);
         }
         if self
             .x
@@ -594,7 +586,6 @@ impl Jam {
         {
             return Err(Inconsistent::OutsideCell);
         }
-        engine::check_pairs(&self.pairs, n, |i, j| Inconsistent::PairNotFinite { i, j })?;
         if !(self.p.is_finite() && self.sum_p.is_finite() && self.sum_e.is_finite()) {
             return Err(Inconsistent::Window);
         }
@@ -650,20 +641,7 @@ impl Jam {
             };
             law.dt = dt;
             // First half kick and drift.
-            for i in 0..n {
-                let ri = self.r[i];
-                let (v, w) = (&mut self.v[i], &mut self.w[i]);
-                half_kick(
-                    dt,
-                    disk_mass(dp.density, ri),
-                    ri,
-                    self.f[i],
-                    self.tq[i],
-                    v,
-                    w,
-                );
-                drift(dt, *v, &mut self.x[i]);
-            }
+            self.kick(dt, dp.density, true);
             // The barostat: an affine change of the cell (positions scaled, as `remap x`).
             let rate = match self.phase {
                 Phase::Compress => -self.params.rate,
@@ -693,19 +671,7 @@ impl Jam {
                 self.rebuild(dp.skin);
             }
             self.forces(&law, gamma, gamma_r);
-            for i in 0..n {
-                let ri = self.r[i];
-                let (v, w) = (&mut self.v[i], &mut self.w[i]);
-                half_kick(
-                    dt,
-                    disk_mass(dp.density, ri),
-                    ri,
-                    self.f[i],
-                    self.tq[i],
-                    v,
-                    w,
-                );
-            }
+            self.kick(dt, dp.density, false);
             if fire_now {
                 self.fire_update(dt_law);
             }
@@ -767,6 +733,19 @@ impl Jam {
             l: self.l,
             e_star: self.mean_e,
             contacts,
+        }
+    }
+
+    /// Half a kick of velocity Verlet for every grain (the engine's kernel), and with `drift`
+    /// the drift after it. O(N).
+    fn kick(&mut self, dt: f64, density: f64, drift: bool) {
+        for i in 0..self.r.len() {
+            let ri = self.r[i];
+            let (v, w) = (&mut self.v[i], &mut self.w[i]);
+            half_kick(dt, disk_mass(density, ri), ri, self.f[i], self.tq[i], v, w);
+            if drift {
+                engine::drift(dt, *v, &mut self.x[i]);
+            }
         }
     }
 

@@ -275,19 +275,18 @@ impl State {
     /// Whether a state (read from a checkpoint) is consistent: every per-grain vector has one
     /// entry per grain, values are finite, radii positive, pairs sorted with i < j < n.
     pub fn validate(&self) -> std::result::Result<(), Inconsistent> {
-        let n = self.r.len();
-        engine::check_lengths(
-            n,
-            &[
-                ("ids", self.ids.len()),
-                ("x", self.x.len()),
-                ("v", self.v.len()),
-                ("w", self.w.len()),
-                ("f", self.f.len()),
-                ("tq", self.tq.len()),
-                ("walls", self.walls.len()),
-                ("x_build", self.x_build.len()),
-            ],
+        engine::check_held(
+            engine::Held {
+                r: &self.r,
+                x: &self.x,
+                v: &self.v,
+                f: &self.f,
+                x_build: &self.x_build,
+                w: &self.w,
+                tq: &self.tq,
+                pairs: &self.pairs,
+            },
+            &[("ids", self.ids.len()), ("walls", self.walls.len())],
         )?;
         self.params
             .validate()
@@ -295,18 +294,6 @@ impl State {
         if !(self.width.is_finite() && self.width > 0.0) {
             return Err(Inconsistent::Width(self.width));
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        let flat = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
-        if !(finite(&self.r) && self.r.iter().all(|&r| r > 0.0)) {
-            return Err(Inconsistent::Radius);
-        }
-        if !(flat(&self.x) && flat(&self.v) && flat(&self.f) && flat(&self.x_build)) {
-            return Err(Inconsistent::Motion);
-        }
-        if !(finite(&self.w) && finite(&self.tq)) {
-            return Err(Inconsistent::Spin);
-        }
-        engine::check_pairs(&self.pairs, n, |i, j| Inconsistent::PairHistory { i, j })?;
         let window = (self.params.e_window / self.params.sample.max(1)) as usize;
         if self.e_samples.len() > window || !self.e_samples.iter().all(|e| e.is_finite()) {
             return Err(Inconsistent::EnergySamples);
