@@ -21,8 +21,9 @@
 //! pair order from a per-pair buffer (O(pairs) on the calling thread), as the serial loop sums it.
 
 use super::force::{self, contact, History, Law, Side};
+use super::params::DemParams;
 use super::{team, Inconsistent, Pair};
-use crate::scene::{Body, Cell, ContactForce, Disk, ListedContact};
+use crate::scene::{Body, Boundary, Cell, ContactForce, Disk, ListedContact, Packing};
 
 /// The boundary of the box DEM: walls at x = 0, x = width and a floor at y = 0; no image (the
 /// walls act per grain, after its pairs).
@@ -163,6 +164,38 @@ pub(crate) struct Motion<'a> {
     /// Torques (N·m), written.
     pub tq: &'a mut [f64],
 }
+
+/// The [`Motion`] of a protocol's state `$s` (`State` and `Jam` name their vectors alike).
+macro_rules! motion {
+    ($s:expr) => {
+        $crate::dem::engine::Motion {
+            x: &$s.x,
+            r: &$s.r,
+            v: &mut $s.v,
+            w: &mut $s.w,
+            f: &mut $s.f,
+            tq: &mut $s.tq,
+        }
+    };
+}
+pub(crate) use motion;
+
+/// The [`Held`] of a protocol's state `$s`, for [`check_held`].
+macro_rules! held {
+    ($s:expr) => {
+        $crate::dem::engine::Held {
+            r: &$s.r,
+            x: &$s.x,
+            v: &$s.v,
+            f: &$s.f,
+            x_build: &$s.x_build,
+            w: &$s.w,
+            tq: &$s.tq,
+            pairs: &$s.pairs,
+        }
+    };
+}
+pub(crate) use held;
 
 /// The contact force of pair `p` whose centres are `d` = x_j − x_i apart (through the
 /// boundary's image), with the distance; `None` when the disks are apart (the history reset).
@@ -556,6 +589,33 @@ pub(crate) fn disks(id: impl Fn(usize) -> i64, x: &[[f64; 2]], r: &[f64]) -> Vec
             mass: None,
         })
         .collect()
+}
+
+/// A packing of the DEM's grains (`source` names the protocol): the boundary, gravity, the
+/// friction and density of `p`, the disks and their listed contacts with forces.
+pub(crate) fn packing(
+    source: &str,
+    boundary: Boundary,
+    gravity: [f64; 2],
+    p: &DemParams,
+    disks: Vec<Disk>,
+    contacts: Vec<ListedContact>,
+    meta: serde_json::Value,
+) -> Packing {
+    Packing {
+        source: source.into(),
+        disks,
+        boundary,
+        gravity,
+        mu: Some(p.mu),
+        mu_roll: Some(p.mu_roll),
+        density: Some(p.density),
+        contacts: Some(contacts),
+        walls_listed: true,
+        rigid: Vec::new(),
+        contacts_file: None,
+        meta,
+    }
 }
 
 /// Every touching pair as a listed contact with its last forces (f_n, f_t, moment).

@@ -22,7 +22,9 @@
 //! static final state, so the written forces are contact forces in balance. E* uses g = 9.81 m/s²
 //! as its energy scale only (there is no gravity).
 //!
-//! Determinism: with any number of threads (the pair forces shared over [`super::team`]), forces summed in canonical pair order; the same parameters and seed
+//! Determinism: the pair forces are the DEM engine's pass (the box's, through the cell's
+//! minimum image [`crate::scene::Cell::min_image`]; shared over [`super::team`] with any number
+//! of threads), summed in canonical pair order, the virial too; the same parameters and seed
 //! give the same bits.
 //!
 //! Cost: O(N) per step (the cell lists of [`crate::contact::cells`] with periodic axes).
@@ -491,14 +493,7 @@ impl Jam {
             self.f[i] = [-gamma * self.v[i][0], -gamma * self.v[i][1]];
             self.tq[i] = -gamma_r * self.w[i];
         }
-        let m = engine::Motion {
-            x: &self.x,
-            r: &self.r,
-            v: &mut self.v,
-            w: &mut self.w,
-            f: &mut self.f,
-            tq: &mut self.tq,
-        };
+        let m = engine::motion!(self);
         let virial = engine::pairs_serial::<_, true>(law, &cell, &mut self.pairs, m);
         self.p = virial / (2.0 * self.l * self.l);
     }
@@ -508,14 +503,7 @@ impl Jam {
         let cell = self.cell();
         let t = self.threads.min(self.r.len().max(1));
         let seed = |_: usize, v: [f64; 2], w: f64| ([-gamma * v[0], -gamma * v[1]], -gamma_r * w);
-        let m = engine::Motion {
-            x: &self.x,
-            r: &self.r,
-            v: &mut self.v,
-            w: &mut self.w,
-            f: &mut self.f,
-            tq: &mut self.tq,
-        };
+        let m = engine::motion!(self);
         let virial = engine::pairs_parallel::<_, _, _, true>(
             law,
             &cell,
@@ -562,19 +550,7 @@ impl Jam {
                 grains: self.params.grains,
             });
         }
-        engine::check_held(
-            engine::Held {
-                r: &self.r,
-                x: &self.x,
-                v: &self.v,
-                f: &self.f,
-                x_build: &self.x_build,
-                w: &self.w,
-                tq: &self.tq,
-                pairs: &self.pairs,
-            },
-            &[],
-        )?;
+        engine::check_held(engine::held!(self), &[])?;
         if !(self.l.is_finite() && self.l > 0.0 && self.l_build.is_finite() && self.l_build > 0.0) {
             return Err(Inconsistent::Cell(self.l));
         }
@@ -796,23 +772,15 @@ impl Jam {
     /// The packing: the periodic cell [0, L)², the disks (ids 1..N in the order placed, largest
     /// first) and every touching pair with its forces (f_n, f_t, moment; the crate's convention).
     pub fn to_packing(&self, meta: serde_json::Value) -> Packing {
-        let dp = self.params.dem();
-        let disks = engine::disks(|i| i as i64 + 1, &self.x, &self.r);
-        let contacts = engine::pair_contacts(&self.pairs);
-        Packing {
-            source: "<jam>".into(),
-            disks,
-            boundary: Boundary::Periodic(self.cell()),
-            gravity: [0.0, 0.0],
-            mu: Some(dp.mu),
-            mu_roll: Some(dp.mu_roll),
-            density: Some(dp.density),
-            contacts: Some(contacts),
-            walls_listed: true,
-            rigid: Vec::new(),
-            contacts_file: None,
+        engine::packing(
+            "<jam>",
+            Boundary::Periodic(self.cell()),
+            [0.0, 0.0],
+            &self.params.dem(),
+            engine::disks(|i| i as i64 + 1, &self.x, &self.r),
+            engine::pair_contacts(&self.pairs),
             meta,
-        }
+        )
     }
 
     /// A hash of the state's bits (positions, velocities, spins, the cell).

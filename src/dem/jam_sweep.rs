@@ -179,16 +179,7 @@ struct Checkpoint {
 }
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        file: path.display().to_string(),
-        source,
-    })?;
-    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
-        file: path.display().to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })?;
+    let cp: Checkpoint = super::read_json(path)?;
     let bad = |reason: String| Error::BadCheckpoint {
         file: path.display().to_string(),
         reason,

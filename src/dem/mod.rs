@@ -1,7 +1,11 @@
 //! A compact DEM of 2D frictional disks: the seed's settling in a box (this file, [`sweep`] for
 //! its μ ladder) and jamming in a periodic cell with a barostat and FIRE ([`jam`],
-//! [`jam_sweep`]), with one contact law ([`force`]), one set of presets ([`params`]) and one
-//! thread team for the pair forces ([`team`]).
+//! [`jam_sweep`]), with one contact law ([`force`]), one set of presets ([`params`]), one
+//! thread team for the pair forces ([`team`]) and one engine under both protocols (the private
+//! module `engine`: the pair pass, serial and threaded, generic over the boundary — the box's
+//! walls or the periodic cell's minimum image from [`crate::scene::Cell`] — the velocity-Verlet
+//! kernels, the hash, the contact list and the consistency checks). The protocols (settling and
+//! its μ ladder; the barostat, FIRE and the jam ladders) stay in their modules.
 //!
 //! # Settling in a box
 //! Disks of unit thickness (m = ρ π r², I = ½ m r²) in a box 10 mm wide with walls at x = 0 and
@@ -276,16 +280,7 @@ impl State {
     /// entry per grain, values are finite, radii positive, pairs sorted with i < j < n.
     pub fn validate(&self) -> std::result::Result<(), Inconsistent> {
         engine::check_held(
-            engine::Held {
-                r: &self.r,
-                x: &self.x,
-                v: &self.v,
-                f: &self.f,
-                x_build: &self.x_build,
-                w: &self.w,
-                tq: &self.tq,
-                pairs: &self.pairs,
-            },
+            engine::held!(self),
             &[("ids", self.ids.len()), ("walls", self.walls.len())],
         )?;
         self.params
@@ -377,14 +372,7 @@ impl State {
                 self.tq[i] = 0.0;
             }
         }
-        let m = engine::Motion {
-            x: &self.x,
-            r: &self.r,
-            v: &mut self.v,
-            w: &mut self.w,
-            f: &mut self.f,
-            tq: &mut self.tq,
-        };
+        let m = engine::motion!(self);
         engine::pairs_serial::<_, false>(law, &engine::Walls, &mut self.pairs, m);
         // Walls: a grain clear of all three walls with no wall history does nothing, and is
         // known so from `wall_any` without reading its wall slots (less memory traffic).
@@ -473,14 +461,7 @@ impl State {
                 }
             }
         };
-        let m = engine::Motion {
-            x,
-            r,
-            v: &mut self.v,
-            w: &mut self.w,
-            f: &mut self.f,
-            tq: &mut self.tq,
-        };
+        let m = engine::motion!(self);
         engine::pairs_parallel::<_, _, _, false>(
             law,
             &engine::Walls,
@@ -641,25 +622,22 @@ impl State {
                 }
             }
         }
-        Packing {
-            source: "<dem>".into(),
+        let boundary = Boundary::Box(BoxWalls {
+            xmin: 0.0,
+            xmax: self.width,
+            ymin: 0.0,
+            ymax: None,
+        });
+        let gravity = [0.0, -self.params.gravity];
+        engine::packing(
+            "<dem>",
+            boundary,
+            gravity,
+            &self.params,
             disks,
-            boundary: Boundary::Box(BoxWalls {
-                xmin: 0.0,
-                xmax: self.width,
-                ymin: 0.0,
-                ymax: None,
-            }),
-            gravity: [0.0, -self.params.gravity],
-            mu: Some(self.params.mu),
-            mu_roll: Some(self.params.mu_roll),
-            density: Some(self.params.density),
-            contacts: Some(contacts),
-            walls_listed: true,
-            rigid: Vec::new(),
-            contacts_file: None,
+            contacts,
             meta,
-        }
+        )
     }
 
     /// A hash of the state's bits (positions, velocities, spins): pins determinism in tests.
@@ -840,6 +818,23 @@ pub fn settle(
         wall_time_s: secs,
         particle_steps_per_s: steps as f64 * state.len() as f64 / secs.max(1e-9),
     }
+}
+
+/// A checkpoint's JSON read from `path` (an error naming the file when it cannot be read or
+/// parsed); the caller validates it.
+pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+) -> crate::error::Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
+        file: path.display().to_string(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| crate::Error::Json {
+        file: path.display().to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })
 }
 
 #[cfg(test)]

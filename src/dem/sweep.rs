@@ -246,22 +246,7 @@ use crate::output::write_atomic;
 
 /// The state in a sweep folder's checkpoint (validated), and the stage it was in.
 pub fn checkpoint_state(dir: &Path) -> Result<(State, usize)> {
-    let cp_path = dir.join("checkpoint.json");
-    let text = std::fs::read_to_string(&cp_path).map_err(|source| Error::Io {
-        file: cp_path.display().to_string(),
-        source,
-    })?;
-    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
-        file: cp_path.display().to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })?;
-    cp.validate()
-        .map_err(|reason| Error::InconsistentCheckpoint {
-            file: cp_path.display().to_string(),
-            reason,
-        })?;
+    let cp = read_checkpoint(&dir.join("checkpoint.json"))?;
     Ok((cp.state, cp.stage))
 }
 
@@ -282,16 +267,7 @@ fn stage_file(stage: usize, mu: f64) -> String {
 }
 
 fn read_checkpoint(cp_path: &Path) -> Result<Checkpoint> {
-    let text = std::fs::read_to_string(cp_path).map_err(|source| Error::Io {
-        file: cp_path.display().to_string(),
-        source,
-    })?;
-    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| Error::Json {
-        file: cp_path.display().to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })?;
+    let cp: Checkpoint = super::read_json(cp_path)?;
     cp.validate()
         .map_err(|reason| Error::InconsistentCheckpoint {
             file: cp_path.display().to_string(),
