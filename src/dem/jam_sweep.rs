@@ -10,7 +10,7 @@
 //! (atomically, every `checkpoint_every` steps and at every stage); `resume` continues a killed
 //! run and ends with the same bits (tested).
 
-use super::jam::{summary, Jam, JamParams, Phase};
+use super::jam::{summary, Jam, JamOutcome, JamParams, JamSummary, Phase};
 use crate::error::{require, Error, Result};
 use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
@@ -249,21 +249,17 @@ pub fn stages_done(dir: &Path, sp: &JamSweepParams) -> Result<Option<usize>> {
     Ok(Some(cp.stage))
 }
 
-/// Run (or resume) a ladder in `dir`; `progress(msg)` gets one-line reports.
-pub fn jam_sweep(
+/// The ladder's checkpoint to run from: read from `cp_path` when resuming (refused when it is
+/// of another ladder), else a new one at stage 0 with a fresh random packing.
+fn open_checkpoint(
     dir: &Path,
+    cp_path: &Path,
     sp: &JamSweepParams,
     resume: bool,
-    mut progress: impl FnMut(&str),
-) -> Result<Vec<JamRecord>> {
-    sp.validate()?;
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        file: dir.display().to_string(),
-        source,
-    })?;
-    let cp_path = dir.join("checkpoint.json");
-    let mut cp = if resume && cp_path.exists() {
-        let cp = read_checkpoint(&cp_path)?;
+    progress: &mut impl FnMut(&str),
+) -> Result<Checkpoint> {
+    Ok(if resume && cp_path.exists() {
+        let cp = read_checkpoint(cp_path)?;
         if let Some(other) = other_ladder(&cp, sp) {
             return Err(Error::BadParam {
                 name: "resume",
@@ -289,7 +285,77 @@ pub fn jam_sweep(
             records: Vec::new(),
             stage_time: 0.0,
         }
-    };
+    })
+}
+
+/// A finished stage's outputs: its packing file `stage-NN-mu*-p*.json` with the run's metadata
+/// and its summary, its record appended to `cp.records`, and `summary.csv` rewritten. Returns
+/// the file name, the summary and whether the stage jammed.
+fn finish_stage(
+    dir: &Path,
+    cp: &mut Checkpoint,
+    stage: usize,
+    st: Stage,
+    out: &JamOutcome,
+    wall: f64,
+) -> Result<(String, JamSummary, bool)> {
+    let file = format!("stage-{stage:02}-mu{:e}-p{:e}.json", st.mu, st.pressure);
+    let meta = serde_json::json!({
+        "generator": "hyperstat jam-sweep",
+        "jam": cp.jam.params,
+        "stage": stage,
+        "start": cp.params.start.name(),
+        "history_dependent": cp.params.start == Start::Previous && stage > 0,
+        "outcome": out,
+        "wall_time_s": wall,
+        "dem": cp.jam.params.dem(),
+    });
+    let mut pk = cp.jam.to_packing(meta);
+    pk.source = dir.join(&file).display().to_string();
+    let sm = summary(&pk, st.mu)?;
+    pk.meta["summary"] = serde_json::to_value(&sm).unwrap_or_default();
+    write_atomic(&dir.join(&file), &crate::scene::json::to_string(&pk))?;
+    let jammed = out.phase == Phase::Done && out.pressure_reached;
+    cp.records.push(JamRecord {
+        stage,
+        mu: st.mu,
+        pressure_target: st.pressure,
+        pressure: out.pressure,
+        p_over_kn: out.pressure_over_kn,
+        phi: out.phi,
+        z: sm.z,
+        grains: sm.grains,
+        rattlers: sm.rattlers,
+        contacts: sm.contacts,
+        mobilized: sm.mobilized,
+        n_m: sm.n_m,
+        e_star: out.e_star,
+        steps: out.steps,
+        physical_time_s: out.physical_time_s,
+        wall_s: wall,
+        jammed,
+        file: file.clone(),
+        start: cp.params.start.name(),
+        relax: cp.jam.params.relax.name(),
+    });
+    crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
+    Ok((file, sm, jammed))
+}
+
+/// Run (or resume) a ladder in `dir`; `progress(msg)` gets one-line reports.
+pub fn jam_sweep(
+    dir: &Path,
+    sp: &JamSweepParams,
+    resume: bool,
+    mut progress: impl FnMut(&str),
+) -> Result<Vec<JamRecord>> {
+    sp.validate()?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        file: dir.display().to_string(),
+        source,
+    })?;
+    let cp_path = dir.join("checkpoint.json");
+    let mut cp = open_checkpoint(dir, &cp_path, sp, resume, &mut progress)?;
     cp.jam.threads = sp.threads;
     let mut budget = sp.stop_after.unwrap_or(u64::MAX);
     while cp.stage < cp.params.stages.len() {
@@ -334,46 +400,7 @@ pub fn jam_sweep(
             progress(&format!("warning: checkpoint not written: {e}"));
         }
         let wall = before + t0.elapsed().as_secs_f64();
-        let file = format!("stage-{stage:02}-mu{:e}-p{:e}.json", st.mu, st.pressure);
-        let meta = serde_json::json!({
-            "generator": "hyperstat jam-sweep",
-            "jam": cp.jam.params,
-            "stage": stage,
-            "start": cp.params.start.name(),
-            "history_dependent": cp.params.start == Start::Previous && stage > 0,
-            "outcome": out,
-            "wall_time_s": wall,
-            "dem": cp.jam.params.dem(),
-        });
-        let mut pk = cp.jam.to_packing(meta);
-        pk.source = dir.join(&file).display().to_string();
-        let sm = summary(&pk, st.mu)?;
-        pk.meta["summary"] = serde_json::to_value(&sm).unwrap_or_default();
-        write_atomic(&dir.join(&file), &crate::scene::json::to_string(&pk))?;
-        let jammed = out.phase == Phase::Done && out.pressure_reached;
-        cp.records.push(JamRecord {
-            stage,
-            mu: st.mu,
-            pressure_target: st.pressure,
-            pressure: out.pressure,
-            p_over_kn: out.pressure_over_kn,
-            phi: out.phi,
-            z: sm.z,
-            grains: sm.grains,
-            rattlers: sm.rattlers,
-            contacts: sm.contacts,
-            mobilized: sm.mobilized,
-            n_m: sm.n_m,
-            e_star: out.e_star,
-            steps: out.steps,
-            physical_time_s: out.physical_time_s,
-            wall_s: wall,
-            jammed,
-            file: file.clone(),
-            start: cp.params.start.name(),
-            relax: cp.jam.params.relax.name(),
-        });
-        crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
+        let (file, sm, jammed) = finish_stage(dir, &mut cp, stage, st, &out, wall)?;
         progress(&format!(
             "stage {stage} μ = {:e}, p = {:e}: {} after {} steps, P = {:.4e}, φ = {:.4}, ⟨Z⟩ = {:.4}, n_m = {:.3}, {} rattlers, {wall:.1} s → {file}",
             st.mu,

@@ -303,21 +303,17 @@ pub fn stages_done(dir: &Path, sp: &SweepParams) -> Result<Option<usize>> {
     Ok(Some(cp.records.len()))
 }
 
-/// Run (or resume) a sweep in `dir`. `progress(msg)` is called with one-line reports.
-pub fn sweep(
+/// The sweep's checkpoint to run from: read from `cp_path` when resuming (refused when it is of
+/// another sweep), else a new one at stage 0 with the grains dropped from their seed.
+fn open_checkpoint(
     dir: &Path,
+    cp_path: &Path,
     sp: &SweepParams,
     resume: bool,
-    mut progress: impl FnMut(&str) -> ControlFlow<()>,
-) -> Result<Vec<StageRecord>> {
-    sp.validate()?;
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        file: dir.display().to_string(),
-        source,
-    })?;
-    let cp_path: PathBuf = dir.join("checkpoint.json");
-    let mut cp = if resume && cp_path.exists() {
-        let cp = read_checkpoint(&cp_path)?;
+    progress: &mut impl FnMut(&str) -> ControlFlow<()>,
+) -> Result<Checkpoint> {
+    Ok(if resume && cp_path.exists() {
+        let cp = read_checkpoint(cp_path)?;
         if cp.params.test != sp.test || cp.params.n != sp.n || cp.params.seed != sp.seed {
             return Err(Error::BadParam {
                 name: "resume",
@@ -352,7 +348,73 @@ pub fn sweep(
             records: Vec::new(),
             stage_time: 0.0,
         }
-    };
+    })
+}
+
+/// A settled (or capped) stage's outputs: its packing file `stage_NN_mu_*.json` with the run's
+/// metadata, its record appended to `cp.records`, and `summary.csv` rewritten. Returns the time
+/// of the stage and its file name.
+fn finish_stage(
+    dir: &Path,
+    cp: &mut Checkpoint,
+    stage: usize,
+    mu: f64,
+    result: &StageResult,
+    before: f64,
+    limit: u64,
+) -> Result<(f64, String, f64)> {
+    let time_s = before + result.wall_time_s;
+    let (z, g, ratt, k) = coordination(&cp.state)?;
+    let file = stage_file(stage, mu);
+    let meta = serde_json::json!({
+        "generator": "hyperstat dem",
+        "sweep": cp.params,
+        "stage": stage,
+        "steps": result.steps,
+        "settled": result.settled,
+        "e_star": result.e_star_mean,
+        "wall_time_s": time_s,
+        "particle_steps_per_s": result.particle_steps_per_s,
+        "dem": cp.state.params,
+    });
+    let mut pk = cp.state.to_packing(meta);
+    pk.source = dir.join(&file).display().to_string();
+    write_atomic(&dir.join(&file), &crate::scene::json::to_string(&pk))?;
+    cp.records.push(StageRecord {
+        stage,
+        mu,
+        z_mean: z,
+        grains: g,
+        rattlers: ratt,
+        contacts: k,
+        e_star: result.e_star_mean,
+        steps: result.steps,
+        settled: result.settled,
+        time_s,
+        particle_steps_per_s: result.particle_steps_per_s,
+        fill_height: pk.fill_height(),
+        file: file.clone(),
+        sim_time_s: result.steps as f64 * cp.state.params.dt(),
+        step_limit: limit,
+    });
+    crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
+    Ok((time_s, file, z))
+}
+
+/// Run (or resume) a sweep in `dir`. `progress(msg)` is called with one-line reports.
+pub fn sweep(
+    dir: &Path,
+    sp: &SweepParams,
+    resume: bool,
+    mut progress: impl FnMut(&str) -> ControlFlow<()>,
+) -> Result<Vec<StageRecord>> {
+    sp.validate()?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        file: dir.display().to_string(),
+        source,
+    })?;
+    let cp_path: PathBuf = dir.join("checkpoint.json");
+    let mut cp = open_checkpoint(dir, &cp_path, sp, resume, &mut progress)?;
     cp.state.threads = sp.threads;
     let mut budget = sp.stop_after.unwrap_or(u64::MAX);
     while cp.stage < cp.params.ladder.len() {
@@ -434,41 +496,8 @@ pub fn sweep(
         if let Some(e) = pending {
             let _ = progress(&format!("warning: checkpoint not written: {e}"));
         }
-        let time_s = before + result.wall_time_s;
-        let (z, g, ratt, k) = coordination(&cp.state)?;
-        let file = stage_file(stage, mu);
-        let meta = serde_json::json!({
-            "generator": "hyperstat dem",
-            "sweep": cp.params,
-            "stage": stage,
-            "steps": result.steps,
-            "settled": result.settled,
-            "e_star": result.e_star_mean,
-            "wall_time_s": time_s,
-            "particle_steps_per_s": result.particle_steps_per_s,
-            "dem": cp.state.params,
-        });
-        let mut pk = cp.state.to_packing(meta);
-        pk.source = dir.join(&file).display().to_string();
-        write_atomic(&dir.join(&file), &crate::scene::json::to_string(&pk))?;
-        cp.records.push(StageRecord {
-            stage,
-            mu,
-            z_mean: z,
-            grains: g,
-            rattlers: ratt,
-            contacts: k,
-            e_star: result.e_star_mean,
-            steps: result.steps,
-            settled: result.settled,
-            time_s,
-            particle_steps_per_s: result.particle_steps_per_s,
-            fill_height: pk.fill_height(),
-            file: file.clone(),
-            sim_time_s: result.steps as f64 * cp.state.params.dt(),
-            step_limit: limit,
-        });
-        crate::output::write_csv(&dir.join("summary.csv"), &[], &cp.records)?;
+        let (time_s, file, z) = finish_stage(dir, &mut cp, stage, mu, &result, before, limit)?;
+        let ratt = cp.records.last().map_or(0, |r| r.rattlers);
         let go = progress(&format!(
             "stage {stage} μ = {mu:e}: {} after {} steps, ⟨Z⟩ = {z:.4}, {ratt} rattlers, {:.1} s, {:.2e} particle-steps/s → {file}",
             if result.settled { "settled" } else { "NOT settled (max steps)" },
