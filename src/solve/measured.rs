@@ -326,6 +326,12 @@ fn cone_rows(
     mu: Option<f64>,
 ) -> (usize, Vec<SupportedConeT<f64>>) {
     let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+    // f_n ≥ 0: −f_n + s = 0 with s in the nonnegative cone, k rows from `rows`.
+    let nonnegative_fn = |a: &mut Vec<(usize, usize, f64)>, b: &mut Vec<f64>, rows: usize| {
+        a.extend((0..k).map(|c| (rows + c, c, -1.0)));
+        b.extend(std::iter::repeat_n(0.0, k));
+        rows + k
+    };
     match mu {
         Some(0.0) => {
             // f_t = 0, f_n ≥ 0.
@@ -335,11 +341,7 @@ fn cone_rows(
             b.extend(std::iter::repeat_n(0.0, k));
             rows += k;
             cones.push(ZeroConeT(rows));
-            for c in 0..k {
-                a.push((rows + c, c, -1.0));
-            }
-            b.extend(std::iter::repeat_n(0.0, k));
-            rows += k;
+            rows = nonnegative_fn(a, b, rows);
             cones.push(NonnegativeConeT(k));
         }
         Some(m) => {
@@ -354,11 +356,7 @@ fn cone_rows(
         }
         None => {
             cones.push(ZeroConeT(rows));
-            for c in 0..k {
-                a.push((rows + c, c, -1.0));
-            }
-            b.extend(std::iter::repeat_n(0.0, k));
-            rows += k;
+            rows = nonnegative_fn(a, b, rows);
             cones.push(NonnegativeConeT(k));
         }
     }
