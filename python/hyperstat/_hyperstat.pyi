@@ -233,6 +233,26 @@ def ensemble(
     billiard_cache_mb: float = 4096.0,
     first_chain: Optional[int] = None,
 ) -> dict[str, Any]: ...
+def ensemble_combine(
+    packing: Packing,
+    mu: float,
+    summaries: list[str],
+    forces: Any,
+    observables: Any,
+    loop_sums: Any,
+    *,
+    samples: int = 1000,
+    thin: int = 1,
+    burn: int = 20,
+    seed: int = 1,
+    total_fn: Optional[float] = None,
+    mu_roll: Optional[float] = None,
+    walk: str = "billiard",
+    patch_radius: int = 2,
+    billiard_length: float = 3.0,
+    max_reflections: float = 20.0,
+    billiard_cache_mb: float = 4096.0,
+) -> str: ...
 
 # The tasks of hyperstat.dask: (index, ok, series CSV row, error message, JSON report).
 _Row = tuple[int, bool, str, Optional[str], Optional[str]]

@@ -275,11 +275,13 @@ def ensemble(
     """The force-network ensemble with one task per chain: the samples of chain c are those of
     ``hyperstat.ensemble(packing, mu, chains=chains, ...)``'s chain c, bit for bit.
 
-    Returns ``forces``, ``observables`` and ``loop_sums`` stacked as (chains, samples, columns)
-    arrays, ``contacts``, ``observable_names``, and ``summaries`` (each chain's own summary: the
-    convergence diagnostics across chains are not recomputed here). ``ess`` (a stop that looks at
-    every chain) and ``out`` (one folder for all chains) are refused; the other keywords are
-    those of :func:`hyperstat.ensemble`.
+    Returns ``summary``, the one-machine run's summary (R̂, bulk and tail ESS, the contacts'
+    convergence and the counters across all chains, computed from the gathered samples by the
+    library, equal to ``hyperstat.ensemble(..., chains=chains)``'s but for the clocks: ``time_s``
+    is the longest chain's), ``forces``, ``observables`` and ``loop_sums`` stacked as (chains,
+    samples, columns) arrays, ``contacts``, ``observable_names``, and ``summaries`` (each
+    chain's own). ``ess`` (a stop that looks at every chain) and ``out`` (one folder for all
+    chains) are refused; the other keywords are those of :func:`hyperstat.ensemble`.
     """
     import numpy as np
 
@@ -299,6 +301,20 @@ def ensemble(
             out[key] = np.concatenate([p[key] for p in parts], axis=0)
     if "observable_names" in parts[0]:
         out["observable_names"] = parts[0]["observable_names"]
+    if all(p["summary"].get("status") == "sampled" for p in parts):
+        keep = ("samples", "thin", "burn", "seed", "total_fn", "mu_roll", "walk", "patch_radius",
+                "billiard_length", "max_reflections", "billiard_cache_mb")
+        out["summary"] = json.loads(
+            _hyperstat.ensemble_combine(
+                packing,
+                mu,
+                [json.dumps(p["summary"]) for p in parts],
+                out["forces"],
+                out["observables"],
+                out["loop_sums"],
+                **{k: v for k, v in options.items() if k in keep},
+            )
+        )
     return out
 
 

@@ -597,6 +597,131 @@ pub fn sweep(
     serde_json::to_string(&records).map_err(|e| InputError::new_err(e.to_string()))
 }
 
+/// The ensemble's parameters from Python's keywords (`billiard`: length, reflection cap, cache MB).
+#[allow(clippy::too_many_arguments)]
+fn ensemble_params(
+    mu: f64,
+    samples: usize,
+    chains: usize,
+    thin: usize,
+    burn: usize,
+    ess: Option<f64>,
+    seed: u64,
+    threads: usize,
+    total_fn: Option<f64>,
+    mu_roll: Option<f64>,
+    walk: &str,
+    patch_radius: usize,
+    billiard: [f64; 3],
+    first_chain: Option<u64>,
+) -> PyResult<hyperstat::ensemble::EnsembleParams> {
+    use hyperstat::ensemble::{EnsembleParams, Walk};
+    let mut p = EnsembleParams::new(mu);
+    p.walk = match walk {
+        "local" => Walk::Local,
+        "chrr" => Walk::Chrr,
+        "billiard" => Walk::Billiard,
+        other => {
+            return Err(InputError::new_err(format!(
+                "walk: `local`, `chrr` or `billiard`, got `{other}`"
+            )))
+        }
+    };
+    p.patch_radius = patch_radius;
+    p.billiard.length = billiard[0];
+    p.billiard.max_reflections = billiard[1];
+    p.billiard.cache_mb = billiard[2];
+    p.total_fn = total_fn;
+    p.mu_roll = mu_roll;
+    p.samples = samples;
+    p.chains = chains;
+    p.thin = thin;
+    p.burn = burn;
+    p.ess = ess;
+    p.seed = seed;
+    p.first_chain = first_chain;
+    p.threads = threads;
+    p.batch = EnsembleParams::batch_for(samples);
+    p.validate().map_err(input_err)?;
+    Ok(p)
+}
+
+/// A (chains, samples, columns) array as nested vectors.
+fn cube_in(a: &numpy::PyReadonlyArray3<'_, f64>) -> Vec<Vec<Vec<f64>>> {
+    a.as_array()
+        .outer_iter()
+        .map(|c| {
+            c.outer_iter()
+                .map(|s| s.iter().copied().collect())
+                .collect()
+        })
+        .collect()
+}
+
+/// The runs of one chain each (their `summary.json` texts, chain 0 first, and their samples
+/// stacked as `hyperstat.ensemble` returns them) as the one run of all of them: its summary
+/// (JSON text), R̂ and ESS across the chains included (`hyperstat::ensemble::combine`). The
+/// keywords are those of chain 0's run.
+#[pyfunction]
+#[pyo3(signature = (packing, mu, summaries, forces, observables, loop_sums, *, samples=1000, thin=1, burn=20, seed=1, total_fn=None, mu_roll=None, walk="billiard", patch_radius=2, billiard_length=3.0, max_reflections=20.0, billiard_cache_mb=4096.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn ensemble_combine(
+    py: Python<'_>,
+    packing: &PyPacking,
+    mu: f64,
+    summaries: Vec<String>,
+    forces: numpy::PyReadonlyArray3<'_, f64>,
+    observables: numpy::PyReadonlyArray3<'_, f64>,
+    loop_sums: numpy::PyReadonlyArray3<'_, f64>,
+    samples: usize,
+    thin: usize,
+    burn: usize,
+    seed: u64,
+    total_fn: Option<f64>,
+    mu_roll: Option<f64>,
+    walk: &str,
+    patch_radius: usize,
+    billiard_length: f64,
+    max_reflections: f64,
+    billiard_cache_mb: f64,
+) -> PyResult<String> {
+    use hyperstat::ensemble as ens;
+    let p = ensemble_params(
+        mu,
+        samples,
+        1,
+        thin,
+        burn,
+        None,
+        seed,
+        1,
+        total_fn,
+        mu_roll,
+        walk,
+        patch_radius,
+        [billiard_length, max_reflections, billiard_cache_mb],
+        Some(0),
+    )?;
+    let jsons = summaries
+        .iter()
+        .enumerate()
+        .map(|(c, s)| {
+            serde_json::from_str(s).map_err(|e| InputError::new_err(format!("summaries[{c}]: {e}")))
+        })
+        .collect::<PyResult<Vec<serde_json::Value>>>()?;
+    let x = ens::Samples {
+        forces: cube_in(&forces),
+        observables: cube_in(&observables),
+        loop_alpha: cube_in(&loop_sums),
+    };
+    let pk = packing.inner.clone();
+    let out = py.detach(|| -> hyperstat::Result<serde_json::Value> {
+        let pr = ens::prepare(pk, &p.contacts)?;
+        ens::combine::combine_json(&pr, &p, &jsons, &x)
+    });
+    Ok(out.map_err(input_err)?.to_string())
+}
+
 /// `hyperstat ensemble`: uniform samples of the admissible force networks at μ. Returns the
 /// summary (JSON text), the contact column names, and the samples as arrays (chains × samples ×
 /// columns); with `out`, the CLI's files are written too (after every batch).
@@ -625,34 +750,23 @@ pub fn ensemble<'py>(
     billiard_cache_mb: f64,
     first_chain: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use hyperstat::ensemble::{self as ens, EnsembleParams, Walk};
-    let mut p = EnsembleParams::new(mu);
-    p.walk = match walk {
-        "local" => Walk::Local,
-        "chrr" => Walk::Chrr,
-        "billiard" => Walk::Billiard,
-        other => {
-            return Err(InputError::new_err(format!(
-                "walk: `local`, `chrr` or `billiard`, got `{other}`"
-            )))
-        }
-    };
-    p.patch_radius = patch_radius;
-    p.billiard.length = billiard_length;
-    p.billiard.max_reflections = max_reflections;
-    p.billiard.cache_mb = billiard_cache_mb;
-    p.total_fn = total_fn;
-    p.mu_roll = mu_roll;
-    p.samples = samples;
-    p.chains = chains;
-    p.thin = thin;
-    p.burn = burn;
-    p.ess = ess;
-    p.seed = seed;
-    p.first_chain = first_chain;
-    p.threads = threads;
-    p.batch = ens::EnsembleParams::batch_for(samples);
-    p.validate().map_err(input_err)?;
+    use hyperstat::ensemble as ens;
+    let p = ensemble_params(
+        mu,
+        samples,
+        chains,
+        thin,
+        burn,
+        ess,
+        seed,
+        threads,
+        total_fn,
+        mu_roll,
+        walk,
+        patch_radius,
+        [billiard_length, max_reflections, billiard_cache_mb],
+        first_chain,
+    )?;
     let slot: Mutex<Option<PyErr>> = Mutex::new(None);
     let pk = packing.inner.clone();
     let res = py.detach(|| -> hyperstat::Result<_> {

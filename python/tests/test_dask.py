@@ -162,6 +162,14 @@ def test_ensemble_one_task_per_chain_equals_the_local_run(client, root):
         assert got[key].tobytes() == local[key].tobytes(), key
     assert got["contacts"] == local["contacts"]
     assert len(got["summaries"]) == 3
+    # The summary across the chains (R̂, ESS, the contacts' convergence, the counters) is the
+    # one-machine run's, key by key, but for the clocks.
+    def unclocked(s):
+        return {k: v for k, v in s.items() if k not in ("time_s", "time_setup_s")}
+
+    assert unclocked(got["summary"]) == unclocked(local["summary"])
+    assert got["summary"]["chains"] == 3 and got["summaries"][0]["chains"] == 1
+    assert got["summary"]["rhat_rank_max"] != got["summaries"][0]["rhat_rank_max"]
     with pytest.raises(hyperstat.InputError):
         hd.ensemble(p, 1.0, client, chains=3, ess=100, **opts)
 

@@ -21,6 +21,7 @@
 
 pub mod billiard;
 pub mod chrr;
+pub mod combine;
 pub mod diagnostics;
 pub mod local;
 pub mod normal;
@@ -348,7 +349,7 @@ pub struct LocalSummary {
 }
 
 /// The `billiard` walk's frame and trajectories ([`billiard`]).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct BilliardSummary {
     /// Mean trajectory length τ (Dikin units) and the reflection cap of one trajectory.
     pub tau: f64,
@@ -368,6 +369,8 @@ pub struct BilliardSummary {
     pub rejected: u64,
     /// Reflections per trajectory, on average.
     pub reflections_mean: f64,
+    /// Reflections in all trajectories (so that chains run apart add up: [`combine`]).
+    pub reflections: u64,
     /// Rejected trajectories whose end point, computed afresh, was outside the cone (a
     /// trajectory's rounding; part of `rejected`).
     pub outside: u64,
@@ -895,31 +898,21 @@ pub fn sample(
             (max_eq, max_cone),
             &chains,
         );
-        summary.billiard_update(&chains);
+        summary.set_billiard_counts(combine::BilliardCounts::of_chains(&chains));
         on_batch(&summary, &samples, &cp)?;
         if done {
             break;
         }
     }
-    summary.status = Status::Sampled;
-    summary.samples = samples.forces[0].len();
     summary.sweeps = sweeps;
-    summary.empty_chords = empty.iter().sum();
-    final_convergence(&mut summary, pr, &samples, params);
-    summary.max_eq_residual = max_eq;
-    summary.max_cone_violation = max_cone;
-    summary.samples_checked = max_eq <= EQ_TOL && max_cone <= CONE_TOL;
-    // The packing's own forces, when the file has them.
-    if net.contacts.iter().all(|c| c.force.is_some()) {
-        summary.own = Some(own_comparison(
-            pr,
-            params,
-            unknowns as usize,
-            &loops,
-            &samples,
-        ));
-    }
-    summary.gibbs_odd = gibbs_odd(net, &loops, &samples, summary.own.is_some());
+    let counts = combine::ChainCounts {
+        empty_chords: empty.iter().sum(),
+        max_eq_residual: max_eq,
+        max_cone_violation: max_cone,
+        billiard: combine::BilliardCounts::of_chains(&chains),
+        time_s: 0.0,
+    };
+    combine::across_chains(&mut summary, pr, params, &counts, &samples);
     summary.time_s = t0.elapsed().as_secs_f64();
     Ok((summary, Some(samples)))
 }
@@ -1089,6 +1082,7 @@ fn prepare_walker(
                         trajectories: 0,
                         rejected: 0,
                         reflections_mean: 0.0,
+                        reflections: 0,
                         outside: 0,
                     });
                     Walker::Billiard(Box::new(b))
@@ -1499,29 +1493,6 @@ fn gibbs_odd(
         },
         values: sub.len(),
     })
-}
-
-impl Summary {
-    /// The billiard walk's counters, from its chains (acceptance: the share of trajectories
-    /// within the reflection cap).
-    fn billiard_update(&mut self, chains: &[AnyChain]) {
-        if let Some(b) = self.billiard.as_mut() {
-            let (mut t, mut r, mut f, mut o) = (0u64, 0u64, 0u64, 0u64);
-            for c in chains {
-                if let AnyChain::Billiard(c) = c {
-                    t += c.trajectories;
-                    r += c.rejected;
-                    f += c.reflections;
-                    o += c.outside;
-                }
-            }
-            b.outside = o;
-            b.trajectories = t;
-            b.rejected = r;
-            b.reflections_mean = f as f64 / t.max(1) as f64;
-            self.acceptance = 1.0 - r as f64 / t.max(1) as f64;
-        }
-    }
 }
 
 /// The prepared walk: the rounding of [`chrr`] or the pool of [`local`].
