@@ -32,6 +32,7 @@ __all__ = [
     "ensemble",
     "failure_table",
     "generate",
+    "jam_sweep",
     "loop",
     "read",
     "read_trajectory",
@@ -193,6 +194,54 @@ def sweep(
             max_time=max_time,
             threads=threads,
             stages=stages,
+            resume=resume,
+            progress=_progress(progress),
+        )
+    )
+
+
+def jam_sweep(
+    out: Union[str, "_os.PathLike[str]"],
+    *,
+    grains: int = 500,
+    pressure: Optional[float] = None,
+    mus: Optional[Sequence[float]] = None,
+    pressures: Optional[Sequence[float]] = None,
+    mu: Optional[float] = None,
+    mu_roll: float = 0.0,
+    test: int = 1,
+    seed: int = 1,
+    bidisperse: bool = False,
+    max_steps: int = 20_000_000,
+    threads: int = 1,
+    relax: str = "damped",
+    start: str = "fresh",
+    resume: bool = False,
+    progress: Any = None,
+) -> list:
+    """``hyperstat jam-sweep``: a ladder of jammed packings in a periodic cell into ``out`` —
+    a μ ladder at ``pressure`` (``mus``, default 10 … 10⁻³) or a pressure ladder
+    (``pressures``) at ``mu``; ``relax`` is ``"damped"`` or ``"fire"``, ``start`` is
+    ``"fresh"`` (every stage from its own random state) or ``"previous"`` (history-dependent).
+    Each stage's packing, ``summary.csv`` and a checkpoint are written as it goes; Ctrl-C leaves
+    the checkpoint and ``resume=True`` continues. Returns the stage records.
+    """
+    return _json.loads(
+        _hyperstat.jam_sweep(
+            out,
+            grains=grains,
+            pressure=pressure,
+            mus=None if mus is None else list(mus),
+            pressures=None if pressures is None else list(pressures),
+            mu=mu,
+            mu_roll=mu_roll,
+            test=test,
+            seed=seed,
+            bidisperse=bidisperse,
+            max_steps=max_steps,
+            threads=threads,
+            relax=relax,
+            start=start,
             resume=resume,
             progress=_progress(progress),
         )

@@ -211,6 +211,25 @@ def sweep(
     resume: bool = False,
     progress: Optional[Callable[[str], Any]] = None,
 ) -> str: ...
+def jam_sweep(
+    out: _Path,
+    *,
+    grains: int = 500,
+    pressure: Optional[float] = None,
+    mus: Optional[list[float]] = None,
+    pressures: Optional[list[float]] = None,
+    mu: Optional[float] = None,
+    mu_roll: float = 0.0,
+    test: int = 1,
+    seed: int = 1,
+    bidisperse: bool = False,
+    max_steps: int = 20000000,
+    threads: int = 1,
+    relax: str = "damped",
+    start: str = "fresh",
+    resume: bool = False,
+    progress: Optional[Callable[[str], Any]] = None,
+) -> str: ...
 def ensemble(
     packing: Packing,
     mu: float,

@@ -344,3 +344,34 @@ def sweeps(
     out = os.fspath(out)
     parts = _run(client, _sweep_task, [(out, t, options) for t in tests], retries, progress)
     return dict(zip(tests, parts))
+
+
+def _jam_task(out: str, seed: int, options: dict) -> list:
+    from . import jam_sweep
+
+    return jam_sweep(os.path.join(out, f"seed-{seed:03d}"), seed=seed, resume=True, **options)
+
+
+def jam_sweeps(
+    out: PathLike,
+    seeds: Iterable[int],
+    client: Any = None,
+    *,
+    retries: int = 2,
+    progress: Any = None,
+    **options: Any,
+) -> dict:
+    """One jamming ladder (``hyperstat jam-sweep``) per seed, one task per seed, each in
+    ``out/seed-NNN`` and resumed from its checkpoint when run again (a retried task, a killed
+    worker): the same bits as one run per seed. Returns ``{seed: stage records}``. The keywords
+    are those of :func:`hyperstat.jam_sweep` (``grains``, ``pressure`` or ``pressures`` and
+    ``mu``, ``relax``, ``start``, ...): the jamming literature's several seeds per point."""
+    for bad in ("resume", "seed", "out"):
+        if bad in options:
+            raise InputError(f"{bad}: set by hyperstat.dask.jam_sweeps")
+    seeds = [int(s) for s in seeds]
+    if len(set(seeds)) != len(seeds):
+        raise InputError("seeds: each seed once (one folder a seed)")
+    out = os.fspath(out)
+    parts = _run(client, _jam_task, [(out, s, options) for s in seeds], retries, progress)
+    return dict(zip(seeds, parts))

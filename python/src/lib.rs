@@ -50,6 +50,7 @@ fn _hyperstat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(work::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(work::ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(work::ensemble_combine, m)?)?;
+    m.add_function(wrap_pyfunction!(work::jam_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(checks::verify, m)?)?;
     m.add_function(wrap_pyfunction!(checks::failure_table, m)?)?;
     m.add_function(wrap_pyfunction!(cluster::frame_starts, m)?)?;

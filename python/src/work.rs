@@ -597,6 +597,94 @@ pub fn sweep(
     serde_json::to_string(&records).map_err(|e| InputError::new_err(e.to_string()))
 }
 
+/// `hyperstat jam-sweep`: a ladder of jammed packings in a periodic cell into `out`
+/// (resumable): a μ ladder at `pressure` or a pressure ladder at `mu`. Returns the stage
+/// records as JSON text.
+#[pyfunction]
+#[pyo3(signature = (out, *, grains=500, pressure=None, mus=None, pressures=None, mu=None, mu_roll=0.0, test=1, seed=1, bidisperse=false, max_steps=20_000_000, threads=1, relax="damped", start="fresh", resume=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn jam_sweep(
+    py: Python<'_>,
+    out: PathBuf,
+    grains: usize,
+    pressure: Option<f64>,
+    mus: Option<Vec<f64>>,
+    pressures: Option<Vec<f64>>,
+    mu: Option<f64>,
+    mu_roll: f64,
+    test: u32,
+    seed: u64,
+    bidisperse: bool,
+    max_steps: u64,
+    threads: usize,
+    relax: &str,
+    start: &str,
+    resume: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    use hyperstat::dem::jam::Relax;
+    use hyperstat::dem::jam_sweep::{JamSweepOptions, JamSweepParams, Start};
+    let named = |name: &str, v: &str, names: &[&str]| {
+        InputError::new_err(format!("{name}: one of {}, got `{v}`", names.join(", ")))
+    };
+    let relax: Relax =
+        hyperstat::names::from_name(relax).ok_or_else(|| named("relax", relax, Relax::NAMES))?;
+    let start: Start =
+        hyperstat::names::from_name(start).ok_or_else(|| named("start", start, Start::NAMES))?;
+    let sp = JamSweepParams::from_options(&JamSweepOptions {
+        grains,
+        pressure,
+        mus,
+        pressures,
+        mu,
+        mu_roll,
+        test,
+        seed,
+        bidisperse,
+        max_steps,
+        threads,
+        relax,
+        start,
+    })
+    .map_err(input_err)?;
+    // Run in parts of `checkpoint_every` steps (each ends with its checkpoint and the next
+    // resumes from it: the same bits as one run, tested in the library) so that Ctrl-C and a
+    // failing callback are seen between parts.
+    let slot: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stages = sp.stages.len();
+    let mut part = sp.clone();
+    part.stop_after = Some(sp.checkpoint_every);
+    let records = py.detach(|| {
+        let mut resume = resume;
+        loop {
+            let r = hyperstat::dem::jam_sweep::jam_sweep(&out, &part, resume, |m| {
+                // A part's own stop is not news.
+                if !m.starts_with("stopped at stage") {
+                    let _ = python_step(&slot, |py| match &progress {
+                        Some(cb) => cb.call1(py, (m,)).map(drop),
+                        None => Ok(()),
+                    });
+                }
+            })?;
+            resume = true;
+            if r.len() == stages {
+                return Ok(r);
+            }
+            let stop = slot.lock().map(|g| g.is_some()).unwrap_or(false) || interrupted(&slot);
+            if stop {
+                return Err(hyperstat::Error::Interrupted {
+                    what: "jam-sweep, at a checkpoint".into(),
+                });
+            }
+        }
+    });
+    if let Some(e) = slot.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let records = records.map_err(input_err)?;
+    serde_json::to_string(&records).map_err(|e| InputError::new_err(e.to_string()))
+}
+
 /// The ensemble's parameters from Python's keywords (`billiard`: length, reflection cap, cache MB).
 #[allow(clippy::too_many_arguments)]
 fn ensemble_params(

@@ -190,6 +190,36 @@ def test_sweeps_one_task_per_preset_equal_the_local_sweeps(client, tmp_path):
             assert unclocked(g) == unclocked(l), f.name
 
 
+def test_jam_sweeps_one_task_per_seed_equal_the_local_ladders(client, tmp_path):
+    opts = dict(grains=24, pressure=10.0, mus=[1.0, 0.1], relax="fire")
+    got = hd.jam_sweeps(tmp_path / "dask", [3, 4], client, **opts)
+    import test_slurm
+
+    def unclocked(v):  # the jamming records' clock is `wall_s`
+        v = test_slurm.unclocked(v)
+        if isinstance(v, list):
+            return [{k: x for k, x in r.items() if k != "wall_s"} for r in v]
+        return v
+
+    assert set(got) == {3, 4}
+    for s in (3, 4):
+        local = hyperstat.jam_sweep(tmp_path / f"local-{s}", seed=s, **opts)
+        assert len(local) == 2 and all(r["jammed"] for r in local)
+        assert unclocked(got[s]) == unclocked(local)
+        for f in sorted((tmp_path / "dask" / f"seed-{s:03d}").glob("stage-*.json")):
+            g = json.loads(f.read_text())
+            l = json.loads((tmp_path / f"local-{s}" / f.name).read_text())
+            assert unclocked(g) == unclocked(l), f.name
+    # Two seeds are two ladders, not one run twice.
+    assert [r["phi"] for r in got[3]] != [r["phi"] for r in got[4]]
+    with pytest.raises(hyperstat.InputError, match="seeds"):
+        hd.jam_sweeps(tmp_path / "x", [3, 3], client, **opts)
+    with pytest.raises(hyperstat.InputError, match="pressures"):
+        hyperstat.jam_sweep(tmp_path / "y", pressure=10.0, pressures=[1.0, 2.0], mu=0.1)
+    with pytest.raises(hyperstat.InputError, match="relax"):
+        hyperstat.jam_sweep(tmp_path / "z", pressure=10.0, relax="gentle")
+
+
 def test_the_guides_dask_recipe_runs(root):
     """The recipe of docs/guide/src/cluster.md, run as it is from the repository's root."""
     text = (root / "docs/guide/src/cluster.md").read_text()

@@ -181,35 +181,22 @@ pub struct JamSweepArgs {
 
 /// Run `jam-sweep`.
 pub fn run_sweep(a: JamSweepArgs) -> anyhow::Result<ExitCode> {
-    use hyperstat::dem::jam_sweep::{jam_sweep, JamSweepParams, MU_LADDER};
-    let (mu0, p0) = match (&a.pressures, a.pressure) {
-        (Some(ps), _) => (a.mu.unwrap_or(0.0), ps.first().copied().unwrap_or(f64::NAN)),
-        (None, Some(p)) => (
-            a.mus
-                .as_ref()
-                .and_then(|m| m.first().copied())
-                .unwrap_or(MU_LADDER[0]),
-            p,
-        ),
-        (None, None) => anyhow::bail!(hyperstat::Error::BadParam {
-            name: "pressure",
-            reason:
-                "give --pressure P (a μ ladder) or --mu M --pressures P1,P2,... (a pressure ladder)"
-                    .into(),
-        }),
-    };
-    let mut j = JamParams::new(a.grains, p0, mu0, a.test, a.seed);
-    j.mu_roll = a.mu_roll;
-    j.bidisperse = a.bidisperse;
-    j.max_steps = a.max_steps;
-    j.relax = a.relax;
-    hyperstat::dem::check_threads(a.threads)?;
-    let mut sp = match &a.pressures {
-        Some(ps) => JamSweepParams::pressure_ladder(j, mu0, ps),
-        None => JamSweepParams::mu_ladder(j, a.mus.as_deref().unwrap_or(&MU_LADDER), p0),
-    };
-    sp.threads = a.threads;
-    sp.start = a.start;
+    use hyperstat::dem::jam_sweep::{jam_sweep, JamSweepOptions, JamSweepParams};
+    let sp = JamSweepParams::from_options(&JamSweepOptions {
+        grains: a.grains,
+        pressure: a.pressure,
+        mus: a.mus.clone(),
+        pressures: a.pressures.clone(),
+        mu: a.mu,
+        mu_roll: a.mu_roll,
+        test: a.test,
+        seed: a.seed,
+        bidisperse: a.bidisperse,
+        max_steps: a.max_steps,
+        threads: a.threads,
+        relax: a.relax,
+        start: a.start,
+    })?;
     let t0 = std::time::Instant::now();
     let records = jam_sweep(&a.out, &sp, a.resume, |m| note!("{m}"))?;
     let done = records.len() == sp.stages.len();

@@ -122,6 +122,112 @@ impl JamSweepParams {
     }
 }
 
+/// What `jam-sweep` is asked for, as the command line and Python give it: a μ ladder at
+/// `pressure` (`mus`, default [`MU_LADDER`]), or a pressure ladder (`pressures`) at `mu`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JamSweepOptions {
+    /// Number of disks.
+    pub grains: usize,
+    /// The pressure of a μ ladder (N/m).
+    pub pressure: Option<f64>,
+    /// The μ values of a μ ladder (default [`MU_LADDER`]).
+    pub mus: Option<Vec<f64>>,
+    /// The pressures of a pressure ladder (N/m).
+    pub pressures: Option<Vec<f64>>,
+    /// The friction of a pressure ladder.
+    pub mu: Option<f64>,
+    /// Rolling friction μ_r.
+    pub mu_roll: f64,
+    /// Stiffness preset (1–15).
+    pub test: u32,
+    /// Seed of the random initial placement.
+    pub seed: u64,
+    /// The 1 : 1.4 bidisperse mixture.
+    pub bidisperse: bool,
+    /// Step limit of each stage.
+    pub max_steps: u64,
+    /// Threads of the force evaluation.
+    pub threads: usize,
+    /// The relaxation.
+    pub relax: super::jam::Relax,
+    /// Where each stage starts.
+    pub start: Start,
+}
+
+impl JamSweepOptions {
+    /// The defaults of `jam-sweep` (500 grains, preset 1, seed 1, damped, fresh), a μ ladder
+    /// at `pressure`.
+    pub fn mu_ladder_at(pressure: f64) -> JamSweepOptions {
+        JamSweepOptions {
+            grains: 500,
+            pressure: Some(pressure),
+            mus: None,
+            pressures: None,
+            mu: None,
+            mu_roll: 0.0,
+            test: 1,
+            seed: 1,
+            bidisperse: false,
+            max_steps: 20_000_000,
+            threads: 1,
+            relax: super::jam::Relax::Damped,
+            start: Start::Fresh,
+        }
+    }
+}
+
+impl JamSweepParams {
+    /// The ladder that `o` asks for, checked: one line naming the option when it asks for
+    /// both ladders or neither, or a value is out of range.
+    pub fn from_options(o: &JamSweepOptions) -> Result<JamSweepParams> {
+        let one = |name: &'static str, reason: &str| Error::BadParam {
+            name,
+            reason: reason.into(),
+        };
+        let (mu0, p0) = match (&o.pressures, o.pressure) {
+            (Some(_), Some(_)) => {
+                return Err(one("pressures", "a μ ladder (pressure) or a pressure ladder, not both"))
+            }
+            (Some(ps), None) => {
+                if o.mus.is_some() {
+                    return Err(one("mus", "the μ values are those of a μ ladder, not of a pressure ladder"));
+                }
+                let Some(mu) = o.mu else {
+                    return Err(one("mu", "a pressure ladder needs its friction"));
+                };
+                (mu, ps.first().copied().unwrap_or(f64::NAN))
+            }
+            (None, Some(p)) => (
+                o.mus
+                    .as_ref()
+                    .and_then(|m| m.first().copied())
+                    .unwrap_or(MU_LADDER[0]),
+                p,
+            ),
+            (None, None) => {
+                return Err(one(
+                    "pressure",
+                    "give --pressure P (a μ ladder) or --mu M --pressures P1,P2,... (a pressure ladder)",
+                ))
+            }
+        };
+        let mut j = JamParams::new(o.grains, p0, mu0, o.test, o.seed);
+        j.mu_roll = o.mu_roll;
+        j.bidisperse = o.bidisperse;
+        j.max_steps = o.max_steps;
+        j.relax = o.relax;
+        super::check_threads(o.threads)?;
+        let mut sp = match &o.pressures {
+            Some(ps) => JamSweepParams::pressure_ladder(j, mu0, ps),
+            None => JamSweepParams::mu_ladder(j, o.mus.as_deref().unwrap_or(&MU_LADDER), p0),
+        };
+        sp.threads = o.threads;
+        sp.start = o.start;
+        sp.validate()?;
+        Ok(sp)
+    }
+}
+
 /// One finished stage (a line of `summary.csv`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JamRecord {
