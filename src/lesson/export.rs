@@ -6,7 +6,9 @@
 //! same request strings the page sends to `hyperstat serve`, answered by the same functions,
 //! [`super::ring`] and [`super::scene_request`]). Opened from disk, the page fetches nothing:
 //! no server, no network. What is computed: rings G = 3 … 16 for load seeds 1 … 3, each even
-//! ring's balanced loads at every β of the slider, and the loads unbalanced (e₀ + 1); the
+//! ring's balanced loads at every β of the slider, and the loads unbalanced (e₀ + 1); for
+//! typed loads, each ring's exact solution operator (`ring_operator?g=G`,
+//! [`super::operator::RingOperator`]), which the page applies in exact fraction arithmetic; the
 //! embedded scene and the two fixtures with every loop-row count, the cone check at every μ of
 //! the control, and μ_min.
 
@@ -95,6 +97,11 @@ pub fn export(dir: &Path, progress: &mut dyn FnMut(&str)) -> crate::Result<Expor
     for r in ring_requests() {
         let q = Query::parse(r.split_once('?').map_or("", |x| x.1))?;
         data.insert(r, super::ring(&q)?);
+    }
+    for g in RING_G {
+        let r = format!("ring_operator?g={g}");
+        let q = Query::parse(r.split_once('?').map_or("", |x| x.1))?;
+        data.insert(r, super::ring_operator(&q)?);
     }
     progress("the embedded scene and the fixtures");
     let scenes = builtin_scenes()?;

@@ -16,6 +16,8 @@
 //! - `ring?g=G&seed=S[&unbalance=1][&beta=B]` and `ring?g=G&loads=E0,E1,…[&beta=B]`: the ring
 //!   of `hyperstat loop G --json` (with `--seed S`, or `--loads … --beta B`; `unbalance=1` adds
 //!   1 to the seeded e₀);
+//! - `ring_operator?g=G`: the exact linear map from loads (and β) to those answers' forces, α and
+//!   β ([`operator::RingOperator`]), which the static copy applies to typed loads;
 //! - `scenes`: the packings on offer; `scene?id=ID`: the analysis of page 3 (the report of
 //!   `hyperstat analyze --json` under `report`);
 //! - `rank?id=ID&rows=M`: the certified rank of A₃ with its first M loop rows;
@@ -23,6 +25,7 @@
 //! - `mu_min?id=ID`: `hyperstat analyze --mu 0.5 --mu-min`'s `mu_min`.
 
 pub mod export;
+pub mod operator;
 pub mod scene;
 pub mod upload;
 
@@ -161,9 +164,9 @@ fn decode(s: &str) -> crate::Result<String> {
     })
 }
 
-/// `ring?…`: the lesson of a ring ([`Lesson::to_json`], the JSON of `hyperstat loop G
-/// --json`), from a seed or from given loads with an optional β.
-pub fn ring(q: &Query) -> crate::Result<Value> {
+/// G of a ring request: 2 to 64 (the page draws and tabulates at most 64 grains; this bounds
+/// the work of a request).
+fn ring_g(q: &Query) -> crate::Result<usize> {
     let g: usize = q.number("g")?;
     crate::error::require((2..=crate::exact::lesson::MAX_G).contains(&g), "g", || {
         format!(
@@ -171,10 +174,22 @@ pub fn ring(q: &Query) -> crate::Result<Value> {
             crate::exact::lesson::MAX_G
         )
     })?;
-    // The page draws and tabulates at most 64 grains; bound the work of a request.
     crate::error::require(g <= 64, "g", || {
         format!("the lesson shows rings of at most 64 grains, got {g}")
     })?;
+    Ok(g)
+}
+
+/// `ring_operator?g=G`: the exact solution operator of the ring of G grains
+/// ([`operator::RingOperator::to_json`]).
+pub fn ring_operator(q: &Query) -> crate::Result<Value> {
+    Ok(operator::RingOperator::new(ring_g(q)?)?.to_json())
+}
+
+/// `ring?…`: the lesson of a ring ([`Lesson::to_json`], the JSON of `hyperstat loop G
+/// --json`), from a seed or from given loads with an optional β.
+pub fn ring(q: &Query) -> crate::Result<Value> {
+    let g = ring_g(q)?;
     let beta = match q.get("beta") {
         Some(b) => Some(parse_rational(b).ok_or_else(|| crate::Error::BadParam {
             name: "beta",

@@ -55,6 +55,11 @@ pub fn get(state: &State, url: &str) -> Reply {
             Ok(v) => Reply::json(200, &v),
             Err(e) => Reply::error(400, e.to_string()),
         },
+        "ring_operator" => match Query::parse(query).and_then(|q| crate::lesson::ring_operator(&q))
+        {
+            Ok(v) => Reply::json(200, &v),
+            Err(e) => Reply::error(400, e.to_string()),
+        },
         "scene" | "rank" | "cone" | "mu_min" => {
             let id = match Query::parse(query) {
                 Ok(q) => q.get("id").unwrap_or("").to_string(),
@@ -155,6 +160,13 @@ mod tests {
         let r = get(&state, "/api/ring?g=x");
         assert_eq!(r.status, 400);
         assert!(error_of(&r).contains("`g`"));
+        let r = get(&state, "/api/ring_operator?g=4");
+        let v: Value = serde_json::from_str(&r.body).unwrap();
+        assert_eq!(
+            (r.status, &v["condition"]),
+            (200, &json!(["1", "-1", "1", "-1"]))
+        );
+        assert_eq!(get(&state, "/api/ring_operator?g=65").status, 400);
         assert_eq!(get(&state, "/api/scene?id=nope").status, 404);
     }
 

@@ -1,6 +1,9 @@
-// The lesson's script. It computes nothing: every number it shows is an answer of hyperstat's
+// The lesson's script. It solves nothing: every number it shows is an answer of hyperstat's
 // API (`hyperstat serve`), or the same answer computed ahead (`hyperstat lesson`, data.js).
-// It lays out drawings, wires the controls and animates the gears.
+// It lays out drawings, wires the controls and animates the gears. The one computation is in
+// the offline copy, for loads the student types: it multiplies the ring's exact solution
+// operator, computed ahead by hyperstat (`ring_operator?g=G`), with the typed rationals in
+// exact fraction arithmetic (see "offline copy: typed loads" below).
 "use strict";
 
 const STATIC = window.LESSON_DATA || null;
@@ -11,6 +14,7 @@ const $ = (id) => document.getElementById(id);
 async function api(req) {
   if (STATIC) {
     if (Object.prototype.hasOwnProperty.call(STATIC, req)) return STATIC[req];
+    if (req.startsWith("ring?") && parseQuery(req.slice(5)).has("loads")) return typedRing(req.slice(5));
     throw new Error(req + ": not computed ahead (run `hyperstat serve` for this)");
   }
   const r = await fetch("/api/" + req);
@@ -67,6 +71,107 @@ function ringLayout(g) {
     pts.push([rc * Math.cos(th), -rc * Math.sin(th)]);
   }
   return { pts: pts, r: rc * s };
+}
+
+// ---------------------------------------------------------------- offline copy: typed loads
+// `ring?g=G&loads=…[&beta=B]` answered without the server: the request is read as the server
+// reads it (src/lesson/mod.rs: Query::parse, then `ring`; src/exact/lesson.rs: parse_rational,
+// parse_loads), with the same one-line errors, and the answer is y = M x, M the operator of
+// `ring_operator?g=G` (hyperstat's exact solves of a basis of the loads; see
+// src/lesson/operator.rs) and x the typed loads (then β): no formula of the ring is written here.
+
+// Exact rationals: { n, d } BigInts, d > 0, in lowest terms; printed "p" or "p/q" like hyperstat.
+function gcd(a, b) { if (a < 0n) a = -a; while (b) [a, b] = [b, a % b]; return a; }
+function frac(n, d) {
+  if (d < 0n) { n = -n; d = -d; }
+  const g = gcd(n, d) || 1n;
+  return { n: n / g, d: d / g };
+}
+const ZERO = frac(0n, 1n);
+function fadd(a, b) { return frac(a.n * b.d + b.n * a.d, a.d * b.d); }
+function fmul(a, b) { return frac(a.n * b.n, a.d * b.d); }
+function fstr(a) { return a.d === 1n ? String(a.n) : a.n + "/" + a.d; }
+function fread(s) { const [p, q] = s.split("/"); return frac(BigInt(p), BigInt(q || "1")); }
+
+// The server's parse_rational: p, p/q (q ≠ 0) or a decimal (1.25 = 5/4), at most 40 bytes.
+function parseRational(text) {
+  const s = text.trim();
+  if (s === "" || new TextEncoder().encode(s).length > 40) return null;
+  const int = (t) => (/^[+-]?[0-9]+$/.test(t) ? BigInt(t) : null);
+  const slash = s.indexOf("/");
+  if (slash >= 0) {
+    const p = int(s.slice(0, slash)), q = int(s.slice(slash + 1));
+    return p === null || q === null || q === 0n ? null : frac(p, q);
+  }
+  const dot = s.indexOf(".");
+  if (dot >= 0) {
+    const a = s.slice(0, dot), b = s.slice(dot + 1);
+    if (!/^[0-9]+$/.test(b)) return null;
+    const whole = a === "" || a === "-" || a === "+" ? 0n : int(a);
+    if (whole === null) return null;
+    const f = frac(BigInt(b), 10n ** BigInt(b.length));
+    return fadd(frac(whole, 1n), a.startsWith("-") ? frac(-f.n, f.d) : f);
+  }
+  const n = int(s);
+  return n === null ? null : frac(n, 1n);
+}
+
+// The server's errors: "parameter `name`: reason", values quoted and cut at 40 characters.
+function paramError(name, reason) { return new Error("parameter `" + name + "`: " + reason); }
+function quoted(s) { return JSON.stringify(Array.from(s).slice(0, 40).join("")); }
+
+// The server's Query::parse: `key=value` pairs split at `&`, percent-decoded, `+` a space.
+function parseQuery(query) {
+  const decode = (s) => {
+    if (/%(?![0-9A-Fa-f]{2})/.test(s)) throw paramError("query", "bad percent escape in " + quoted(s));
+    try { return decodeURIComponent(s.replace(/\+/g, " ")); } catch (_) { throw paramError("query", "not UTF-8 after decoding"); }
+  };
+  const m = new Map();
+  for (const part of query.split("&").filter((p) => p !== "")) {
+    const i = part.indexOf("=");
+    const k = decode(i < 0 ? part : part.slice(0, i)), v = decode(i < 0 ? "" : part.slice(i + 1));
+    if (!m.has(k)) m.set(k, v);
+  }
+  return m;
+}
+
+function typedRing(query) {
+  const bytes = new TextEncoder().encode(query).length;
+  if (bytes > 4096) throw paramError("query", bytes + " bytes; at most 4096");
+  const q = parseQuery(query);
+  const key = "ring_operator?g=" + q.get("g");
+  if (!Object.prototype.hasOwnProperty.call(STATIC, key)) throw new Error("ring?" + query + ": not computed ahead (run `hyperstat serve` for this)");
+  const op = STATIC[key];
+  const g = op.g;
+  let beta = null;
+  if (q.has("beta")) {
+    beta = parseRational(q.get("beta"));
+    if (beta === null) throw paramError("beta", quoted(q.get("beta")) + " is not a rational (p, p/q or a decimal)");
+  }
+  const items = q.get("loads").split(",");
+  const e = items.map((t, n) => {
+    const v = parseRational(t);
+    if (v === null) throw paramError("loads", "value " + n + " (" + quoted(t) + ") is not a rational (p, p/q or a decimal)");
+    return v;
+  });
+  if (e.length !== g) throw paramError("loads", e.length + " values for G = " + g + " grains (one load per grain)");
+  const even = g % 2 === 0;
+  if (beta !== null && !even) throw paramError("beta", "G = " + g + " is odd: its loads fix β, which cannot be chosen");
+  const dotRow = (row, x) => row.reduce((acc, m, j) => fadd(acc, fmul(fread(m), x[j])), ZERO);
+  const cond = dotRow(op.condition, e);
+  const solvable = !even || cond.n === 0n;
+  let y = null;
+  if (solvable) {
+    const m = beta !== null ? op.with_beta : op.plain;
+    const x = beta !== null ? e.concat([beta]) : e;
+    y = m.map((row) => fstr(dotRow(row, x)));
+  }
+  return {
+    g: g, parity: op.parity, loads: e.map(fstr), solvable: solvable,
+    f_t: y ? y.slice(0, g) : [], alpha: y ? y[g] : null, beta: y ? y[g + 1] : null,
+    half_sum_of_loads: fstr(dotRow(op.half_sum, e)), alternating_sum_of_loads: fstr(cond),
+    beta_chosen: beta === null ? null : fstr(beta), beta_free: even,
+  };
 }
 
 // ---------------------------------------------------------------- page 1: gears
@@ -169,7 +274,7 @@ $("turn").addEventListener("click", turn);
 
 // ---------------------------------------------------------------- page 2: loads
 let loads = null;
-let typed = null; // loads typed in the inputs (served mode), else the seed's
+let typed = null; // loads typed in the inputs, else the seed's
 
 function loadsRequest() {
   const g = Number($("loads-g").value);
@@ -188,14 +293,15 @@ function drawLoadInputs() {
     const inp = document.createElement("input");
     inp.type = "text"; inp.id = "e-" + n; inp.value = v;
     inp.setAttribute("aria-label", "load e_" + n);
-    if (STATIC) inp.readOnly = true;
     inp.addEventListener("change", () => {
       typed = loads.loads.map((_, m) => $("e-" + m).value.trim());
       refreshLoads();
     });
     box.appendChild(inp);
   });
-  $("load-note").textContent = STATIC ? "(typing loads needs `hyperstat serve`; choose a load set)" : "(type any rational: 3, -1/2, 0.25; Enter)";
+  $("load-note").textContent = "(type any rational: 3, -1/2, 0.25; Enter)" + (STATIC
+    ? " · offline copy: typed loads go through hyperstat's precomputed exact solution operator; `hyperstat serve` solves each request"
+    : "");
 }
 
 function drawLoadsRing() {
@@ -473,9 +579,9 @@ $("mu").addEventListener("input", async () => { await loadCone(); if (scene) sel
 // ---------------------------------------------------------------- start
 async function start() {
   $("mode").textContent = STATIC
-    ? "Offline copy (hyperstat lesson): every answer was computed ahead by hyperstat."
+    ? "Offline copy (hyperstat lesson): every answer was computed ahead by hyperstat (for typed loads, its exact solution operator)."
     : "Live from hyperstat serve: every number is an answer of the library.";
-  if (STATIC) { $("upload").hidden = true; $("upload-label").textContent = "(dropping a file needs `hyperstat serve`)"; }
+  if (STATIC) { $("upload").hidden = true; $("upload-label").textContent = "(dropping a file needs `hyperstat serve`: the offline copy has no file readers)"; }
   await loadRing();
   await refreshLoads();
   await loadScenes(null);
