@@ -188,18 +188,122 @@ def test_loads_page_shows_the_clis_exact_forces_alpha_and_beta(lesson, cli):
     assert text(page, "#altsum") == want["alternating_sum_of_loads"] != "0"
     assert page.eval_on_selector_all("#forces td", "ts => ts.length") == 0
     page.uncheck("#unbalance")
-    if lesson.mode == "served":
-        # Typed loads: any rationals, solved by the server.
-        page.wait_for_function("document.getElementById('solvable').textContent.startsWith('holds')")
-        page.fill("#e-0", "7/3")
-        page.press("#e-0", "Enter")
-        page.wait_for_function("document.getElementById('e-0').value == '7/3'")
-        loads = [page.input_value(f"#e-{n}") for n in range(6)]
-        want = run_json(cli, "loop", "6", "--loads", ",".join(loads))
-        page.wait_for_function(f"document.getElementById('altsum').textContent == '{want['alternating_sum_of_loads']}'")
-        assert want["solvable"] is False
+    # Typed loads: any rationals, solved by the server (served) or by the exported operator
+    # (static; test_typed_loads_give_the_clis_forces_in_both_modes checks more).
+    page.wait_for_function("document.getElementById('solvable').textContent.startsWith('holds')")
+    page.fill("#e-0", "7/3")
+    page.press("#e-0", "Enter")
+    page.wait_for_function("document.getElementById('e-0').value == '7/3'")
+    loads = [page.input_value(f"#e-{n}") for n in range(6)]
+    want = run_json(cli, "loop", "6", "--loads", ",".join(loads))
+    page.wait_for_function(f"document.getElementById('altsum').textContent == '{want['alternating_sum_of_loads']}'")
+    assert want["solvable"] is False
+
+
+@pytest.fixture(params=["served", "static"])
+def typing_page(request, browser):
+    """A fresh page of either mode; the served page's 400 for a bad load is an allowed console error."""
+    url = request.getfixturevalue("server" if request.param == "served" else "export")
+    ctx = browser.new_context(viewport={"width": 1600, "height": 1100}, bypass_csp=True)
+    page = ctx.new_page()
+    w = Watched(page, allowed_errors=("400 (Bad Request)",))
+    page.goto(url)
+    page.wait_for_selector("body[data-ready=yes]", timeout=60000)
+    w.mode = request.param
+    yield w
+    w.check()
+    ctx.close()
+
+
+def type_loads(page, values):
+    """Type each load and press Enter; the page answers and redraws the inputs (as rationals in
+    lowest terms), so wait for the new input before typing the next."""
+    for n, v in enumerate(values):
+        page.eval_on_selector(f"#e-{n}", "e => { e.dataset.stale = '1'; }")
+        page.fill(f"#e-{n}", v)
+        page.press(f"#e-{n}", "Enter")
+        page.wait_for_function(f"document.getElementById('e-{n}').dataset.stale === undefined")
+
+
+def loads_on_page(page, g):
+    return {
+        "loads": [page.input_value(f"#e-{n}") for n in range(g)],
+        "f_t": [text(page, f"#f-{n}") for n in range(g)] if page.query_selector("#f-0") else [],
+        "alpha": text(page, "#alpha"),
+        "beta": text(page, "#beta"),
+        "half_sum_of_loads": text(page, "#halfsum"),
+        "alternating_sum_of_loads": text(page, "#altsum"),
+        "solvable": text(page, "#solvable"),
+    }
+
+
+def assert_page_shows(page, want):
+    """The page's loads page shows the CLI's answer `want` (`hyperstat loop G --json -`)."""
+    g = want["g"]
+    # The answer is drawn once its condition is: wait for the last field written.
+    page.wait_for_function(f"document.getElementById('halfsum').textContent == {json.dumps(want['half_sum_of_loads'])}"
+                           f" && document.getElementById('altsum').textContent == {json.dumps(want['alternating_sum_of_loads'])}")
+    shown = loads_on_page(page, g)
+    assert shown["loads"] == want["loads"]
+    if want["solvable"]:
+        assert shown["f_t"] == want["f_t"]
+        assert shown["alpha"] == want["alpha"] == want["half_sum_of_loads"]
+        assert shown["beta"] == want["beta"]
+        assert shown["solvable"].startswith("holds" if g % 2 == 0 else "odd ring")
     else:
-        assert page.get_attribute("#e-0", "readonly") is not None
+        assert shown["f_t"] == []
+        assert shown["solvable"] == "fails: no solution"
+        assert shown["alpha"] == shown["beta"] == "— (no solution)"
+
+
+def test_typed_loads_give_the_clis_forces_in_both_modes(typing_page, cli):
+    """Typed rationals (3, -1/2, 0.25): the static copy applies the exported exact operator, the
+    server solves the request; both must show what `hyperstat loop G --loads … --json -` says."""
+    page = typing_page.page
+    page.click("#tab-loads")
+    note = text(page, "#load-note")
+    if typing_page.mode == "static":
+        assert "precomputed exact operator" in note and "`hyperstat serve` solves each request" in note
+        assert "no file readers" in text(page, "#upload-label")
+    # Odd ring: the unique solution.
+    set_range(page, "#loads-g", 7)
+    page.wait_for_function("document.querySelectorAll('#forces td').length == 7")
+    odd = ["3", "-1/2", "0.25", "7/3", "-4", "5/6", "-1.5"]
+    type_loads(page, odd)
+    want = run_json(cli, "loop", "7", "--loads", ",".join(odd))
+    assert want["loads"][2] == "1/4" and want["solvable"]
+    assert_page_shows(page, want)
+    # Even ring, balanced (Σ (−1)ⁿ e_n = 0: e_5 = e_0 − e_1 + e_2 − e_3 + e_4), β = −5 from the
+    # slider (set before typing: typed loads keep the slider's β, as served).
+    set_range(page, "#loads-g", 6)
+    page.wait_for_function("document.querySelectorAll('#forces td').length == 6")
+    set_range(page, "#beta-slider", -5)
+    page.wait_for_function("document.getElementById('beta').textContent == '-5'")
+    even = ["1/3", "2", "-0.5", "4", "5/2", "-11/3"]
+    type_loads(page, even)
+    want = run_json(cli, "loop", "6", "--loads", ",".join(even), "--beta", "-5")
+    assert want["solvable"] and want["beta"] == "-5" and want["alternating_sum_of_loads"] == "0"
+    assert_page_shows(page, want)
+    shot(page, typing_page.mode, "2-loads-typed")
+    # Unbalanced: e_0 = 1 breaks the condition, no solution.
+    unbalanced = ["1"] + even[1:]
+    type_loads(page, unbalanced[:1])
+    want = run_json(cli, "loop", "6", "--loads", ",".join(unbalanced), "--beta", "-5")
+    assert want["solvable"] is False and want["alternating_sum_of_loads"] == "2/3"
+    assert_page_shows(page, want)
+    # A bad value: the CLI's one-line error, on the page.
+    page.fill("#e-2", "1/0")
+    page.press("#e-2", "Enter")
+    page.wait_for_function("document.getElementById('error').textContent.length > 0")
+    bad = ["1", "2", "1/0", "4", "5/2", "-11/3"]
+    err = subprocess.run([cli, "loop", "6", "--loads", ",".join(bad)], capture_output=True, text=True)
+    assert err.returncode == 2
+    shown = text(page, "#error")
+    assert shown == err.stderr.strip().removeprefix("hyperstat: error: ") and "\n" not in shown
+    # Corrected: the error goes and the forces come back.
+    page.fill("#e-2", "-0.5")
+    page.press("#e-2", "Enter")
+    page.wait_for_function("document.getElementById('error').textContent == ''")
 
 
 def euler_on_page(page):

@@ -300,7 +300,7 @@ function drawLoadInputs() {
     box.appendChild(inp);
   });
   $("load-note").textContent = "(type any rational: 3, -1/2, 0.25; Enter)" + (STATIC
-    ? " · offline copy: typed loads go through hyperstat's precomputed exact solution operator; `hyperstat serve` solves each request"
+    ? " · offline: hyperstat's precomputed exact operator is applied; `hyperstat serve` solves each request"
     : "");
 }
 
