@@ -7,10 +7,13 @@
 //! rows added until A₃ is square, with the certified rank) and Friction (the cone check at μ, the
 //! mobilized contacts, μ_min).
 //!
-//! The page computes nothing: every number it shows is a response of this module's API, which
+//! The page solves nothing: every number it shows is a response of this module's API, which
 //! calls the library ([`crate::exact::lesson::Lesson`], [`scene::Scene`]). The same requests are
 //! answered live by `hyperstat serve` (the `serve` feature, [`crate::serve`]) or ahead of time
 //! by [`export::export`] into a `data.js` the static pages read (`hyperstat lesson --out DIR`).
+//! Loads typed on the static page cannot be answered ahead; for them `data.js` holds each
+//! ring's exact solution operator ([`operator::RingOperator`], built from the library's solves),
+//! which the script multiplies with the typed rationals in exact fraction arithmetic.
 //!
 //! Requests (a path and a query, the same strings in both modes; see [`Query`]):
 //! - `ring?g=G&seed=S[&unbalance=1][&beta=B]` and `ring?g=G&loads=E0,E1,…[&beta=B]`: the ring
