@@ -280,7 +280,7 @@ function loadsRequest() {
   const g = Number($("loads-g").value);
   const even = g % 2 === 0;
   let q;
-  if (typed && typed.length === g) q = "ring?g=" + g + "&loads=" + typed.join(",");
+  if (typed && typed.length === g) q = "ring?g=" + g + "&loads=" + typed.map(encodeURIComponent).join(",");
   else q = "ring?g=" + g + "&seed=" + $("seed").value + ($("unbalance").checked ? "&unbalance=1" : "");
   if (even && !$("unbalance").checked) q += "&beta=" + $("beta-slider").value;
   return q;
