@@ -102,6 +102,26 @@ def test_the_sweeps_job_array_equals_one_machine(slurm, root, cli):
             assert unclocked(got) == unclocked(json.loads(f.read_text())), f.name
 
 
+def test_the_jam_seeds_job_array_equals_one_machine(slurm, root, cli):
+    env, d = slurm
+    work = d / "jam"
+    work.mkdir()
+    opts = ["--grains", "24", "--pressure", "10", "--mus", "1,0.1", "--relax", "fire"]
+    p = subprocess.run(
+        ["sbatch", "--wait", "--array=3-4", str(root / "examples/slurm/jam-seeds.sbatch"), str(work / "out"), *opts],
+        cwd=work, env=env, capture_output=True, text=True, timeout=600,
+    )
+    assert p.returncode == 0, p.stdout + p.stderr
+    for s in (3, 4):
+        local = work / f"local-{s}"
+        subprocess.run([cli, "jam-sweep", "--seed", str(s), "--out", str(local), *opts], check=True, capture_output=True)
+        stages = sorted(local.glob("stage-*.json"))
+        assert len(stages) == 2
+        for f in stages:
+            got = json.loads((work / "out" / f"seed-{s:03d}" / f.name).read_text())
+            assert unclocked(got) == unclocked(json.loads(f.read_text())), f.name
+
+
 def test_dask_jobqueue_slurmcluster_runs_the_dask_recipe(slurm, root, cli):
     pytest.importorskip("dask_jobqueue")
     env, d = slurm
