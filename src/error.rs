@@ -11,6 +11,9 @@
 
 use std::path::PathBuf;
 
+mod inconsistent;
+pub use inconsistent::Inconsistent;
+
 /// Where an input came from: a path, or a name such as `<embedded dense-1681>`.
 pub type Source = String;
 
@@ -314,7 +317,7 @@ pub enum Error {
         /// The checkpoint file.
         file: Source,
         /// The check that failed.
-        reason: crate::dem::Inconsistent,
+        reason: Inconsistent,
     },
     /// A shard's output that does not fit the others at the merge (`crate::shard`).
     #[error("{file}: inconsistent shard output: {reason}")]

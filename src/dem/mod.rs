@@ -24,14 +24,13 @@
 
 mod engine;
 pub mod force;
-mod inconsistent;
 pub mod jam;
 pub mod jam_sweep;
 pub mod params;
 pub mod sweep;
 pub mod team;
 
-pub use inconsistent::Inconsistent;
+pub use crate::error::Inconsistent;
 
 use crate::rng::Rng;
 use crate::scene::{Body, Boundary, BoxWalls, ContactForce, ListedContact, Packing, Wall};

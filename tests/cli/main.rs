@@ -10,6 +10,7 @@ mod examples;
 mod frames;
 mod fuzz_replay;
 mod generate;
+mod imports;
 mod periodic;
 mod rigidity;
 mod scale;

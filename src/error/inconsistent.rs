@@ -1,9 +1,11 @@
 //! What is wrong with a DEM checkpoint that parsed as JSON but cannot be resumed from: the
-//! `validate` of a settling state ([`super::State`]), a jamming run ([`super::jam::Jam`]) and a
-//! μ-ladder sweep's checkpoint ([`super::sweep`]). A value for each check, with what failed;
+//! `validate` of a settling state ([`crate::dem::State`]), a jamming run ([`crate::dem::jam::Jam`])
+//! and a μ-ladder sweep's checkpoint ([`crate::dem::sweep`]). It lives beside the error it is
+//! the reason of ([`super::Error::InconsistentCheckpoint`]), so that the error module needs no
+//! DEM type (`crate::dem::Inconsistent` is the same type). A value for each check, with what failed;
 //! its `Display` is the message the command line prints after `inconsistent checkpoint:`.
 
-use crate::error::Error;
+use super::Error;
 
 /// Why a checkpoint read back is inconsistent.
 #[derive(Debug, thiserror::Error)]
