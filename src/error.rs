@@ -14,6 +14,47 @@ use std::path::PathBuf;
 mod inconsistent;
 pub use inconsistent::Inconsistent;
 
+/// Why a checkpoint, or the samples a run saved beside it, cannot be resumed from (the reason
+/// of [`Error::BadCheckpoint`]; its `Display` is the message after `inconsistent checkpoint:`).
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointMismatch {
+    /// Not the JSON of a checkpoint: the reader's message.
+    #[error("{0}")]
+    NotACheckpoint(String),
+    /// A line of a saved samples file that does not fit (1-based).
+    #[error("line {line}: {what}")]
+    Line {
+        /// The line.
+        line: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// Written by another run: of what kind (`sweep`, `ladder`) and what it is of.
+    #[error("of another {kind} ({of})")]
+    OtherRun {
+        /// The kind of run.
+        kind: &'static str,
+        /// What the checkpoint's run is of.
+        of: String,
+    },
+    /// A field that does not match this run.
+    #[error("field `{0}` does not match this run (another packing or other parameters)")]
+    Field(String),
+    /// Its parameters are out of range.
+    #[error("`params`: {0}")]
+    Params(Box<Error>),
+    /// Its finished stages and its records disagree.
+    #[error("stage {stage} with {records} records of {stages} stages")]
+    Stages {
+        /// The stage it is at.
+        stage: usize,
+        /// The records it holds.
+        records: usize,
+        /// The stages of its ladder.
+        stages: usize,
+    },
+}
+
 /// Where an input came from: a path, or a name such as `<embedded dense-1681>`.
 pub type Source = String;
 
@@ -309,7 +350,7 @@ pub enum Error {
         /// The checkpoint file.
         file: Source,
         /// Why it cannot be resumed from.
-        reason: String,
+        reason: CheckpointMismatch,
     },
     /// A checkpoint that parsed but whose state is inconsistent (what failed, typed).
     #[error("{file}: inconsistent checkpoint: {reason}")]
@@ -374,5 +415,58 @@ pub fn require(ok: bool, name: &'static str, reason: impl FnOnce() -> String) ->
             name,
             reason: reason(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each typed reason prints the message the command line has always printed after
+    /// `inconsistent checkpoint:` (the messages are what users and scripts see).
+    #[test]
+    fn checkpoint_mismatches_print_the_messages_of_before() {
+        let cases: Vec<(CheckpointMismatch, &str)> = vec![
+            (
+                CheckpointMismatch::Line {
+                    line: 7,
+                    what: "sample 3 of chain 1 out of order".into(),
+                },
+                "line 7: sample 3 of chain 1 out of order",
+            ),
+            (
+                CheckpointMismatch::OtherRun {
+                    kind: "sweep",
+                    of: "test 2, n 40, seed 1, 3 stages".into(),
+                },
+                "of another sweep (test 2, n 40, seed 1, 3 stages)",
+            ),
+            (
+                CheckpointMismatch::Field("kept".into()),
+                "field `kept` does not match this run (another packing or other parameters)",
+            ),
+            (
+                CheckpointMismatch::Stages {
+                    stage: 4,
+                    records: 3,
+                    stages: 9,
+                },
+                "stage 4 with 3 records of 9 stages",
+            ),
+            (
+                CheckpointMismatch::Params(Box::new(Error::BadParam {
+                    name: "grains",
+                    reason: "at least 2".into(),
+                })),
+                "`params`: parameter `grains`: at least 2",
+            ),
+        ];
+        for (reason, text) in cases {
+            let e = Error::BadCheckpoint {
+                file: "cp.json".into(),
+                reason,
+            };
+            assert_eq!(e.to_string(), format!("cp.json: inconsistent checkpoint: {text}"));
+        }
     }
 }

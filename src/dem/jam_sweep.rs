@@ -11,7 +11,7 @@
 //! run and ends with the same bits (tested).
 
 use super::jam::{summary, Jam, JamOutcome, JamParams, JamSummary, Phase};
-use crate::error::{require, Error, Result};
+use crate::error::{require, CheckpointMismatch, Error, Result};
 use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -286,13 +286,13 @@ struct Checkpoint {
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
     let cp: Checkpoint = super::read_json(path)?;
-    let bad = |reason: String| Error::BadCheckpoint {
+    let bad = |reason: CheckpointMismatch| Error::BadCheckpoint {
         file: path.display().to_string(),
         reason,
     };
     cp.params
         .validate()
-        .map_err(|e| bad(format!("`params`: {e}")))?;
+        .map_err(|e| bad(CheckpointMismatch::Params(Box::new(e))))?;
     cp.jam
         .validate()
         .map_err(|reason| Error::InconsistentCheckpoint {
@@ -300,12 +300,11 @@ fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
             reason,
         })?;
     if cp.stage > cp.params.stages.len() || cp.records.len() != cp.stage {
-        return Err(bad(format!(
-            "stage {} with {} records of {} stages",
-            cp.stage,
-            cp.records.len(),
-            cp.params.stages.len()
-        )));
+        return Err(bad(CheckpointMismatch::Stages {
+            stage: cp.stage,
+            records: cp.records.len(),
+            stages: cp.params.stages.len(),
+        }));
     }
     Ok(cp)
 }
@@ -349,7 +348,10 @@ pub fn stages_done(dir: &Path, sp: &JamSweepParams) -> Result<Option<usize>> {
     if let Some(other) = other_ladder(&cp, sp) {
         return Err(Error::BadCheckpoint {
             file: cp_path.display().to_string(),
-            reason: format!("of another ladder ({other})"),
+            reason: CheckpointMismatch::OtherRun {
+                kind: "ladder",
+                of: other,
+            },
         });
     }
     Ok(Some(cp.stage))

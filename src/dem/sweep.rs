@@ -291,13 +291,16 @@ pub fn stages_done(dir: &Path, sp: &SweepParams) -> Result<Option<usize>> {
     {
         return Err(Error::BadCheckpoint {
             file: cp_path.display().to_string(),
-            reason: format!(
-                "of another sweep (test {}, n {}, seed {}, {} stages)",
-                cp.params.test,
-                cp.params.n,
-                cp.params.seed,
-                cp.params.ladder.len()
-            ),
+            reason: crate::error::CheckpointMismatch::OtherRun {
+                kind: "sweep",
+                of: format!(
+                    "test {}, n {}, seed {}, {} stages",
+                    cp.params.test,
+                    cp.params.n,
+                    cp.params.seed,
+                    cp.params.ladder.len()
+                ),
+            },
         });
     }
     Ok(Some(cp.records.len()))

@@ -1181,9 +1181,7 @@ fn resumed_state(
 ) -> Result<RunState> {
     let bad = |field: String| crate::error::Error::BadCheckpoint {
         file: "checkpoint.json".into(),
-        reason: format!(
-            "field `{field}` does not match this run (another packing or other parameters)"
-        ),
+        reason: crate::error::CheckpointMismatch::Field(field),
     };
     if let Some(f) = cp.mismatch(params, g, k, poly.dim()) {
         return Err(bad(f));

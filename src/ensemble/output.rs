@@ -98,9 +98,9 @@ fn read_numeric(
     kept: usize,
     width: usize,
 ) -> Result<Vec<Vec<Vec<f64>>>> {
-    let bad = |reason: String| Error::BadCheckpoint {
+    let bad = |line: usize, what: String| Error::BadCheckpoint {
         file: path.display().to_string(),
-        reason,
+        reason: crate::error::CheckpointMismatch::Line { line, what },
     };
     let text = crate::scene::read_text(path)?;
     let mut out = vec![Vec::with_capacity(kept); chains];
@@ -115,28 +115,24 @@ fn read_numeric(
         let mut int = |what: &str| -> Result<usize> {
             it.next()
                 .and_then(|v| v.parse::<usize>().ok())
-                .ok_or_else(|| bad(format!("line {}: field `{what}` is not an index", n + 1)))
+                .ok_or_else(|| bad(n + 1, format!("field `{what}` is not an index")))
         };
         let (c, k) = (int("chain")?, int("sample")?);
         if c >= chains || k >= kept {
             continue;
         }
         if k != out[c].len() {
-            return Err(bad(format!(
-                "line {}: sample {k} of chain {c} out of order",
-                n + 1
-            )));
+            return Err(bad(n + 1, format!("sample {k} of chain {c} out of order")));
         }
         let row: Vec<f64> = it
             .map(|v| v.parse::<f64>())
             .collect::<std::result::Result<_, _>>()
-            .map_err(|e| bad(format!("line {}: {e}", n + 1)))?;
+            .map_err(|e| bad(n + 1, e.to_string()))?;
         if row.len() != width {
-            return Err(bad(format!(
-                "line {}: {} values, expected {width}",
+            return Err(bad(
                 n + 1,
-                row.len()
-            )));
+                format!("{} values, expected {width}", row.len()),
+            ));
         }
         out[c].push(row);
     }
@@ -149,7 +145,7 @@ pub fn read_resume(dir: &Path, pr: &Prepared) -> Result<(super::Checkpoint, Samp
     let text = crate::scene::read_text(&path)?;
     let cp: super::Checkpoint = serde_json::from_str(&text).map_err(|e| Error::BadCheckpoint {
         file: path.display().to_string(),
-        reason: e.to_string(),
+        reason: crate::error::CheckpointMismatch::NotACheckpoint(e.to_string()),
     })?;
     let k = pr.network.k();
     let loops = observed_loops(pr);
