@@ -301,30 +301,51 @@ fn prefetch<T>(t: &T) {
 
 /// The serial pair scatter: every pair in canonical order adds to both its grains' f and tq
 /// (which hold their seeds). Returns Σ F_n ℓ over the touching pairs in pair order with
-/// `VIRIAL` (else 0). O(pairs).
+/// `VIRIAL` (else 0). O(pairs). From [`PREFETCH_FROM`] grains the loop prefetches the pairs
+/// ahead; below, the packing stays in cache and a loop without the prefetch code runs.
 pub(crate) fn pairs_serial<B: Frame, const VIRIAL: bool>(
     law: &Law,
     b: &B,
     pairs: &mut [Pair],
     m: Motion<'_>,
 ) -> f64 {
-    let (x, r, v, w, f, tq) = (m.x, m.r, &*m.v, &*m.w, m.f, m.tq);
-    let far = r.len() >= PREFETCH_FROM;
+    if m.r.len() >= PREFETCH_FROM {
+        pairs_serial_in::<B, VIRIAL, true>(law, b, pairs, m)
+    } else {
+        pairs_serial_in::<B, VIRIAL, false>(law, b, pairs, m)
+    }
+}
+
+/// [`pairs_serial`] with (`FAR`) or without the prefetches.
+#[inline(always)]
+fn pairs_serial_in<B: Frame, const VIRIAL: bool, const FAR: bool>(
+    law: &Law,
+    b: &B,
+    pairs: &mut [Pair],
+    m: Motion<'_>,
+) -> f64 {
+    // Every per-grain slice cut to the same length n, so that one bound check of i and of j
+    // serves all of them.
+    let n = m.r.len();
+    let (x, r, v, w) = (&m.x[..n], m.r, &m.v[..n], &m.w[..n]);
+    let (f, tq) = (&mut m.f[..n], &mut m.tq[..n]);
     let mut virial = 0.0;
     for k in 0..pairs.len() {
         // The grains j of the pairs ahead are anywhere in memory: ask for them early (no
-        // effect on the arithmetic); a small packing is in cache, where it only costs.
-        if let Some(q) = pairs.get(k + PREFETCH_AHEAD).filter(|_| far) {
-            let j = q.j as usize;
-            prefetch(&x[j]);
-            prefetch(&v[j]);
-            prefetch(&f[j]);
-            prefetch(&w[j]);
-            prefetch(&r[j]);
-            prefetch(&tq[j]);
-        }
-        if let Some(q) = pairs.get(k + PAIR_PREFETCH_AHEAD).filter(|_| far) {
-            prefetch(q);
+        // effect on the arithmetic).
+        if FAR {
+            if let Some(q) = pairs.get(k + PREFETCH_AHEAD) {
+                let j = q.j as usize;
+                prefetch(&x[j]);
+                prefetch(&v[j]);
+                prefetch(&f[j]);
+                prefetch(&w[j]);
+                prefetch(&r[j]);
+                prefetch(&tq[j]);
+            }
+            if let Some(q) = pairs.get(k + PAIR_PREFETCH_AHEAD) {
+                prefetch(q);
+            }
         }
         let p = &mut pairs[k];
         let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
