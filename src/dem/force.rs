@@ -116,6 +116,9 @@ pub fn contact(
     let mut f_t = -law.kt * h.xi_t - law.bt * vt;
     let cap = law.mu * f_n;
     if f_t.abs() > cap {
+        // A branch, not a select: a contact that sticks (every contact at the drop's μ = 10⁶)
+        // then skips the division.
+        std::hint::cold_path();
         f_t = cap.copysign(f_t);
         h.xi_t = -f_t / law.kt;
     }
@@ -128,6 +131,7 @@ pub fn contact(
     let mut f_r = -law.kr * h.xi_r - law.gr * r_eff * wrel;
     let rcap = law.mu_roll * f_n;
     if f_r.abs() > rcap {
+        std::hint::cold_path();
         f_r = rcap.copysign(f_r);
         h.xi_r = -f_r / law.kr;
     }
