@@ -529,8 +529,8 @@ pub(crate) fn disk_mass(density: f64, r: f64) -> f64 {
 }
 
 /// Half a kick of velocity Verlet for one disk of mass m and radius r (I = m r²/2): every
-/// force pass and both half-kicks of both protocols use this one expression, so the paths
-/// agree to the bit.
+/// force pass and both half-kicks of both protocols use this one expression (or
+/// [`half_kick_inv`] with the same [`inv_inertia`]), so the paths agree to the bit.
 #[inline(always)]
 pub(crate) fn half_kick(
     dt: f64,
@@ -541,10 +541,70 @@ pub(crate) fn half_kick(
     v: &mut [f64; 2],
     w: &mut f64,
 ) {
-    let inv_i = 2.0 / (m * r * r);
+    half_kick_inv(dt, m, inv_inertia(m, r), f, t, v, w);
+}
+
+/// The inverse moment of inertia 2 / (m r²) of a disk of mass m and radius r.
+#[inline(always)]
+pub(crate) fn inv_inertia(m: f64, r: f64) -> f64 {
+    2.0 / (m * r * r)
+}
+
+/// [`half_kick`] with the disk's [`inv_inertia`] given.
+#[inline(always)]
+pub(crate) fn half_kick_inv(
+    dt: f64,
+    m: f64,
+    inv_i: f64,
+    f: [f64; 2],
+    t: f64,
+    v: &mut [f64; 2],
+    w: &mut f64,
+) {
     v[0] += 0.5 * dt * f[0] / m;
     v[1] += 0.5 * dt * f[1] / m;
     *w += 0.5 * dt * t * inv_i;
+}
+
+/// Per grain its radius and its [`inv_inertia`] at the density `density`, so that the
+/// half-kicks divide once per grain less (a cache: an entry whose radius is not the grain's is
+/// computed afresh, and all of them when the density or the number of grains changed). Never
+/// compared or saved.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct InvInertia {
+    density: f64,
+    /// [r, 2 / (m r²)] per grain.
+    pub c: Vec<[f64; 2]>,
+}
+
+impl PartialEq for InvInertia {
+    /// A cache is not state.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl InvInertia {
+    /// One entry per radius of `r` at `density`: O(1) when it has them, else O(N).
+    pub(crate) fn fit(&mut self, density: f64, r: &[f64]) {
+        if self.c.len() != r.len() || self.density.to_bits() != density.to_bits() {
+            self.density = density;
+            self.c = r
+                .iter()
+                .map(|&ri| [ri, inv_inertia(disk_mass(density, ri), ri)])
+                .collect();
+        }
+    }
+}
+
+/// The [`inv_inertia`] of a grain of radius r and mass m from its cache entry `c` (made
+/// afresh when it holds another radius).
+#[inline(always)]
+pub(crate) fn cached_inv_inertia(c: &mut [f64; 2], m: f64, r: f64) -> f64 {
+    if c[0].to_bits() != r.to_bits() {
+        *c = [r, inv_inertia(m, r)];
+    }
+    c[1]
 }
 
 /// The drift of velocity Verlet: x ← x + Δt v.

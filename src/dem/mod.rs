@@ -35,7 +35,7 @@ pub use inconsistent::Inconsistent;
 
 use crate::rng::Rng;
 use crate::scene::{Body, Boundary, BoxWalls, ContactForce, ListedContact, Packing, Wall};
-use engine::{disk_mass, half_kick};
+use engine::{disk_mass, half_kick, half_kick_inv};
 use force::{contact, History, Law, Side};
 use params::DemParams;
 use serde::{Deserialize, Serialize};
@@ -101,6 +101,9 @@ pub struct State {
     /// Per grain: whether any of its wall slots holds a contact (not saved).
     #[serde(skip)]
     wall_any: WallAny,
+    /// Per grain 2 / (m r²) for the half-kicks (not saved).
+    #[serde(skip)]
+    inv_inertia: engine::InvInertia,
 }
 
 /// Per grain: whether any of its wall slots holds a contact (both paths' shortcut; rebuilt
@@ -230,6 +233,7 @@ impl State {
             threads: 1,
             scratch: engine::Scratch::default(),
             wall_any: WallAny::default(),
+            inv_inertia: engine::InvInertia::default(),
         }
     }
 
@@ -376,27 +380,24 @@ impl State {
         engine::pairs_serial::<_, false>(law, &engine::Walls, &mut self.pairs, m);
         // Walls: a grain clear of all three walls with no wall history does nothing, and is
         // known so from `wall_any` without reading its wall slots (less memory traffic).
-        let any = &mut self.wall_any.any;
+        self.inv_inertia.fit(density, &self.r);
         let width = self.width;
-        let (x, r, f, tq) = (&self.x, &self.r, &mut self.f, &mut self.tq);
-        let (v, w) = (&mut self.v, &mut self.w);
+        // Every per-grain slice cut to n: no bound checks in the loop.
+        let (any, walls) = (&mut self.wall_any.any[..n], &mut self.walls[..n]);
+        let (x, r, ii) = (&self.x[..n], &self.r[..n], &mut self.inv_inertia.c[..n]);
+        let (v, w) = (&mut self.v[..n], &mut self.w[..n]);
+        let (f, tq) = (&mut self.f[..n], &mut self.tq[..n]);
         for i in 0..n {
             let (xi, ri) = (x[i], r[i]);
             if !clear_of_walls(xi, ri, width) || any[i] {
-                let slots = &mut self.walls[i];
+                let slots = &mut walls[i];
                 wall_forces(law, i, slots, x, v, w, r, width, &mut f[i], &mut tq[i]);
                 any[i] = slots.iter().any(|w| w.2);
             }
             if let Some(dt) = kick {
-                half_kick(
-                    dt,
-                    disk_mass(density, ri),
-                    ri,
-                    f[i],
-                    tq[i],
-                    &mut v[i],
-                    &mut w[i],
-                );
+                let m = disk_mass(density, ri);
+                let inv_i = engine::cached_inv_inertia(&mut ii[i], m, ri);
+                half_kick_inv(dt, m, inv_i, f[i], tq[i], &mut v[i], &mut w[i]);
             }
         }
     }
@@ -553,23 +554,25 @@ impl State {
             f64::from_bits(most.into_inner())
         } else {
             // Serial: the same per grain, then f and tq seeded with gravity for the force pass
-            // (the expressions of `compute_forces_serial`; one pass fewer over f, tq and r).
+            // (the expressions of `compute_forces_serial`; one pass fewer over f, tq and r),
+            // with every slice cut to n (no bound checks) and 2 / (m r²) from the cache.
             let g = self.params.gravity;
             let (gs, gc) = self.params.tilt.sin_cos();
-            let (x, v, w, f, tq, r, xb) = (
-                &mut self.x,
-                &mut self.v,
-                &mut self.w,
-                &mut self.f,
-                &mut self.tq,
-                &self.r,
-                &self.x_build,
-            );
+            self.inv_inertia.fit(density, &self.r);
+            let (x, v, w) = (&mut self.x[..n], &mut self.v[..n], &mut self.w[..n]);
+            let (f, tq) = (&mut self.f[..n], &mut self.tq[..n]);
+            let (r, xb) = (&self.r[..n], &self.x_build[..n]);
+            let ii = &mut self.inv_inertia.c[..n];
             let mut max_d2 = 0.0f64;
             for i in 0..n {
-                let d2 = kick_drift(r[i], f[i], tq[i], &mut x[i], &mut v[i], &mut w[i], xb[i]);
-                max_d2 = max_d2.max(d2);
-                f[i] = weight(disk_mass(density, r[i]), g, gs, gc);
+                let ri = r[i];
+                let m = disk_mass(density, ri);
+                let inv_i = engine::cached_inv_inertia(&mut ii[i], m, ri);
+                half_kick_inv(dt, m, inv_i, f[i], tq[i], &mut v[i], &mut w[i]);
+                engine::drift(dt, v[i], &mut x[i]);
+                let (dx, dy) = (x[i][0] - xb[i][0], x[i][1] - xb[i][1]);
+                max_d2 = max_d2.max(dx * dx + dy * dy);
+                f[i] = weight(m, g, gs, gc);
                 tq[i] = 0.0;
             }
             max_d2
