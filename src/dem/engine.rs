@@ -216,8 +216,11 @@ pub(crate) fn touch_at(
     let sum = r[i] + r[j];
     let d2 = dx * dx + dy * dy;
     if d2 >= sum * sum {
-        p.h = History::default();
-        p.touching = false;
+        // Reset only what holds something: a pair that stays apart costs no store.
+        if p.touching || p.h.xi_t.to_bits() != 0 || p.h.xi_r.to_bits() != 0 {
+            p.h = History::default();
+            p.touching = false;
+        }
         return None;
     }
     let d = d2.sqrt();
