@@ -29,13 +29,16 @@ pub struct SettleArgs {
     /// Threads for the pair forces (the same bits for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Stop unsettled after the larger of N steps and --max-time of physical time.
-    #[arg(long, default_value_t = sweep::DEFAULT_MAX_STEPS)]
-    pub max_steps: u64,
+    /// Stop unsettled after N steps. Given alone, N is the limit; with --max-time, the larger
+    /// of N steps and that physical time; with neither, the larger of 3000000 steps and 0.2 s.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
     /// Physical time (s) a stage may run at least (a stiff preset's Δt is small: a fixed step
-    /// count would stop it while its disks are still falling).
-    #[arg(long, default_value_t = sweep::DEFAULT_MAX_TIME)]
-    pub max_time: f64,
+    /// count would stop it while its disks are still falling): the limit is the larger of
+    /// --max-steps (default 3000000) and this many steps. Default 0.2, unless --max-steps is
+    /// given alone.
+    #[arg(long)]
+    pub max_time: Option<f64>,
     /// Settling tolerance on ⟨E*⟩.
     #[arg(long, default_value_t = 1e-8)]
     pub e_tol: f64,
@@ -69,6 +72,18 @@ fn params(test: u32, mu: f64) -> anyhow::Result<DemParams> {
     })
 }
 
+/// The step limit of `settle`: an explicit `--max-steps` alone wins; otherwise the larger of
+/// the step count (default [`sweep::DEFAULT_MAX_STEPS`]) and the steps of the physical time
+/// (default [`sweep::DEFAULT_MAX_TIME`]).
+fn step_limit(p: &DemParams, max_steps: Option<u64>, max_time: Option<f64>) -> anyhow::Result<u64> {
+    let time = match (max_steps, max_time) {
+        (Some(_), None) => 0.0,
+        (_, t) => t.unwrap_or(sweep::DEFAULT_MAX_TIME),
+    };
+    hyperstat::error::in_range("max-time", time, 0.0, 1e6)?;
+    Ok(p.step_limit(max_steps.unwrap_or(sweep::DEFAULT_MAX_STEPS), time))
+}
+
 /// Run `settle`.
 pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     let mut p = params(a.test, a.mu)?;
@@ -98,8 +113,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     state.threads = a.threads;
     let t0 = std::time::Instant::now();
     let mut last = std::time::Instant::now();
-    hyperstat::error::in_range("max-time", a.max_time, 0.0, 1e6)?;
-    let limit = state.params.step_limit(a.max_steps, a.max_time);
+    let limit = step_limit(&state.params, a.max_steps, a.max_time)?;
     let r = settle(&mut state, limit, 20_000, |s| {
         if last.elapsed().as_secs_f64() > 2.0 {
             note!(

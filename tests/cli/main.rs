@@ -730,6 +730,38 @@ fn settle_and_sweep_write_analysable_packings() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `settle --max-steps N` alone stops after N steps (it ran 71 028, 0.2 s of physical time,
+/// while the time floor of `--max-time` won); with `--max-time` given too, the larger of both.
+#[test]
+fn settle_max_steps_alone_is_the_step_limit() {
+    let dir = std::env::temp_dir().join(format!("hyperstat-steps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("s.json");
+    let meta = |args: &[&str]| {
+        let mut all = vec!["settle", "--n", "40", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = hyperstat(&all);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        (
+            v["meta"]["steps"].as_u64(),
+            v["meta"]["step_limit"].as_u64(),
+        )
+    };
+    assert_eq!(meta(&["--max-steps", "300"]), (Some(300), Some(300)));
+    // 1 ms is 356 steps of test 1's Δt = 2.816 µs: the larger wins.
+    assert_eq!(
+        meta(&["--max-steps", "300", "--max-time", "0.001"]),
+        (Some(356), Some(356))
+    );
+    assert_eq!(
+        meta(&["--max-steps", "400", "--max-time", "0.001"]),
+        (Some(400), Some(400))
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The columns of a sweep's `summary.csv`.
 const SUMMARY_COLUMNS: &[&str] = &[
     "stage",
