@@ -315,8 +315,106 @@ pub(crate) fn pairs_serial<B: Frame, const VIRIAL: bool>(
     if m.r.len() >= PREFETCH_FROM {
         pairs_serial_in::<B, VIRIAL, true>(law, b, pairs, m)
     } else {
-        pairs_serial_in::<B, VIRIAL, false>(law, b, pairs, m)
+        pairs_by_two::<B, VIRIAL>(law, b, pairs, m)
     }
+}
+
+/// The law of a touching pair `p` (grains from 0): normal `nn` = d / |d|, distance `dist` =
+/// |d|, r_i + r_j = `sum`; the tail of [`touch_at`] and [`pair_out`], the same operations.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn touching_out<const VIRIAL: bool>(
+    law: &Law,
+    p: &mut Pair,
+    nn: [f64; 2],
+    dist: f64,
+    sum: f64,
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+) -> PairOut {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let si = Side {
+        v: v[i],
+        w: w[i],
+        r: r[i],
+    };
+    let sj = Side {
+        v: v[j],
+        w: w[j],
+        r: r[j],
+    };
+    let pf = contact(law, sum - dist, nn, si, Some(sj), &mut p.h);
+    p.last = [pf.f_n, pf.f_t, pf.m];
+    p.touching = true;
+    PairOut {
+        f: pf.f,
+        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
+        virial: if VIRIAL { pf.f_n * dist } else { 0.0 },
+        touching: true,
+    }
+}
+
+/// [`pairs_serial`] for a packing in cache, two pairs at a time: when both touch, both roots
+/// and normals come first (two independent chains of root and division that the core then
+/// overlaps), then both laws, then the two scatters in pair order; otherwise the two pairs one
+/// after the other ([`pair_out`]). The same operations per pair and the same order of the
+/// additions per grain: the same bits.
+#[inline(always)]
+fn pairs_by_two<B: Frame, const VIRIAL: bool>(
+    law: &Law,
+    b: &B,
+    pairs: &mut [Pair],
+    m: Motion<'_>,
+) -> f64 {
+    let n = m.r.len();
+    let (x, r, v, w) = (&m.x[..n], m.r, &m.v[..n], &m.w[..n]);
+    let (f, tq) = (&mut m.f[..n], &mut m.tq[..n]);
+    let mut virial = 0.0;
+    // The separation through the boundary, |d|² and r_i + r_j of a pair.
+    let sep = |p: &Pair| {
+        let (i, j) = (p.i as usize, p.j as usize);
+        let d = b.image([x[j][0] - x[i][0], x[j][1] - x[i][1]]);
+        (d, d[0] * d[0] + d[1] * d[1], r[i] + r[j])
+    };
+    let mut two = pairs.chunks_exact_mut(2);
+    for q in &mut two {
+        let (p0, p1) = q.split_at_mut(1);
+        let (p0, p1) = (&mut p0[0], &mut p1[0]);
+        let ((d0, q0, s0), (d1, q1, s1)) = (sep(p0), sep(p1));
+        if !(q0 >= s0 * s0) && !(q1 >= s1 * s1) {
+            let (l0, l1) = (q0.sqrt(), q1.sqrt());
+            let (n0, n1) = ([d0[0] / l0, d0[1] / l0], [d1[0] / l1, d1[1] / l1]);
+            let o0 = touching_out::<VIRIAL>(law, p0, n0, l0, s0, v, w, r);
+            let o1 = touching_out::<VIRIAL>(law, p1, n1, l1, s1, v, w, r);
+            scatter(&o0, p0.i as usize, p0.j as usize, f, tq);
+            scatter(&o1, p1.i as usize, p1.j as usize, f, tq);
+            if VIRIAL {
+                virial += o0.virial;
+                virial += o1.virial;
+            }
+        } else {
+            for p in [p0, p1] {
+                let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
+                if o.touching {
+                    scatter(&o, p.i as usize, p.j as usize, f, tq);
+                    if VIRIAL {
+                        virial += o.virial;
+                    }
+                }
+            }
+        }
+    }
+    for p in two.into_remainder() {
+        let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
+        if o.touching {
+            scatter(&o, p.i as usize, p.j as usize, f, tq);
+            if VIRIAL {
+                virial += o.virial;
+            }
+        }
+    }
+    virial
 }
 
 /// [`pairs_serial`] with (`FAR`) or without the prefetches.
