@@ -382,7 +382,9 @@ fn pairs_by_two<B: Frame, const VIRIAL: bool>(
         let (p0, p1) = q.split_at_mut(1);
         let (p0, p1) = (&mut p0[0], &mut p1[0]);
         let ((d0, q0, s0), (d1, q1, s1)) = (sep(p0), sep(p1));
-        if !(q0 >= s0 * s0) && !(q1 >= s1 * s1) {
+        // Apart as [`touch_at`] decides it (a NaN distance counts as touching there too).
+        let apart = |q: f64, s: f64| q >= s * s;
+        if !apart(q0, s0) && !apart(q1, s1) {
             let (l0, l1) = (q0.sqrt(), q1.sqrt());
             let (n0, n1) = ([d0[0] / l0, d0[1] / l0], [d1[0] / l1, d1[1] / l1]);
             let o0 = touching_out::<VIRIAL>(law, p0, n0, l0, s0, v, w, r);

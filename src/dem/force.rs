@@ -94,6 +94,12 @@ impl Law {
     }
 }
 
+/// Marks the path that calls it as unlikely (a call of a `#[cold]` function does: the branch
+/// stays a branch), as `std::hint::cold_path` does from Rust 1.95, above the crate's MSRV.
+#[cold]
+#[inline]
+fn cold_path() {}
+
 /// One contact with overlap `delta` > 0 and normal `n` (from i to j). `j = None` is a wall
 /// (at rest, infinite mass and radius).
 #[inline]
@@ -118,7 +124,7 @@ pub fn contact(
     if f_t.abs() > cap {
         // A branch, not a select: a contact that sticks (every contact at the drop's μ = 10⁶)
         // then skips the division.
-        std::hint::cold_path();
+        cold_path();
         f_t = cap.copysign(f_t);
         h.xi_t = -f_t / law.kt;
     }
@@ -131,7 +137,7 @@ pub fn contact(
     let mut f_r = -law.kr * h.xi_r - law.gr * r_eff * wrel;
     let rcap = law.mu_roll * f_n;
     if f_r.abs() > rcap {
-        std::hint::cold_path();
+        cold_path();
         f_r = rcap.copysign(f_r);
         h.xi_r = -f_r / law.kr;
     }
