@@ -216,8 +216,11 @@ pub(crate) fn touch_at(
     let sum = r[i] + r[j];
     let d2 = dx * dx + dy * dy;
     if d2 >= sum * sum {
-        p.h = History::default();
-        p.touching = false;
+        // Reset only what holds something: a pair that stays apart costs no store.
+        if p.touching || p.h.xi_t.to_bits() != 0 || p.h.xi_r.to_bits() != 0 {
+            p.h = History::default();
+            p.touching = false;
+        }
         return None;
     }
     let d = d2.sqrt();
@@ -301,30 +304,151 @@ fn prefetch<T>(t: &T) {
 
 /// The serial pair scatter: every pair in canonical order adds to both its grains' f and tq
 /// (which hold their seeds). Returns Σ F_n ℓ over the touching pairs in pair order with
-/// `VIRIAL` (else 0). O(pairs).
+/// `VIRIAL` (else 0). O(pairs). From [`PREFETCH_FROM`] grains the loop prefetches the pairs
+/// ahead; below, the packing stays in cache and a loop without the prefetch code runs.
 pub(crate) fn pairs_serial<B: Frame, const VIRIAL: bool>(
     law: &Law,
     b: &B,
     pairs: &mut [Pair],
     m: Motion<'_>,
 ) -> f64 {
-    let (x, r, v, w, f, tq) = (m.x, m.r, &*m.v, &*m.w, m.f, m.tq);
-    let far = r.len() >= PREFETCH_FROM;
+    if m.r.len() >= PREFETCH_FROM {
+        pairs_serial_in::<B, VIRIAL, true>(law, b, pairs, m)
+    } else {
+        pairs_by_two::<B, VIRIAL>(law, b, pairs, m)
+    }
+}
+
+/// The law of a touching pair `p` (grains from 0): normal `nn` = d / |d|, distance `dist` =
+/// |d|, r_i + r_j = `sum`; the tail of [`touch_at`] and [`pair_out`], the same operations.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn touching_out<const VIRIAL: bool>(
+    law: &Law,
+    p: &mut Pair,
+    nn: [f64; 2],
+    dist: f64,
+    sum: f64,
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+) -> PairOut {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let si = Side {
+        v: v[i],
+        w: w[i],
+        r: r[i],
+    };
+    let sj = Side {
+        v: v[j],
+        w: w[j],
+        r: r[j],
+    };
+    let pf = contact(law, sum - dist, nn, si, Some(sj), &mut p.h);
+    p.last = [pf.f_n, pf.f_t, pf.m];
+    p.touching = true;
+    PairOut {
+        f: pf.f,
+        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
+        virial: if VIRIAL { pf.f_n * dist } else { 0.0 },
+        touching: true,
+    }
+}
+
+/// [`pairs_serial`] for a packing in cache, two pairs at a time: when both touch, both roots
+/// and normals come first (two independent chains of root and division that the core then
+/// overlaps), then both laws, then the two scatters in pair order; otherwise the two pairs one
+/// after the other ([`pair_out`]). The same operations per pair and the same order of the
+/// additions per grain: the same bits.
+#[inline(always)]
+fn pairs_by_two<B: Frame, const VIRIAL: bool>(
+    law: &Law,
+    b: &B,
+    pairs: &mut [Pair],
+    m: Motion<'_>,
+) -> f64 {
+    let n = m.r.len();
+    let (x, r, v, w) = (&m.x[..n], m.r, &m.v[..n], &m.w[..n]);
+    let (f, tq) = (&mut m.f[..n], &mut m.tq[..n]);
+    let mut virial = 0.0;
+    // The separation through the boundary, |d|² and r_i + r_j of a pair.
+    let sep = |p: &Pair| {
+        let (i, j) = (p.i as usize, p.j as usize);
+        let d = b.image([x[j][0] - x[i][0], x[j][1] - x[i][1]]);
+        (d, d[0] * d[0] + d[1] * d[1], r[i] + r[j])
+    };
+    let mut two = pairs.chunks_exact_mut(2);
+    for q in &mut two {
+        let (p0, p1) = q.split_at_mut(1);
+        let (p0, p1) = (&mut p0[0], &mut p1[0]);
+        let ((d0, q0, s0), (d1, q1, s1)) = (sep(p0), sep(p1));
+        // Apart as [`touch_at`] decides it (a NaN distance counts as touching there too).
+        let apart = |q: f64, s: f64| q >= s * s;
+        if !apart(q0, s0) && !apart(q1, s1) {
+            let (l0, l1) = (q0.sqrt(), q1.sqrt());
+            let (n0, n1) = ([d0[0] / l0, d0[1] / l0], [d1[0] / l1, d1[1] / l1]);
+            let o0 = touching_out::<VIRIAL>(law, p0, n0, l0, s0, v, w, r);
+            let o1 = touching_out::<VIRIAL>(law, p1, n1, l1, s1, v, w, r);
+            scatter(&o0, p0.i as usize, p0.j as usize, f, tq);
+            scatter(&o1, p1.i as usize, p1.j as usize, f, tq);
+            if VIRIAL {
+                virial += o0.virial;
+                virial += o1.virial;
+            }
+        } else {
+            for p in [p0, p1] {
+                let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
+                if o.touching {
+                    scatter(&o, p.i as usize, p.j as usize, f, tq);
+                    if VIRIAL {
+                        virial += o.virial;
+                    }
+                }
+            }
+        }
+    }
+    for p in two.into_remainder() {
+        let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
+        if o.touching {
+            scatter(&o, p.i as usize, p.j as usize, f, tq);
+            if VIRIAL {
+                virial += o.virial;
+            }
+        }
+    }
+    virial
+}
+
+/// [`pairs_serial`] with (`FAR`) or without the prefetches.
+#[inline(always)]
+fn pairs_serial_in<B: Frame, const VIRIAL: bool, const FAR: bool>(
+    law: &Law,
+    b: &B,
+    pairs: &mut [Pair],
+    m: Motion<'_>,
+) -> f64 {
+    // Every per-grain slice cut to the same length n, so that one bound check of i and of j
+    // serves all of them.
+    let n = m.r.len();
+    let (x, r, v, w) = (&m.x[..n], m.r, &m.v[..n], &m.w[..n]);
+    let (f, tq) = (&mut m.f[..n], &mut m.tq[..n]);
     let mut virial = 0.0;
     for k in 0..pairs.len() {
         // The grains j of the pairs ahead are anywhere in memory: ask for them early (no
-        // effect on the arithmetic); a small packing is in cache, where it only costs.
-        if let Some(q) = pairs.get(k + PREFETCH_AHEAD).filter(|_| far) {
-            let j = q.j as usize;
-            prefetch(&x[j]);
-            prefetch(&v[j]);
-            prefetch(&f[j]);
-            prefetch(&w[j]);
-            prefetch(&r[j]);
-            prefetch(&tq[j]);
-        }
-        if let Some(q) = pairs.get(k + PAIR_PREFETCH_AHEAD).filter(|_| far) {
-            prefetch(q);
+        // effect on the arithmetic).
+        if FAR {
+            if let Some(q) = pairs.get(k + PREFETCH_AHEAD) {
+                let j = q.j as usize;
+                prefetch(&x[j]);
+                prefetch(&v[j]);
+                prefetch(&f[j]);
+                prefetch(&w[j]);
+                prefetch(&r[j]);
+                prefetch(&tq[j]);
+            }
+            if let Some(q) = pairs.get(k + PAIR_PREFETCH_AHEAD) {
+                prefetch(q);
+            }
         }
         let p = &mut pairs[k];
         let o = pair_out::<B, VIRIAL>(law, b, p, x, v, w, r, 0);
@@ -508,8 +632,8 @@ pub(crate) fn disk_mass(density: f64, r: f64) -> f64 {
 }
 
 /// Half a kick of velocity Verlet for one disk of mass m and radius r (I = m r²/2): every
-/// force pass and both half-kicks of both protocols use this one expression, so the paths
-/// agree to the bit.
+/// force pass and both half-kicks of both protocols use this one expression (or
+/// [`half_kick_inv`] with the same [`inv_inertia`]), so the paths agree to the bit.
 #[inline(always)]
 pub(crate) fn half_kick(
     dt: f64,
@@ -520,10 +644,70 @@ pub(crate) fn half_kick(
     v: &mut [f64; 2],
     w: &mut f64,
 ) {
-    let inv_i = 2.0 / (m * r * r);
+    half_kick_inv(dt, m, inv_inertia(m, r), f, t, v, w);
+}
+
+/// The inverse moment of inertia 2 / (m r²) of a disk of mass m and radius r.
+#[inline(always)]
+pub(crate) fn inv_inertia(m: f64, r: f64) -> f64 {
+    2.0 / (m * r * r)
+}
+
+/// [`half_kick`] with the disk's [`inv_inertia`] given.
+#[inline(always)]
+pub(crate) fn half_kick_inv(
+    dt: f64,
+    m: f64,
+    inv_i: f64,
+    f: [f64; 2],
+    t: f64,
+    v: &mut [f64; 2],
+    w: &mut f64,
+) {
     v[0] += 0.5 * dt * f[0] / m;
     v[1] += 0.5 * dt * f[1] / m;
     *w += 0.5 * dt * t * inv_i;
+}
+
+/// Per grain its radius and its [`inv_inertia`] at the density `density`, so that the
+/// half-kicks divide once per grain less (a cache: an entry whose radius is not the grain's is
+/// computed afresh, and all of them when the density or the number of grains changed). Never
+/// compared or saved.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct InvInertia {
+    density: f64,
+    /// [r, 2 / (m r²)] per grain.
+    pub c: Vec<[f64; 2]>,
+}
+
+impl PartialEq for InvInertia {
+    /// A cache is not state.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl InvInertia {
+    /// One entry per radius of `r` at `density`: O(1) when it has them, else O(N).
+    pub(crate) fn fit(&mut self, density: f64, r: &[f64]) {
+        if self.c.len() != r.len() || self.density.to_bits() != density.to_bits() {
+            self.density = density;
+            self.c = r
+                .iter()
+                .map(|&ri| [ri, inv_inertia(disk_mass(density, ri), ri)])
+                .collect();
+        }
+    }
+}
+
+/// The [`inv_inertia`] of a grain of radius r and mass m from its cache entry `c` (made
+/// afresh when it holds another radius).
+#[inline(always)]
+pub(crate) fn cached_inv_inertia(c: &mut [f64; 2], m: f64, r: f64) -> f64 {
+    if c[0].to_bits() != r.to_bits() {
+        *c = [r, inv_inertia(m, r)];
+    }
+    c[1]
 }
 
 /// The drift of velocity Verlet: x ← x + Δt v.
