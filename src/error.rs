@@ -466,7 +466,10 @@ mod tests {
                 file: "cp.json".into(),
                 reason,
             };
-            assert_eq!(e.to_string(), format!("cp.json: inconsistent checkpoint: {text}"));
+            assert_eq!(
+                e.to_string(),
+                format!("cp.json: inconsistent checkpoint: {text}")
+            );
         }
     }
 }

@@ -491,8 +491,6 @@ pub fn settle(
     if !(1..=100_000_000).contains(&every) {
         return Err(InputError::new_err("every: 1 to 10⁸ steps"));
     }
-    let max_time = max_time.unwrap_or(sweep::DEFAULT_MAX_TIME);
-    hyperstat::error::in_range("max-time", max_time, 0.0, 1e6).map_err(input_err)?;
     let mut state = match packing {
         Some(pk) => State::from_packing_in(&pk.inner, p, order).ok_or_else(|| {
             InputError::new_err(format!(
@@ -508,7 +506,8 @@ pub fn settle(
     state.threads = threads;
     let limit = state
         .params
-        .step_limit(max_steps.unwrap_or(sweep::DEFAULT_MAX_STEPS), max_time);
+        .step_limit_given(max_steps, max_time)
+        .map_err(input_err)?;
     let slot: Mutex<Option<PyErr>> = Mutex::new(None);
     let t0 = std::time::Instant::now();
     let start = state.step;

@@ -27,6 +27,15 @@ def test_loop_refuses_bad_sizes():
             hyperstat.loop(G)
 
 
+def test_settle_max_steps_alone_is_the_step_limit():
+    """As the command line's: a step count given alone is the limit (not raised to 0.2 s of
+    physical time); with max_time, the larger of both."""
+    alone = json.loads(hyperstat.settle(40, max_steps=300).meta_json)
+    assert (alone["steps"], alone["step_limit"]) == (300, 300)
+    both = json.loads(hyperstat.settle(40, max_steps=300, max_time=1e-3).meta_json)
+    assert both["step_limit"] == 356
+
+
 def test_settle_equals_cli_settle_bit_for_bit(cli, tmp_path):
     out = tmp_path / "settled.json"
     subprocess.run([cli, "settle", "--n", "60", "--max-steps", "30000", "--max-time", "0", "--out", str(out)], check=True, capture_output=True)

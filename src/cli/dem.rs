@@ -72,18 +72,6 @@ fn params(test: u32, mu: f64) -> anyhow::Result<DemParams> {
     })
 }
 
-/// The step limit of `settle`: an explicit `--max-steps` alone wins; otherwise the larger of
-/// the step count (default [`sweep::DEFAULT_MAX_STEPS`]) and the steps of the physical time
-/// (default [`sweep::DEFAULT_MAX_TIME`]).
-fn step_limit(p: &DemParams, max_steps: Option<u64>, max_time: Option<f64>) -> anyhow::Result<u64> {
-    let time = match (max_steps, max_time) {
-        (Some(_), None) => 0.0,
-        (_, t) => t.unwrap_or(sweep::DEFAULT_MAX_TIME),
-    };
-    hyperstat::error::in_range("max-time", time, 0.0, 1e6)?;
-    Ok(p.step_limit(max_steps.unwrap_or(sweep::DEFAULT_MAX_STEPS), time))
-}
-
 /// Run `settle`.
 pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     let mut p = params(a.test, a.mu)?;
@@ -113,7 +101,7 @@ pub fn run_settle(a: SettleArgs) -> anyhow::Result<ExitCode> {
     state.threads = a.threads;
     let t0 = std::time::Instant::now();
     let mut last = std::time::Instant::now();
-    let limit = step_limit(&state.params, a.max_steps, a.max_time)?;
+    let limit = state.params.step_limit_given(a.max_steps, a.max_time)?;
     let r = settle(&mut state, limit, 20_000, |s| {
         if last.elapsed().as_secs_f64() > 2.0 {
             note!(

@@ -149,6 +149,23 @@ impl DemParams {
         }
     }
 
+    /// The step limit of `settle` from what the user gave: a step count given alone is the
+    /// limit; otherwise the larger of the count (default [`super::sweep::DEFAULT_MAX_STEPS`])
+    /// and the steps of the physical time (default [`super::sweep::DEFAULT_MAX_TIME`], 0 to
+    /// 10⁶ s). The command line's `settle` and Python's `hyperstat.settle` both use it.
+    pub fn step_limit_given(
+        &self,
+        max_steps: Option<u64>,
+        max_time: Option<f64>,
+    ) -> crate::error::Result<u64> {
+        let time = match (max_steps, max_time) {
+            (Some(_), None) => 0.0,
+            (_, t) => t.unwrap_or(super::sweep::DEFAULT_MAX_TIME),
+        };
+        crate::error::in_range("max-time", time, 0.0, 1e6)?;
+        Ok(self.step_limit(max_steps.unwrap_or(super::sweep::DEFAULT_MAX_STEPS), time))
+    }
+
     /// m_min = ρ π R_min² (kg).
     pub fn m_min(&self) -> f64 {
         self.density * std::f64::consts::PI * self.r_min * self.r_min
