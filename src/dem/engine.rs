@@ -225,6 +225,25 @@ pub(crate) fn touch_at(
     }
     let d = d2.sqrt();
     let nn = [dx / d, dy / d];
+    Some((touching_law(law, p, nn, sum - d, v, w, r, off), d))
+}
+
+/// The law of a touching pair `p` with normal `nn` and overlap `delta`, its history and
+/// last forces updated: the one tail of [`touch_at`] and [`touching_out`]. v and w hold the
+/// grains from `off` on.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn touching_law(
+    law: &Law,
+    p: &mut Pair,
+    nn: [f64; 2],
+    delta: f64,
+    v: &[[f64; 2]],
+    w: &[f64],
+    r: &[f64],
+    off: usize,
+) -> force::PairForce {
+    let (i, j) = (p.i as usize, p.j as usize);
     let si = Side {
         v: v[i - off],
         w: w[i - off],
@@ -235,10 +254,24 @@ pub(crate) fn touch_at(
         w: w[j - off],
         r: r[j],
     };
-    let pf = contact(law, sum - d, nn, si, Some(sj), &mut p.h);
+    let pf = contact(law, delta, nn, si, Some(sj), &mut p.h);
     p.last = [pf.f_n, pf.f_t, pf.m];
     p.touching = true;
-    Some((pf, d))
+    pf
+}
+
+impl PairOut {
+    /// What pair (i, j) with force `pf` at centre distance `dist` contributes (its F_n ℓ
+    /// with `VIRIAL`).
+    #[inline(always)]
+    fn of<const VIRIAL: bool>(pf: &force::PairForce, ri: f64, rj: f64, dist: f64) -> PairOut {
+        PairOut {
+            f: pf.f,
+            t: [ri * pf.f_t + pf.m, rj * pf.f_t - pf.m],
+            virial: if VIRIAL { pf.f_n * dist } else { 0.0 },
+            touching: true,
+        }
+    }
 }
 
 /// The output of one pair through the boundary `b`, updating its history; v and w hold the
@@ -260,12 +293,7 @@ fn pair_out<B: Frame, const VIRIAL: bool>(
     let Some((pf, dist)) = touch_at(law, p, d, v, w, r, off) else {
         return PairOut::default();
     };
-    PairOut {
-        f: pf.f,
-        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
-        virial: if VIRIAL { pf.f_n * dist } else { 0.0 },
-        touching: true,
-    }
+    PairOut::of::<VIRIAL>(&pf, r[i], r[j], dist)
 }
 
 /// Add pair output `o` to grains i (its force and torque) and j (the opposite force, its
@@ -334,25 +362,8 @@ fn touching_out<const VIRIAL: bool>(
     r: &[f64],
 ) -> PairOut {
     let (i, j) = (p.i as usize, p.j as usize);
-    let si = Side {
-        v: v[i],
-        w: w[i],
-        r: r[i],
-    };
-    let sj = Side {
-        v: v[j],
-        w: w[j],
-        r: r[j],
-    };
-    let pf = contact(law, sum - dist, nn, si, Some(sj), &mut p.h);
-    p.last = [pf.f_n, pf.f_t, pf.m];
-    p.touching = true;
-    PairOut {
-        f: pf.f,
-        t: [r[i] * pf.f_t + pf.m, r[j] * pf.f_t - pf.m],
-        virial: if VIRIAL { pf.f_n * dist } else { 0.0 },
-        touching: true,
-    }
+    let pf = touching_law(law, p, nn, sum - dist, v, w, r, 0);
+    PairOut::of::<VIRIAL>(&pf, r[i], r[j], dist)
 }
 
 /// [`pairs_serial`] for a packing in cache, two pairs at a time: when both touch, both roots
